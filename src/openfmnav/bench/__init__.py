@@ -1,0 +1,1 @@
+"""Benchmarks behind ``openfmnav bench``; each prints numbers, none is a timed test."""

@@ -1,0 +1,302 @@
+"""One configuration tree: nested frozen dataclasses, YAML in and out, validated at load.
+
+Defaults are the paper's hyperparameters and Habitat ObjectNav's settings. Load with
+:func:`load_config` (a YAML path or a mapping); any unknown key, wrong type or value outside the
+allowed set raises :class:`ConfigError` naming the key, e.g. ``agent.reason_intervall: unknown
+key (allowed: ...)``.
+
+Each section belongs to one part of the package; add fields to your own section only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+T = TypeVar("T")
+
+PRIOR_OBJECTS: tuple[str, ...] = (
+    "chair",
+    "bed",
+    "plant",
+    "toilet",
+    "tv",
+    "couch",
+    "desk",
+    "refrigerator",
+    "sink",
+    "bathtub",
+    "shower",
+    "towel",
+    "painting",
+    "trashcan",
+    "stairs",
+)
+
+
+class ConfigError(ValueError):
+    """A configuration value that is missing, misspelt, mistyped or out of range."""
+
+
+def choices(*allowed: str) -> dict[str, Any]:
+    """Field metadata restricting a string field to ``allowed``."""
+    return {"choices": tuple(allowed)}
+
+
+def bounds(lo: float | None = None, hi: float | None = None) -> dict[str, Any]:
+    """Field metadata bounding a numeric field to ``[lo, hi]``."""
+    return {"bounds": (lo, hi)}
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Embedded simulator and sensor settings (Habitat ObjectNav defaults)."""
+
+    width_px: int = field(default=640, metadata=bounds(16, 4096))
+    height_px: int = field(default=480, metadata=bounds(16, 4096))
+    hfov_deg: float = field(default=79.0, metadata=bounds(1.0, 179.0))
+    camera_height_m: float = field(default=0.88, metadata=bounds(0.1, 3.0))
+    min_depth_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
+    max_depth_m: float = field(default=5.0, metadata=bounds(0.1, 100.0))
+    agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
+    forward_step_m: float = field(default=0.25, metadata=bounds(0.01, 5.0))
+    turn_deg: float = field(default=30.0, metadata=bounds(1.0, 180.0))
+    tilt_deg: float = field(default=30.0, metadata=bounds(1.0, 90.0))
+    max_tilt_deg: float = field(default=60.0, metadata=bounds(0.0, 90.0))
+    max_steps: int = field(default=500, metadata=bounds(1, 100000))
+    success_distance_m: float = field(default=0.1, metadata=bounds(0.0, 10.0))
+    view_point_radius_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
+
+
+@dataclass(frozen=True)
+class MapConfig:
+    """VSSM geometry."""
+
+    cell_m: float = field(default=0.05, metadata=bounds(0.005, 1.0))
+    map_size_m: float = field(default=48.0, metadata=bounds(1.0, 1000.0))
+    local_size_m: float = field(default=24.0, metadata=bounds(1.0, 1000.0))
+    obstacle_min_height_m: float = field(default=0.25, metadata=bounds(0.0, 3.0))
+    obstacle_above_camera_m: float = field(default=0.5, metadata=bounds(0.0, 3.0))
+
+
+@dataclass(frozen=True)
+class ExplorationConfig:
+    """Frontier extraction and description."""
+
+    description_radius_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Fast-marching planner and discrete controller."""
+
+    stop_distance_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
+
+
+ROLE_BACKENDS = ("embedding", "openai", "oracle", "grounded_sam", "none")
+
+
+@dataclass(frozen=True)
+class RoleConfig:
+    """One foundation-model role: which backend, which model, how to call it."""
+
+    backend: str = field(default="embedding", metadata=choices(*ROLE_BACKENDS))
+    model: str = ""
+    base_url: str = ""
+    api_key_env: str = "OPENAI_API_KEY"
+    temperature: float = field(default=0.0, metadata=bounds(0.0, 2.0))
+    timeout_s: float = field(default=60.0, metadata=bounds(0.1, 3600.0))
+    max_retries: int = field(default=3, metadata=bounds(0, 20))
+    chain_of_thought: bool = True
+
+
+@dataclass(frozen=True)
+class FoundationConfig:
+    """The four model roles. Offline defaults: embedding for text, the oracle for vision."""
+
+    propose: RoleConfig = field(default_factory=lambda: RoleConfig(backend="embedding"))
+    discover: RoleConfig = field(default_factory=lambda: RoleConfig(backend="oracle"))
+    percept: RoleConfig = field(default_factory=lambda: RoleConfig(backend="oracle"))
+    reason: RoleConfig = field(default_factory=lambda: RoleConfig(backend="embedding"))
+    cache_path: str = ""
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """The OpenFMNav loop (the paper's Algorithm 1 and Table 4)."""
+
+    prior_objects: tuple[str, ...] = PRIOR_OBJECTS
+    discover_frequency: float = field(default=0.01, metadata=bounds(0.0, 1.0))
+    reason_interval: int = field(default=20, metadata=bounds(1, 100000))
+    detection_threshold: float = field(default=0.55, metadata=bounds(0.0, 1.0))
+    seed: int = field(default=0, metadata=bounds(0, 2**32 - 1))
+
+
+@dataclass(frozen=True)
+class EvalConfig:
+    """Evaluation harness."""
+
+    workers: int = field(default=1, metadata=bounds(1, 256))
+    executor: str = field(default="process", metadata=choices("process", "ray"))
+
+
+@dataclass(frozen=True)
+class Config:
+    """The whole configuration."""
+
+    sim: SimConfig = field(default_factory=SimConfig)
+    map: MapConfig = field(default_factory=MapConfig)
+    exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    foundation: FoundationConfig = field(default_factory=FoundationConfig)
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+
+
+# ----------------------------------------------------------------------------------------------
+# Loading and validation
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _convert(value: Any, tp: Any, key: str, meta: Mapping[str, Any]) -> Any:
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp) and isinstance(tp, type):
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{key}: expected a mapping, got {type(value).__name__} {value!r}")
+        return _build(tp, value, key)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return None
+        return _convert(value, args[0], key, meta)
+    if origin is tuple:
+        if isinstance(value, str) or not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{key}: expected a list, got {value!r}")
+        (item_tp, *_) = typing.get_args(tp)
+        return tuple(_convert(v, item_tp, f"{key}[{i}]", {}) for i, v in enumerate(value))
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{key}: expected an integer, got {value!r}")
+        out: Any = value
+    elif tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{key}: expected a number, got {value!r}")
+        out = float(value)
+        if not math.isfinite(out):
+            raise ConfigError(f"{key}: expected a finite number, got {value!r}")
+    elif tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key}: expected a string, got {value!r}")
+        out = value
+    else:  # pragma: no cover - only the types above are used in the tree
+        raise ConfigError(f"{key}: unsupported type {_type_name(tp)}")
+    allowed = meta.get("choices")
+    if allowed is not None and out not in allowed:
+        raise ConfigError(f"{key}: {out!r} is not one of {', '.join(map(repr, allowed))}")
+    lo_hi = meta.get("bounds")
+    if lo_hi is not None:
+        lo, hi = lo_hi
+        if (lo is not None and out < lo) or (hi is not None and out > hi):
+            raise ConfigError(f"{key}: {out!r} is outside [{lo}, {hi}]")
+    return out
+
+
+def _build(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:
+    fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    hints = typing.get_type_hints(cls)
+    kwargs: dict[str, Any] = {}
+    for raw_key, value in data.items():
+        key = str(raw_key)
+        path = f"{prefix}.{key}" if prefix else key
+        if key not in fields:
+            close = difflib.get_close_matches(key, list(fields), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ConfigError(f"{path}: unknown key{hint}; allowed: {', '.join(sorted(fields))}")
+        kwargs[key] = _convert(value, hints[key], path, fields[key].metadata)
+    obj = cls(**kwargs)
+    _check_cross(obj, prefix)
+    return obj
+
+
+def _check_cross(obj: Any, prefix: str) -> None:
+    if isinstance(obj, SimConfig) and obj.min_depth_m >= obj.max_depth_m:
+        raise ConfigError(
+            f"{prefix}.min_depth_m: {obj.min_depth_m} must be below max_depth_m {obj.max_depth_m}"
+        )
+    if isinstance(obj, MapConfig) and obj.local_size_m > obj.map_size_m:
+        raise ConfigError(
+            f"{prefix}.local_size_m: {obj.local_size_m} exceeds map_size_m {obj.map_size_m}"
+        )
+
+
+def config_from_dict(data: Mapping[str, Any] | None) -> Config:
+    """Build and validate a :class:`Config` from a nested mapping (missing keys take defaults)."""
+    if data is None:
+        return Config()
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"config must be a mapping at the top level, got {type(data).__name__}")
+    return _build(Config, data)
+
+
+def load_config(source: str | Path | Mapping[str, Any] | None = None) -> Config:
+    """Load a config from a YAML file path or a mapping; ``None`` gives the defaults."""
+    if source is None or isinstance(source, Mapping):
+        return config_from_dict(source)
+    path = Path(source)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {str(path)!r}: {exc.strerror}") from exc
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+    return config_from_dict(data or {})
+
+
+def config_to_dict(cfg: Any) -> dict[str, Any]:
+    """Plain nested dict of a config (tuples become lists), ready for YAML or JSON."""
+
+    def plain(v: Any) -> Any:
+        if dataclasses.is_dataclass(v) and not isinstance(v, type):
+            return {f.name: plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
+        if isinstance(v, tuple):
+            return [plain(x) for x in v]
+        return v
+
+    return typing.cast(dict[str, Any], plain(cfg))
+
+
+def dump_config(cfg: Config) -> str:
+    """YAML text of ``cfg`` that :func:`load_config` reads back to an equal config."""
+    return yaml.safe_dump(config_to_dict(cfg), sort_keys=False)
+
+
+def with_overrides(cfg: Config, overrides: Mapping[str, Any]) -> Config:
+    """A copy of ``cfg`` with dotted-key overrides (``{"agent.seed": 3}``), validated."""
+    data = config_to_dict(cfg)
+    for dotted, value in overrides.items():
+        node = data
+        *parents, leaf = dotted.split(".")
+        for p in parents:
+            if p not in node or not isinstance(node[p], dict):
+                raise ConfigError(f"{dotted}: unknown section {p!r}")
+            node = node[p]
+        node[leaf] = value
+    return config_from_dict(data)

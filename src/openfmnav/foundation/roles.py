@@ -1,0 +1,90 @@
+"""The four foundation-model roles of OpenFMNav as protocols, with their typed results.
+
+Every backend (OpenAI-compatible server, offline embeddings, simulator oracle, Grounded-SAM, ...)
+implements one or more of these. The agent only ever sees these interfaces.
+
+Vision roles take the whole :class:`~openfmnav.types.Observation` rather than a bare RGB array:
+real backends read ``observation.rgb`` only, while the simulator oracle also reads
+``observation.semantic``. This keeps one signature for both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+from openfmnav.types import Detection, Observation, TargetObject
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """ProposeLLM's answer: the objects that could satisfy the instruction, and its reasoning."""
+
+    objects: tuple[TargetObject, ...]
+    thought: str = ""
+    fallback: str | None = None  # set when the reply could not be used and a fallback was taken
+
+
+@dataclass(frozen=True)
+class Discovery:
+    """DiscoverVLM's answer for one frame."""
+
+    new_objects: tuple[str, ...] = ()
+    new_proposals: tuple[TargetObject, ...] = ()
+    thought: str = ""
+    fallback: str | None = None
+
+
+@dataclass(frozen=True)
+class Scores:
+    """ReasonLLM's answer: one score in [0, 1] per frontier description, in order."""
+
+    values: tuple[float, ...]
+    thought: str = ""
+    fallback: str | None = None
+
+
+@dataclass
+class Usage:
+    """Calls, tokens and estimated cost of one role, accumulated over an episode."""
+
+    calls: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    cost_usd: float = 0.0
+    cache_hits: int = 0
+    fallbacks: int = 0
+    errors: dict[str, int] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Proposer(Protocol):
+    def propose(self, instruction: str) -> Proposal: ...
+
+
+@runtime_checkable
+class Discoverer(Protocol):
+    def discover(
+        self, observation: Observation, instruction: str, known: Sequence[str]
+    ) -> Discovery: ...
+
+
+@runtime_checkable
+class Perceiver(Protocol):
+    def detect(self, observation: Observation, labels: Sequence[str]) -> list[Detection]: ...
+
+
+@runtime_checkable
+class Reasoner(Protocol):
+    def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores: ...
+
+
+def object_prompt(labels: Sequence[str]) -> str:
+    """The text prompt of text-prompted detectors: ``"chair.bed.plant"`` (order kept, no repeats)."""
+    seen: dict[str, None] = {}
+    for label in labels:
+        text = " ".join(str(label).split()).strip(" .")
+        if text:
+            seen.setdefault(text, None)
+    return ".".join(seen)

@@ -1,0 +1,254 @@
+"""Shared data types: what flows between the simulator, the models, the map and the planner.
+
+Conventions (see ``docs/architecture.md``):
+
+* World frame: x right, y forward on the floor plane, z up; yaw counter-clockwise from +x.
+  Metres and radians everywhere.
+* Camera frame: the camera sits at ``camera_height_m`` above the floor at the agent's (x, y),
+  looks along the agent's yaw, pitched by ``tilt_rad`` (positive looks up).
+* Depth: metres along the optical axis (z-depth, not ray length); 0 or NaN means "no reading".
+* Scores: floats in [0, 1].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Any
+
+import numpy as np
+
+
+class Action(IntEnum):
+    """Discrete actions of Habitat ObjectNav."""
+
+    STOP = 0
+    MOVE_FORWARD = 1
+    TURN_LEFT = 2
+    TURN_RIGHT = 3
+    LOOK_UP = 4
+    LOOK_DOWN = 5
+
+    @classmethod
+    def parse(cls, value: object) -> Action:
+        """Return ``value`` as an :class:`Action`, accepting the enum, its int or its name.
+
+        Raises
+        ------
+        ValueError
+            If ``value`` names no action; the message lists the valid ones.
+        """
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
+            try:
+                return cls(int(value))
+            except ValueError:
+                pass
+        if isinstance(value, str):
+            key = value.strip().upper()
+            if key in cls.__members__:
+                return cls[key]
+        valid = ", ".join(f"{a.name}={a.value}" for a in cls)
+        raise ValueError(f"not an Action: {value!r} (valid: {valid})")
+
+
+def _check_finite(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Agent pose on the floor plane, world frame.
+
+    Attributes
+    ----------
+    x_m, y_m : float
+        Position in metres.
+    yaw_rad : float
+        Heading in radians, counter-clockwise from +x.
+    """
+
+    x_m: float
+    y_m: float
+    yaw_rad: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "x_m", _check_finite("Pose.x_m", self.x_m))
+        object.__setattr__(self, "y_m", _check_finite("Pose.y_m", self.y_m))
+        object.__setattr__(self, "yaw_rad", _check_finite("Pose.yaw_rad", self.yaw_rad))
+
+    @property
+    def xy(self) -> tuple[float, float]:
+        return (self.x_m, self.y_m)
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics of an image ``height_px`` × ``width_px`` with horizontal FOV ``hfov_deg``.
+
+    Square pixels: ``fx == fy``; principal point at the image centre.
+    """
+
+    width_px: int
+    height_px: int
+    hfov_deg: float
+
+    def __post_init__(self) -> None:
+        if int(self.width_px) <= 0 or int(self.height_px) <= 0:
+            raise ValueError(
+                f"image size must be positive, got {self.width_px}x{self.height_px} px"
+            )
+        if not 0.0 < float(self.hfov_deg) < 180.0:
+            raise ValueError(f"hfov_deg must be in (0, 180), got {self.hfov_deg!r}")
+
+    @property
+    def fx(self) -> float:
+        """Focal length in pixels."""
+        return (self.width_px / 2.0) / math.tan(math.radians(self.hfov_deg) / 2.0)
+
+    @property
+    def fy(self) -> float:
+        return self.fx
+
+    @property
+    def cx(self) -> float:
+        return (self.width_px - 1) / 2.0
+
+    @property
+    def cy(self) -> float:
+        return (self.height_px - 1) / 2.0
+
+    @property
+    def vfov_deg(self) -> float:
+        return math.degrees(2.0 * math.atan((self.height_px / 2.0) / self.fy))
+
+
+@dataclass(frozen=True)
+class ObjectLabel:
+    """What an object is: a category (``"chair"``) and attributes (``{"color": "red"}``)."""
+
+    category: str
+    attributes: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def text(self) -> str:
+        """Human-readable phrase, attributes first: ``"red chair"``."""
+        parts = [str(v) for _, v in sorted(self.attributes.items())]
+        return " ".join([*parts, self.category])
+
+
+@dataclass(frozen=True)
+class TargetObject(ObjectLabel):
+    """An object the agent is looking for (a proposal), with an optional reason."""
+
+    reason: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class SemanticFrame:
+    """Ground-truth instance segmentation a simulator may attach to an observation.
+
+    Attributes
+    ----------
+    instance_ids : np.ndarray
+        (H, W) int32, the instance id seen at each pixel, -1 for background (walls, floor).
+    objects : Mapping[int, ObjectLabel]
+        Label of every instance id that may appear.
+    """
+
+    instance_ids: np.ndarray
+    objects: Mapping[int, ObjectLabel]
+
+
+@dataclass(frozen=True, eq=False)
+class Observation:
+    """One egocentric RGB-D frame with odometry.
+
+    Attributes
+    ----------
+    rgb : np.ndarray
+        (H, W, 3) uint8.
+    depth_m : np.ndarray
+        (H, W) float32, metres along the optical axis; 0 or NaN where there is no reading.
+    pose : Pose
+        Agent pose, world frame.
+    tilt_rad : float
+        Camera pitch in radians, positive looks up, 0 is level.
+    intrinsics : CameraIntrinsics
+        Of ``rgb`` and ``depth_m`` (same size).
+    camera_height_m : float
+        Height of the optical centre above the floor.
+    semantic : SemanticFrame or None
+        Ground-truth instances, only from simulators (used by the oracle perceiver).
+    """
+
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    pose: Pose
+    tilt_rad: float
+    intrinsics: CameraIntrinsics
+    camera_height_m: float = 0.88
+    semantic: SemanticFrame | None = None
+
+    def __post_init__(self) -> None:
+        h, w = self.intrinsics.height_px, self.intrinsics.width_px
+        if self.rgb.shape != (h, w, 3):
+            raise ValueError(f"rgb must have shape {(h, w, 3)}, got {self.rgb.shape}")
+        if self.depth_m.shape != (h, w):
+            raise ValueError(f"depth_m must have shape {(h, w)}, got {self.depth_m.shape}")
+        _check_finite("Observation.tilt_rad", self.tilt_rad)
+        _check_finite("Observation.camera_height_m", self.camera_height_m)
+
+
+@dataclass(frozen=True, eq=False)
+class Detection:
+    """One detected object in an image.
+
+    Attributes
+    ----------
+    label : str
+        The requested label it answers (``"chair"`` or ``"red chair"``).
+    score : float
+        Confidence in [0, 1].
+    mask : np.ndarray
+        (H, W) bool, the object's pixels.
+    box_xyxy : tuple of float or None
+        Bounding box in pixels (x0, y0, x1, y1), if the detector gives one.
+    """
+
+    label: str
+    score: float
+    mask: np.ndarray
+    box_xyxy: tuple[float, float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        s = float(self.score)
+        if not math.isfinite(s):
+            raise ValueError(f"Detection.score must be finite, got {self.score!r}")
+        object.__setattr__(self, "score", min(1.0, max(0.0, s)))
+        if self.mask.ndim != 2:
+            raise ValueError(f"Detection.mask must be (H, W), got shape {self.mask.shape}")
+
+
+@dataclass
+class StepInfo:
+    """What the agent did at one step and why; kept in the episode record.
+
+    ``fallbacks`` names every fallback taken at this step (a reply that did not parse, a model
+    that timed out, no frontier left, ...), so none is silent.
+    """
+
+    step: int
+    action: Action
+    mode: str = ""
+    goal_xy: tuple[float, float] | None = None
+    goal_label: str | None = None
+    collision: bool = False
+    fallbacks: list[str] = field(default_factory=list)
+    extra: dict[str, Any] = field(default_factory=dict)
