@@ -81,7 +81,7 @@ class Reasoner(Protocol):
 
 
 def object_prompt(labels: Sequence[str]) -> str:
-    """The text prompt of text-prompted detectors: ``"chair.bed.plant"`` (order kept, no repeats)."""
+    """Prompt for text-prompted detectors: ``"chair.bed.plant"`` (order kept, no repeats)."""
     seen: dict[str, None] = {}
     for label in labels:
         text = " ".join(str(label).split()).strip(" .")
