@@ -1,0 +1,89 @@
+"""Failure categories of an episode, assigned automatically (the paper's failure analysis).
+
+Categories, checked in this order:
+
+``error``
+    The episode raised (recorded with its traceback; counted as a failure).
+``success``
+    Habitat success: STOP within 0.1 m of a view point of a target.
+``collision``
+    Timed out stuck against geometry: at least ``stuck_collisions`` collisions in the last
+    ``stuck_window`` steps and less than ``stuck_displacement_m`` of net movement in them.
+``exploration``
+    Timed out without a target ever in view (the search did not reach it).
+``stop_too_far``
+    Stopped, or timed out, within ``near_m`` of a target's view points but not within the
+    success radius: the target was found and approached, the final approach failed.
+``detection``
+    Stopped at (or was heading to) something that is not a target, or a target was in view and
+    the agent never went to it (a false or a missed detection).
+
+"In view" is ground truth from the simulator (``target_first_seen_step`` in the record: the
+first step at which target pixels covered at least a small share of the frame).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+CATEGORIES: tuple[str, ...] = (
+    "success",
+    "collision",
+    "exploration",
+    "detection",
+    "stop_too_far",
+    "error",
+)
+
+
+def categorize(
+    record: Mapping[str, Any],
+    *,
+    stuck_window: int = 50,
+    stuck_collisions: int = 10,
+    stuck_displacement_m: float = 1.0,
+    near_m: float = 1.0,
+) -> str:
+    """The failure category of one episode record (see the module docstring).
+
+    Parameters
+    ----------
+    record : mapping
+        An episode record of :func:`openfmnav.eval.runner.run_episode`: ``status``,
+        ``metrics`` (``success``, ``distance_to_goal_m``), ``called_stop``,
+        ``target_first_seen_step``, ``trajectory`` ((x, y, yaw) per step) and
+        ``collision_steps`` (the steps at which a move was blocked).
+
+    Returns
+    -------
+    str
+        One of :data:`CATEGORIES`.
+    """
+    if record.get("status") != "ok":
+        return "error"
+    metrics = record.get("metrics") or {}
+    if metrics.get("success"):
+        return "success"
+    steps = int(record.get("steps") or 0)
+    dtg = float(metrics.get("distance_to_goal_m", math.inf))
+    if not math.isfinite(dtg):
+        dtg = math.inf
+    called_stop = bool(record.get("called_stop"))
+    seen = record.get("target_first_seen_step") is not None
+    if called_stop:
+        return "stop_too_far" if dtg <= near_m else "detection"
+    traj: Sequence[Sequence[float]] = record.get("trajectory") or []
+    collisions = [int(s) for s in record.get("collision_steps") or []]
+    recent = [s for s in collisions if s >= steps - stuck_window]
+    if len(recent) >= stuck_collisions and len(traj) >= 2:
+        a = traj[max(0, len(traj) - stuck_window)]
+        b = traj[-1]
+        if math.hypot(b[0] - a[0], b[1] - a[1]) < stuck_displacement_m:
+            return "collision"
+    if not seen:
+        return "exploration"
+    if dtg <= near_m:
+        return "stop_too_far"
+    return "detection"
