@@ -1,0 +1,354 @@
+"""The OpenFMNav loop with fake roles, map, frontiers and planner (no simulator)."""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from openfmnav.agent import Agent, NavParts, OpenFMNavAgent
+from openfmnav.config import AgentConfig
+from openfmnav.foundation.roles import Discovery, Proposal, Scores
+from openfmnav.types import Action, CameraIntrinsics, Detection, Observation, Pose, TargetObject
+
+K = CameraIntrinsics(4, 3, 79.0)
+
+
+def obs(x=0.0, y=0.0):
+    return Observation(
+        np.zeros((3, 4, 3), np.uint8), np.ones((3, 4), np.float32), Pose(x, y, 0.0), 0.0, K
+    )
+
+
+@dataclass
+class Inst:
+    label: str
+    score: float
+    center_xy: tuple
+    cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 2), np.int64))
+
+
+@dataclass
+class Fr:
+    id: int
+    goal_xy: tuple
+    distance_m: float
+    description: str
+    cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 2), np.int64))
+
+
+class FakeMap:
+    def __init__(self, center):
+        self.center = center
+        self._labels = []
+        self.updates = 0
+        self.objects = {}  # label -> (from_update, score, center)
+
+    @property
+    def labels(self):
+        return list(self._labels)
+
+    def add_channel(self, label):
+        self._labels.append(label)
+
+    def update(self, observation, detections):
+        self.updates += 1
+        self.last_detections = list(detections)
+
+    def instances(self, label, threshold):
+        out = []
+        for lab, (since, score, c) in self.objects.items():
+            if lab == label and self.updates >= since and score >= threshold:
+                out.append(Inst(lab, score, c))
+        return out
+
+
+class FakePlanner:
+    def __init__(self):
+        self.goals = []
+        self.unreachable_xy = set()
+        self.stop_after = None
+
+    def reset(self):
+        self.goals.clear()
+
+    def act(self, vssm, observation, goal):
+        self.goals.append(goal)
+        kind, xy = goal
+        if kind == "point" and xy in self.unreachable_xy:
+            return type(
+                "R", (), {"action": Action.MOVE_FORWARD, "reached": False, "unreachable": True}
+            )()
+        obj_steps = sum(1 for g in self.goals if g[0] == "object")
+        if kind == "object" and self.stop_after is not None and obj_steps >= self.stop_after:
+            return type("R", (), {"action": Action.STOP, "reached": True, "unreachable": False})()
+        return type(
+            "R", (), {"action": Action.MOVE_FORWARD, "reached": False, "unreachable": False}
+        )()
+
+
+class FakeRoles:
+    def __init__(
+        self,
+        proposals=("bed",),
+        thought="beds are for lying",
+        discoveries=None,
+        reason_fallback=None,
+    ):
+        self.proposals = proposals
+        self.thought = thought
+        self.discoveries = discoveries or {}
+        self.reason_fallback = reason_fallback
+        self.reason_calls = []
+        self.discover_calls = []
+        self.detect_calls = []
+        self.reset_seeds = []
+        self.proposer = self
+        self.discoverer = self
+        self.perceiver = self
+        self.reasoner = self
+
+    def reset(self, seed=None):
+        self.reset_seeds.append(seed)
+
+    def snapshot(self):
+        return {"reason": {"calls": len(self.reason_calls), "prompt_tokens": 3}}
+
+    def propose(self, instruction):
+        return Proposal(tuple(TargetObject(p) for p in self.proposals), self.thought)
+
+    def discover(self, observation, instruction, known):
+        self.discover_calls.append(list(known))
+        new = self.discoveries.get(len(self.discover_calls), ((), ()))
+        return Discovery(new[0], tuple(TargetObject(p) for p in new[1]), "saw things")
+
+    def detect(self, observation, labels):
+        self.detect_calls.append(list(labels))
+        return [Detection(labels[0], 0.9, np.zeros((3, 4), bool))]
+
+    def score(self, goal, thought, descriptions):
+        self.reason_calls.append((goal, thought, list(descriptions)))
+        vals = tuple(0.9 if "bed" in d else 0.1 for d in descriptions)
+        return Scores(vals, "bed near bedroom", self.reason_fallback)
+
+
+def make(roles=None, frontiers=None, config=None, ablations=(), frontier_open=None):
+    roles = roles or FakeRoles()
+    planner = FakePlanner()
+    maps = []
+
+    def new_map(center):
+        m = FakeMap(center)
+        maps.append(m)
+        return m
+
+    fr_fn = frontiers or (
+        lambda vssm, pose: [Fr(0, (1.0, 0.0), 1.0, "This area contains nothing.")]
+    )
+    nav = NavParts(
+        new_map=new_map,
+        find_frontiers=fr_fn,
+        planner=planner,
+        point_goal=lambda f: ("point", tuple(f.goal_xy)),
+        object_goal=lambda inst: ("object", tuple(inst.center_xy)),
+        frontier_open=frontier_open,
+    )
+    agent = OpenFMNavAgent(
+        roles, config or AgentConfig(discover_frequency=0.0), nav=nav, ablations=ablations
+    )
+    return agent, roles, planner, maps
+
+
+def test_follows_the_agent_protocol_and_rejects_bad_input():
+    agent, *_ = make()
+    assert isinstance(agent, Agent)
+    with pytest.raises(ValueError, match="unknown ablation 'gpt4'"):
+        make(ablations=("gpt4",))
+    with pytest.raises(ValueError, match="non-empty"):
+        agent.reset("   ")
+    with pytest.raises(RuntimeError, match="before reset"):
+        make()[0].act(obs())
+
+
+def test_goes_to_a_proposed_object_on_the_map_and_stops_there():
+    agent, roles, planner, maps = make()
+    planner.stop_after = 3
+    agent.reset("I'm exhausted, I need to lie down")
+    # The prompt holds the proposal first, then the prior objects, without repeats.
+    actions = []
+    for t in range(30):
+        if t == 1:
+            maps[0].objects["bed"] = (5, 0.8, (2.0, 1.0))
+            maps[0].objects["couch"] = (1, 0.99, (0.5, 0.0))  # not proposed: ignored
+        a, info = agent.act(obs())
+        actions.append(a)
+        if a == Action.STOP:
+            break
+    assert roles.detect_calls[0][0] == "bed"
+    assert roles.detect_calls[0].count("bed") == 1 and "chair" in roles.detect_calls[0]
+    # The bed appears at the 5th map update (t=4); the planner stops at its 3rd object step.
+    assert actions[:4] == [Action.MOVE_FORWARD] * 4
+    assert len(actions) == 7 and actions[-1] == Action.STOP
+    assert info.mode == "object" and info.goal_label == "bed" and info.goal_xy == (2.0, 1.0)
+    assert planner.goals[-1] == ("object", (2.0, 1.0))
+    rec = agent.episode_record()
+    assert rec["goal_changes"][-1]["reason"] == "object_found"
+    assert rec["proposals"][0]["category"] == "bed"
+    assert rec["actions"][-1] == "STOP"
+    assert rec["usage"]["reason"]["calls"] == len(roles.reason_calls)
+
+
+def test_object_below_the_detection_threshold_is_not_a_goal():
+    agent, roles, planner, maps = make()
+    agent.reset("bed")
+    agent.act(obs())
+    maps[0].objects["bed"] = (0, 0.5, (2.0, 1.0))  # below 0.55
+    for _ in range(5):
+        _a, info = agent.act(obs())
+    assert info.mode == "frontier"
+
+
+def test_reasoner_every_delta_steps_and_skipped_when_descriptions_unchanged():
+    # Descriptions change at every step: the reasoner is called at t = 0, 20, 40.
+    def changing(vssm, pose):
+        n = vssm.updates
+        return [
+            Fr(0, (1.0, 0.0), 1.0, f"This area contains {n} towels."),
+            Fr(1, (0.0, 2.0), 2.0, "This area contains a bed."),
+        ]
+
+    agent, roles, *_ = make(frontiers=changing)
+    agent.reset("bed")
+    for _ in range(50):
+        agent.act(obs())
+    assert len(roles.reason_calls) == 3
+    rec = agent.episode_record()
+    assert [d["step"] for d in rec["decisions"]] == [0, 20, 40]
+    assert rec["calls"]["reason"] == 3 and rec["calls"]["reason_schedule"] == 3
+    # The frontier described with the goal object wins over the nearer one.
+    assert rec["decisions"][0]["frontiers"][rec["decisions"][0]["chosen"]]["goal_xy"] == [0.0, 2.0]
+    assert rec["decisions"][0]["frontiers"][1]["score"] == pytest.approx(0.9)
+    assert roles.reason_calls[0][1] == "beds are for lying"
+
+    # The same descriptions every time: one call, two reuses.
+    agent, roles, *_ = make()
+    agent.reset("bed")
+    for _ in range(50):
+        agent.act(obs())
+    assert len(roles.reason_calls) == 1
+    rec = agent.episode_record()
+    assert rec["calls"]["reason_skipped"] == 2
+    assert [d["how"] for d in rec["decisions"]] == ["reasoner", "reused", "reused"]
+
+
+def test_ties_go_to_the_nearest_frontier_and_scoring_ablation_never_calls_the_reasoner():
+    def two(vssm, pose):
+        return [
+            Fr(0, (0.0, 3.0), 3.0, "This area contains a bed."),
+            Fr(1, (1.0, 0.0), 1.0, "This area contains nothing."),
+        ]
+
+    agent, roles, planner, _ = make(frontiers=two, ablations=("scoring",))
+    agent.reset("bed")
+    agent.act(obs())
+    assert roles.reason_calls == []
+    assert planner.goals[-1] == ("point", (1.0, 0.0))  # nearest
+    assert agent.episode_record()["decisions"][0]["how"] == "nearest"
+
+
+def test_cot_ablation_passes_no_thought():
+    agent, roles, *_ = make(ablations=("cot",))
+    agent.reset("bed")
+    agent.act(obs())
+    assert roles.reason_calls[0][1] == ""
+
+
+def test_fallbacks_are_recorded_per_step_and_counted():
+    roles = FakeRoles(reason_fallback="unparsed")
+    agent, roles, *_ = make(roles=roles)
+    agent.reset("bed")
+    _a, info = agent.act(obs())
+    assert "reason:unparsed" in info.fallbacks
+    # No frontier at all: turn in place, recorded; stop after two full turns.
+    agent, *_ = make(frontiers=lambda v, p: [])
+    agent.reset("bed")
+    acts = []
+    for _ in range(30):
+        a, info = agent.act(obs())
+        acts.append(a)
+        if a == Action.STOP:
+            break
+    assert acts[0] == Action.TURN_LEFT
+    assert acts[-1] == Action.STOP and "no_frontier_stop" in info.fallbacks
+    rec = agent.episode_record()
+    assert rec["fallbacks"]["no_frontier_turn"] == 24
+    assert rec["fallbacks"]["no_frontier_stop"] == 1
+
+
+def test_unreachable_frontier_is_replaced_in_the_same_step():
+    def two(vssm, pose):
+        return [
+            Fr(0, (0.0, 3.0), 3.0, "This area contains a bed."),
+            Fr(1, (1.0, 0.0), 1.0, "This area contains nothing."),
+        ]
+
+    agent, roles, planner, _ = make(frontiers=two)
+    planner.unreachable_xy.add((0.0, 3.0))
+    agent.reset("bed")
+    a, info = agent.act(obs())
+    assert a == Action.MOVE_FORWARD
+    assert "frontier_unreachable" in info.fallbacks
+    assert planner.goals[-1] == ("point", (1.0, 0.0))
+    rec = agent.episode_record()
+    assert [g["reason"] for g in rec["goal_changes"]] == [
+        "start",
+        "frontier_unreachable",
+        "frontier_unreachable",
+    ]
+
+
+def test_explored_goal_frontier_triggers_an_early_replan():
+    state = {"open": True}
+    agent, roles, *_ = make(frontier_open=lambda vssm, f: state["open"])
+    agent.reset("bed")
+    for _ in range(5):
+        agent.act(obs())
+    state["open"] = False
+    agent.act(obs())
+    rec = agent.episode_record()
+    assert [d["step"] for d in rec["decisions"]] == [0, 5]
+    assert rec["decisions"][1]["reason"] == "frontier_explored"
+
+
+def test_discovery_with_sigma_is_seeded_and_extends_prompt_and_proposals():
+    roles = FakeRoles(discoveries={1: (("marble statue",), ("hammock",))})
+    agent, roles, _p, maps = make(roles=roles, config=AgentConfig(discover_frequency=1.0))
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    agent.act(obs())
+    assert "marble statue" in roles.detect_calls[1] and "hammock" in roles.detect_calls[1]
+    assert agent.proposal_labels() == ["bed", "hammock"]
+    maps[0].objects["hammock"] = (0, 0.9, (3.0, 3.0))
+    _a, info = agent.act(obs())
+    assert info.goal_label == "hammock"
+
+    def count(seed, ablations=()):
+        agent, roles, *_ = make(config=AgentConfig(discover_frequency=0.01), ablations=ablations)
+        agent.reset("bed", seed=seed)
+        for _ in range(500):
+            agent.act(obs())
+        return len(roles.discover_calls)
+
+    n = count(5)
+    assert n == count(5)  # same seed, same draws
+    assert 0 < n < 20  # about σ · 500 = 5
+    assert count(5, ablations=("discovery",)) == 0
+    draws = np.random.default_rng(5).random(500)
+    assert n == int((draws < 0.01).sum())
+
+
+def test_roles_are_reset_with_the_episode_seed():
+    agent, roles, *_ = make()
+    agent.reset("bed", seed=11)
+    assert roles.reset_seeds == [11]
+    assert math.isclose(agent.config.detection_threshold, 0.55)
