@@ -79,13 +79,28 @@ class SimConfig:
 
 @dataclass(frozen=True)
 class MapConfig:
-    """VSSM geometry."""
+    """VSSM geometry, depth projection and score fusion."""
 
     cell_m: float = field(default=0.05, metadata=bounds(0.005, 1.0))
     map_size_m: float = field(default=48.0, metadata=bounds(1.0, 1000.0))
     local_size_m: float = field(default=24.0, metadata=bounds(1.0, 1000.0))
     obstacle_min_height_m: float = field(default=0.25, metadata=bounds(0.0, 3.0))
     obstacle_above_camera_m: float = field(default=0.5, metadata=bounds(0.0, 3.0))
+    # Depth readings outside [min_depth_m, max_depth_m] are "no reading" (keep equal to sim.*).
+    min_depth_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
+    max_depth_m: float = field(default=5.0, metadata=bounds(0.1, 100.0))
+    # Every depth_stride-th pixel (rows and columns) is projected for geometry.
+    depth_stride: int = field(default=4, metadata=bounds(1, 64))
+    # Rays with depth beyond max_depth_m (or +inf) carve free space out to max range.
+    carve_beyond_range: bool = True
+    # Cells carved free again this many times lose a stale obstacle mark (0 disables clearing).
+    obstacle_clear_views: int = field(default=3, metadata=bounds(0, 1000))
+    # Score fusion: re-observed cells without a detection are multiplied by score_decay; a
+    # repeated detection s on a cell with score S gives max(s, S + (1 - S) * s * reinforce).
+    score_decay: float = field(default=0.6, metadata=bounds(0.0, 1.0))
+    score_reinforce: float = field(default=0.3, metadata=bounds(0.0, 1.0))
+    # Detection masks are eroded by this many pixels before projection (edge bleeding).
+    mask_erode_px: int = field(default=1, metadata=bounds(0, 50))
 
 
 @dataclass(frozen=True)
@@ -93,13 +108,40 @@ class ExplorationConfig:
     """Frontier extraction and description."""
 
     description_radius_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
+    min_frontier_cells: int = field(default=8, metadata=bounds(1, 100000))
+    # Frontier clusters longer than this are split into pieces of about this size.
+    max_frontier_m: float = field(default=3.0, metadata=bounds(0.1, 100.0))
+    # Geodesic distances to frontiers are computed on cells this many times coarser.
+    distance_downsample: int = field(default=4, metadata=bounds(1, 16))
+    score_threshold: float = field(default=0.55, metadata=bounds(0.0, 1.0))
 
 
 @dataclass(frozen=True)
 class PlannerConfig:
     """Fast-marching planner and discrete controller."""
 
-    stop_distance_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
+    # STOP when the agent centre is this close (euclidean) to the nearest cell of an object goal,
+    # the object is in sight and nothing occupied lies between (Habitat success: within 0.1 m of
+    # a navigable view point within 1.0 m of the object).
+    stop_distance_m: float = field(default=0.8, metadata=bounds(0.0, 10.0))
+    # A point goal (frontier) counts as reached within this distance.
+    point_reach_m: float = field(default=0.5, metadata=bounds(0.0, 10.0))
+    agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
+    forward_step_m: float = field(default=0.25, metadata=bounds(0.01, 5.0))
+    turn_deg: float = field(default=30.0, metadata=bounds(1.0, 180.0))
+    tilt_deg: float = field(default=30.0, metadata=bounds(1.0, 90.0))
+    # Fast marching runs on cells this many times coarser than the map (2: 10 cm).
+    plan_downsample: int = field(default=2, metadata=bounds(1, 16))
+    # Short-term waypoint: the lowest-distance cell within this radius of the agent.
+    waypoint_radius_m: float = field(default=0.5, metadata=bounds(0.05, 10.0))
+    # A MOVE_FORWARD whose pose moved less than this was a collision.
+    collision_move_m: float = field(default=0.05, metadata=bounds(0.0, 1.0))
+    # Give up on a goal (report unreachable) after this many steps without progress.
+    stuck_steps: int = field(default=25, metadata=bounds(1, 100000))
+    # LOOK_DOWN when the floor ahead is unexplored, at most once per this many steps.
+    look_cooldown_steps: int = field(default=15, metadata=bounds(0, 100000))
+    # Turn to face an object goal before STOP so that it is in sight.
+    face_object_on_stop: bool = True
 
 
 ROLE_BACKENDS = ("embedding", "openai", "oracle", "grounded_sam", "none")

@@ -1,1 +1,5 @@
-"""openfmnav.exploration."""
+"""Frontier extraction, clustering and descriptions on the VSSM."""
+
+from openfmnav.exploration.frontiers import Frontier, describe, find_frontiers, frontier_mask
+
+__all__ = ["Frontier", "describe", "find_frontiers", "frontier_mask"]

@@ -1,0 +1,649 @@
+"""Fast-marching planner and discrete controller.
+
+Each call to :meth:`Planner.act` does:
+
+1. **Collision check**: if the last action was MOVE_FORWARD and the pose moved less than
+   ``collision_move_m``, the cells just ahead of the agent are marked blocked in the VSSM (they
+   stay obstacles for every later plan).
+2. **Distance field**: fast marching (scikit-fmm) from the goal region over the traversible
+   map (obstacles inflated by the agent radius plus one cell, unexplored space counted as free)
+   on cells ``plan_downsample`` times coarser than the map, inside a crop around the explored
+   area, agent and goal. The field is **reused** while the goal and crop stay the same and no
+   newly blocked cell has a distance below the agent's own: such cells cannot lie on any
+   shortest path from the agent, so the reused field is exact where it matters.
+3. **Waypoint and action**: the lowest-distance cell within ``waypoint_radius_m``; turn towards
+   it or step forward. A forward step whose swept footprint touches a known obstacle or blocked
+   cell is never commanded.
+4. **Goal handling**: a point goal is reached within ``point_reach_m``; an object goal is reached
+   (STOP) when the agent is within ``stop_distance_m`` of the object's nearest cell, with a free
+   line of sight and the object inside the field of view (the planner turns to face it first).
+   A goal with no path, or with no progress for ``stuck_steps`` steps, is reported unreachable.
+5. **Camera tilt**: LOOK_DOWN when the floor ahead is unexplored (at most once per
+   ``look_cooldown_steps``), LOOK_UP back to level afterwards.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from openfmnav.config import PlannerConfig
+from openfmnav.mapping.vssm import VSSM, MapInstance
+from openfmnav.planning.fmm import (
+    block_reduce_all,
+    block_reduce_any,
+    geodesic_distance,
+    inflate,
+)
+from openfmnav.types import Action, Observation, Pose
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class PointGoal:
+    """Drive to a world point (a frontier's goal), reached within ``reach_m``.
+
+    Attributes
+    ----------
+    xy : tuple of float
+        World point, metres.
+    reach_m : float or None
+        Reach distance; None uses ``PlannerConfig.point_reach_m``.
+    """
+
+    xy: tuple[float, float]
+    reach_m: float | None = None
+
+    def __post_init__(self) -> None:
+        x, y = (float(v) for v in self.xy)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f"PointGoal.xy must be finite, got {self.xy!r}")
+        object.__setattr__(self, "xy", (x, y))
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectGoal:
+    """Drive to an object on the map and STOP next to it.
+
+    Attributes
+    ----------
+    label : str
+        The object's label (for records).
+    cells : np.ndarray
+        (N, 2) int ``(row, col)`` cells of the object in ``vssm.grid``.
+    stop_distance_m : float or None
+        None uses ``PlannerConfig.stop_distance_m``.
+    """
+
+    label: str
+    cells: np.ndarray
+    stop_distance_m: float | None = None
+
+    def __post_init__(self) -> None:
+        cells = np.asarray(self.cells, dtype=np.int64).reshape(-1, 2)
+        if cells.shape[0] == 0:
+            raise ValueError(f"ObjectGoal {self.label!r} needs at least one cell")
+        object.__setattr__(self, "cells", cells)
+
+    @classmethod
+    def from_instance(cls, inst: MapInstance) -> ObjectGoal:
+        return cls(inst.label, inst.cells)
+
+
+Goal = PointGoal | ObjectGoal
+
+
+@dataclass
+class PlanResult:
+    """What the planner decided at one step.
+
+    Attributes
+    ----------
+    action : Action
+        The discrete action to take (always valid; STOP only for a reached object goal).
+    reached : bool
+        The goal is reached (point goal: within reach, pick a new one; object goal: STOP).
+    unreachable : bool
+        No path to the goal, or no progress for ``stuck_steps``: pick another goal.
+    waypoint_xy : tuple of float or None
+        Short-term waypoint, world frame.
+    distance_m : float
+        Geodesic distance from the agent to the goal region (``inf`` if none).
+    collision : bool
+        The last MOVE_FORWARD was blocked.
+    replanned : bool
+        The distance field was recomputed this step.
+    reason : str
+        Short explanation (``"forward"``, ``"turn to waypoint"``, ``"no path"``, ...).
+    """
+
+    action: Action
+    reached: bool = False
+    unreachable: bool = False
+    waypoint_xy: tuple[float, float] | None = None
+    distance_m: float = math.inf
+    collision: bool = False
+    replanned: bool = False
+    reason: str = ""
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass
+class _Field:
+    key: object
+    box: tuple[int, int, int, int]
+    k: int
+    trav: np.ndarray  # coarse traversible used
+    dist: np.ndarray  # coarse distance, metres
+    sources: np.ndarray  # fine sources (crop)
+    forced: bool
+
+
+class Planner:
+    """FMM planner and discrete controller; one instance per episode (call :meth:`reset`).
+
+    Parameters
+    ----------
+    config : PlannerConfig, optional
+    hfov_deg : float
+        Camera field of view, used to check an object is in sight before STOP (the
+        observation's intrinsics override it when given).
+    """
+
+    def __init__(self, config: PlannerConfig | None = None, hfov_deg: float = 79.0):
+        self.config = config or PlannerConfig()
+        self.hfov_deg = float(hfov_deg)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything about the previous episode."""
+        self._field: _Field | None = None
+        self._last_pose: Pose | None = None
+        self._last_action: Action | None = None
+        self._last_turn: Action | None = None
+        self._current: object = None
+        self._best_dist = math.inf
+        self._since_progress = 0
+        self._avoid: list[tuple[float, float, float]] = []  # (x, y, radius) planner-local
+        self._bad_sources: list[tuple[float, float]] = []
+        self._last_look_step = -(10**9)
+        self._step = 0
+        self._collisions = 0
+        self._consecutive_collisions = 0
+        self.n_replans = 0
+
+    # ------------------------------------------------------------------ helpers
+    @staticmethod
+    def _identity(goal: Goal) -> object:
+        """Which goal this is, for progress bookkeeping (an object keeps its identity while
+        its cells grow)."""
+        if isinstance(goal, PointGoal):
+            return ("point", round(goal.xy[0] / 0.25), round(goal.xy[1] / 0.25))
+        c = goal.cells.mean(axis=0)
+        return ("object", goal.label, round(c[0] / 20.0), round(c[1] / 20.0))
+
+    @staticmethod
+    def _field_key(goal: Goal) -> object:
+        """When this changes, the distance field is recomputed."""
+        if isinstance(goal, PointGoal):
+            return ("point", round(goal.xy[0], 2), round(goal.xy[1], 2), goal.reach_m)
+        c = goal.cells
+        return ("object", goal.label, c.shape[0], int(c[:, 0].sum()), int(c[:, 1].sum()))
+
+    def _detect_collision(self, vssm: VSSM, pose: Pose) -> bool:
+        cfg = self.config
+        if self._last_action is not Action.MOVE_FORWARD or self._last_pose is None:
+            return False
+        lp = self._last_pose
+        moved = math.hypot(pose.x_m - lp.x_m, pose.y_m - lp.y_m)
+        if moved >= cfg.collision_move_m:
+            return False
+        # Mark a short strip of cells just ahead of the body as blocked.
+        r = cfg.agent_radius_m
+        cell = vssm.grid.cell_m
+        ahead = np.arange(r + cell * 0.5, r + cfg.forward_step_m * 0.6 + 1e-9, cell * 0.5)
+        side = np.arange(-r * 0.9, r * 0.9 + 1e-9, cell * 0.5)
+        a, s = np.meshgrid(ahead, side, indexing="ij")
+        cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        xs = pose.x_m + a * cy - s * sy
+        ys = pose.y_m + a * sy + s * cy
+        vssm.mark_blocked(xs.ravel(), ys.ravel())
+        return True
+
+    def _forward_blocked(self, vssm: VSSM, pose: Pose) -> bool:
+        """Would a forward step bring the body onto a known obstacle or blocked cell?"""
+        cfg = self.config
+        grid = vssm.grid
+        cell = grid.cell_m
+        cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        reach = cfg.forward_step_m
+        r_obs = max(cell, cfg.agent_radius_m - cell)  # occupied cells: body overlap
+        r_blk = cfg.agent_radius_m + 0.5 * cell  # collision evidence: full radius
+        n = int(math.ceil((reach + r_blk) / cell)) + 2
+        ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
+        r0, r1 = max(0, ar - n), min(grid.rows, ar + n + 1)
+        c0, c1 = max(0, ac - n), min(grid.cols, ac + n + 1)
+        if r0 >= r1 or c0 >= c1:
+            return False
+        xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+        occ = vssm.occupied[r0:r1, c0:c1]
+        blk = vssm.blocked[r0:r1, c0:c1]
+        for t in (0.5, 1.0):
+            px, py = pose.x_m + t * reach * cy, pose.y_m + t * reach * sy
+            d2 = (xs - px) ** 2 + (ys - py) ** 2
+            # Only cells ahead of the current body matter (an obstacle touching the body
+            # from behind must not freeze the agent).
+            ahead = (xs - pose.x_m) * cy + (ys - pose.y_m) * sy > 0
+            if (blk & (d2 <= r_blk**2) & ahead).any():
+                return True
+            if (occ & (d2 <= r_obs**2) & ahead).any():
+                return True
+        for ax, ay, rad in self._avoid:
+            if math.hypot(pose.x_m + reach * cy - ax, pose.y_m + reach * sy - ay) < rad:
+                return True
+        return False
+
+    def _crop(self, vssm: VSSM, pose: Pose, goal_cells: np.ndarray, margin_m: float) -> tuple:
+        grid = vssm.grid
+        pad = int(math.ceil(margin_m / grid.cell_m))
+        ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
+        rows = [ar, int(goal_cells[:, 0].min()), int(goal_cells[:, 0].max())]
+        cols = [ac, int(goal_cells[:, 1].min()), int(goal_cells[:, 1].max())]
+        eb = vssm.explored_box
+        if eb is not None:
+            rows += [eb[0], eb[1] - 1]
+            cols += [eb[2], eb[3] - 1]
+        r0 = max(0, min(rows) - pad)
+        r1 = min(grid.rows, max(rows) + pad + 1)
+        c0 = max(0, min(cols) - pad)
+        c1 = min(grid.cols, max(cols) + pad + 1)
+        k = self.config.plan_downsample
+        # Align the crop to the coarse blocks so coarse cells stay put when it grows.
+        r0 -= r0 % k
+        c0 -= c0 % k
+        return (r0, r1, c0, c1)
+
+    def _goal_cells(self, vssm: VSSM, goal: Goal) -> np.ndarray:
+        if isinstance(goal, ObjectGoal):
+            return goal.cells
+        r, c = vssm.grid.point_to_cell(*goal.xy)
+        return np.array([[r, c]], np.int64)
+
+    def _traversible(self, vssm: VSSM, box: tuple[int, int, int, int]) -> np.ndarray:
+        r0, r1, c0, c1 = box
+        cell = vssm.grid.cell_m
+        obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+        trav = ~inflate(obs, self.config.agent_radius_m + cell, cell)
+        if self._avoid:
+            xs, ys = vssm.grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+            for ax, ay, rad in self._avoid:
+                trav &= (xs - ax) ** 2 + (ys - ay) ** 2 > rad**2
+        return trav
+
+    def _sources(
+        self, vssm: VSSM, goal: Goal, box: tuple[int, int, int, int], trav: np.ndarray
+    ) -> tuple[np.ndarray, bool]:
+        r0, r1, c0, c1 = box
+        grid = vssm.grid
+        shape = (r1 - r0, c1 - c0)
+        cell = grid.cell_m
+        target = np.zeros(shape, np.uint8)
+        if isinstance(goal, ObjectGoal):
+            rr = goal.cells[:, 0] - r0
+            cc = goal.cells[:, 1] - c0
+            ok = (rr >= 0) & (rr < shape[0]) & (cc >= 0) & (cc < shape[1])
+            target[rr[ok], cc[ok]] = 1
+            stop = goal.stop_distance_m or self.config.stop_distance_m
+            radius = max(cell, stop - 0.15)
+        else:
+            r, c = grid.point_to_cell(*goal.xy)
+            if 0 <= r - r0 < shape[0] and 0 <= c - c0 < shape[1]:
+                target[r - r0, c - c0] = 1
+            radius = max(cell, goal.reach_m or self.config.point_reach_m) * 0.8
+        if not target.any():
+            return target.astype(bool), False
+        dt = cv2.distanceTransform(1 - target, cv2.DIST_L2, 5) * cell
+        region = dt <= radius
+        if self._bad_sources:
+            xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+            for bx, by in self._bad_sources:
+                region &= (xs - bx) ** 2 + (ys - by) ** 2 > 0.6**2
+        src = region & trav
+        if src.any():
+            return src, False
+        return region, True
+
+    def _agent_dist(self, f: _Field, vssm: VSSM, pose: Pose) -> tuple[float, int, int]:
+        r0, _, c0, _ = f.box
+        ar, ac = vssm.grid.point_to_cell(pose.x_m, pose.y_m)
+        cr, cc = (ar - r0) // f.k, (ac - c0) // f.k
+        R, C = f.dist.shape
+        if not (0 <= cr < R and 0 <= cc < C):
+            return math.inf, cr, cc
+        d = f.dist[cr, cc]
+        if math.isfinite(d):
+            return float(d), cr, cc
+        # The agent may stand in an inflated cell (close to a wall): use the best neighbour.
+        win = f.dist[max(0, cr - 2) : cr + 3, max(0, cc - 2) : cc + 3]
+        return float(win.min()) + f.k * vssm.grid.cell_m, cr, cc
+
+    def _compute_field(
+        self, vssm: VSSM, pose: Pose, goal: Goal, key: object, box: tuple[int, int, int, int]
+    ) -> _Field:
+        k = self.config.plan_downsample
+        trav_f = self._traversible(vssm, box)
+        src_f, forced = self._sources(vssm, goal, box, trav_f)
+        # The agent's own footprint is traversible (it is standing there).
+        r0, r1, c0, c1 = box
+        ar, ac = vssm.grid.point_to_cell(pose.x_m, pose.y_m)
+        trav_plan = trav_f.copy()
+        n = int(math.ceil(self.config.agent_radius_m / vssm.grid.cell_m))
+        ra, rb = max(0, ar - r0 - n), max(0, ar - r0 + n + 1)
+        ca, cb = max(0, ac - c0 - n), max(0, ac - c0 + n + 1)
+        trav_plan[ra:rb, ca:cb] = True
+        coarse = block_reduce_all(trav_plan, k)
+        src_c = block_reduce_any(src_f, k)
+        dist = geodesic_distance(coarse, src_c, vssm.grid.cell_m * k)
+        self.n_replans += 1
+        return _Field(key, box, k, block_reduce_all(trav_f, k), dist, src_f, forced)
+
+    def _needs_replan(self, vssm: VSSM, pose: Pose, key: object, goal_cells: np.ndarray) -> bool:
+        f = self._field
+        if f is None or f.key != key:
+            return True
+        grid = vssm.grid
+        r0, r1, c0, c1 = f.box
+        ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
+        m = int(round(0.5 / grid.cell_m))
+        if not (r0 + m <= ar < r1 - m and c0 + m <= ac < c1 - m):
+            return True
+        eb = vssm.explored_box
+        if eb is not None and (eb[0] < r0 or eb[1] > r1 or eb[2] < c0 or eb[3] > c1):
+            return True
+        d_agent, _, _ = self._agent_dist(f, vssm, pose)
+        if not math.isfinite(d_agent):
+            return True
+        trav_now = block_reduce_all(self._traversible(vssm, f.box), f.k)
+        newly = f.trav & ~trav_now
+        if not newly.any():
+            return False
+        # Cells with distance above the agent's cannot be on its shortest path.
+        d_new = f.dist[newly]
+        return bool((d_new <= d_agent + 2 * f.k * grid.cell_m).any())
+
+    def _waypoint(self, f: _Field, vssm: VSSM, pose: Pose) -> tuple[float, float] | None:
+        cr_cc = self._agent_dist(f, vssm, pose)
+        _, cr, cc = cr_cc
+        k = f.k
+        cell_c = vssm.grid.cell_m * k
+        n = max(1, int(round(self.config.waypoint_radius_m / cell_c)))
+        R, C = f.dist.shape
+        a0, a1 = max(0, cr - n), min(R, cr + n + 1)
+        b0, b1 = max(0, cc - n), min(C, cc + n + 1)
+        if a0 >= a1 or b0 >= b1:
+            return None
+        win = f.dist[a0:a1, b0:b1]
+        ii, jj = np.mgrid[a0:a1, b0:b1]
+        d_lin = np.hypot(ii - cr, jj - cc)
+        cand = np.where(d_lin <= n + 0.5, win, np.inf)
+        # Prefer far-reaching waypoints on ties (smoother heading).
+        score = cand - 1e-3 * d_lin
+        idx = np.unravel_index(int(np.argmin(score)), score.shape)
+        if not math.isfinite(cand[idx]):
+            return None
+        wr = a0 + idx[0]
+        wc = b0 + idx[1]
+        if wr == cr and wc == cc:
+            return None
+        r0, _, c0, _ = f.box
+        # Centre of the coarse cell in fine-cell coordinates.
+        x, y = vssm.grid.cell_to_world(r0 + wr * k + (k - 1) / 2, c0 + wc * k + (k - 1) / 2)
+        return float(x), float(y)
+
+    def _line_of_sight(self, vssm: VSSM, pose: Pose, goal: ObjectGoal) -> tuple[bool, float, int]:
+        """(clear, euclidean distance to the nearest object cell, index of that cell)."""
+        grid = vssm.grid
+        x, y = grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
+        d = np.hypot(x - pose.x_m, y - pose.y_m)
+        j = int(np.argmin(d))
+        dist = float(d[j])
+        n = max(2, int(dist / (grid.cell_m * 0.5)))
+        t = np.linspace(0.0, 1.0, n)
+        px = pose.x_m + t * (x[j] - pose.x_m)
+        py = pose.y_m + t * (y[j] - pose.y_m)
+        rr, cc = grid.world_to_cell(px, py)
+        inside = grid.contains(rr, cc)
+        rr, cc = rr[inside], cc[inside]
+        obj = np.zeros(len(rr), bool)
+        cellset = {(int(a), int(b)) for a, b in goal.cells}
+        for i, (a, b) in enumerate(zip(rr, cc, strict=True)):
+            obj[i] = (int(a), int(b)) in cellset
+        # Ignore the last 0.2 m before the object (its own surface and noise).
+        along = t[inside] * dist
+        consider = (along < dist - 0.2) & ~obj
+        blocked = (vssm.occupied[rr, cc] | vssm.blocked[rr, cc]) & consider
+        return (not bool(blocked.any())), dist, j
+
+    def _turn_towards(self, angle: float) -> Action:
+        want = Action.TURN_LEFT if angle > 0 else Action.TURN_RIGHT
+        # Do not flip direction right after a turn the other way (no oscillation).
+        if (
+            self._last_turn is not None
+            and self._last_action in (Action.TURN_LEFT, Action.TURN_RIGHT)
+            and want != self._last_turn
+            and abs(angle) < math.radians(150)
+        ):
+            want = self._last_turn
+        return want
+
+    def _tilt_action(self, vssm: VSSM, obs: Observation) -> Action | None:
+        cfg = self.config
+        tilt = obs.tilt_rad
+        half = math.radians(cfg.tilt_deg) * 0.5
+        if tilt > half:
+            return Action.LOOK_DOWN
+        pose = obs.pose
+        grid = vssm.grid
+        cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        ahead_ok = True
+        for dist in (0.5, 1.0):
+            r, c = grid.point_to_cell(pose.x_m + dist * cy, pose.y_m + dist * sy)
+            if grid.contains(r, c) and not vssm.explored[r, c]:
+                ahead_ok = False
+        if tilt < -half:
+            return Action.LOOK_UP if ahead_ok or self._step - self._last_look_step > 2 else None
+        if not ahead_ok and self._step - self._last_look_step >= cfg.look_cooldown_steps:
+            self._last_look_step = self._step
+            return Action.LOOK_DOWN
+        return None
+
+    # ------------------------------------------------------------------ main
+    def act(self, vssm: VSSM, observation: Observation, goal: Goal | None) -> PlanResult:
+        """Choose the next action towards ``goal``.
+
+        Parameters
+        ----------
+        vssm : VSSM
+            The map, already updated with ``observation``; collision evidence is written to it.
+        observation : Observation
+            The current frame (pose, tilt, intrinsics).
+        goal : PointGoal, ObjectGoal or None
+            None: no goal (the planner turns in place).
+
+        Returns
+        -------
+        PlanResult
+        """
+        pose = observation.pose
+        for name in ("x_m", "y_m", "yaw_rad"):
+            v = getattr(pose, name)
+            if not math.isfinite(float(v)):
+                raise ValueError(f"pose.{name} must be finite, got {v!r}")
+        hfov = observation.intrinsics.hfov_deg if observation.intrinsics else self.hfov_deg
+        collision = self._detect_collision(vssm, pose)
+        if collision:
+            self._collisions += 1
+            self._consecutive_collisions += 1
+        elif self._last_action is Action.MOVE_FORWARD:
+            self._consecutive_collisions = 0
+        res = self._decide(vssm, observation, goal, hfov)
+        res.collision = collision
+        self._step += 1
+        self._last_pose = pose
+        self._last_action = res.action
+        if res.action in (Action.TURN_LEFT, Action.TURN_RIGHT):
+            self._last_turn = res.action
+        elif res.action is Action.MOVE_FORWARD:
+            self._last_turn = None
+        return res
+
+    def _decide(
+        self, vssm: VSSM, obs: Observation, goal: Goal | None, hfov_deg: float
+    ) -> PlanResult:
+        cfg = self.config
+        pose = obs.pose
+        if goal is None:
+            return PlanResult(Action.TURN_LEFT, reason="no goal")
+        ident = self._identity(goal)
+        if ident != self._current:
+            self._new_goal(ident)
+        key = self._field_key(goal)
+        goal_cells = self._goal_cells(vssm, goal)
+
+        # Object goal: STOP when close, in sight and facing it.
+        if isinstance(goal, ObjectGoal):
+            stop = goal.stop_distance_m or cfg.stop_distance_m
+            clear, dist, j = self._line_of_sight(vssm, pose, goal)
+            if dist <= stop and clear:
+                gx, gy = vssm.grid.cell_to_world(goal.cells[j, 0], goal.cells[j, 1])
+                bearing = _wrap(math.atan2(gy - pose.y_m, gx - pose.x_m) - pose.yaw_rad)
+                limit = math.radians(max(5.0, hfov_deg / 2 - 10.0))
+                if cfg.face_object_on_stop and abs(bearing) > limit:
+                    return PlanResult(
+                        self._turn_towards(bearing), distance_m=0.0, reason="face object"
+                    )
+                tilt = obs.tilt_rad
+                if tilt > math.radians(cfg.tilt_deg) * 0.5:
+                    return PlanResult(Action.LOOK_DOWN, distance_m=0.0, reason="level camera")
+                return PlanResult(Action.STOP, reached=True, distance_m=0.0, reason="at object")
+        else:
+            d = math.hypot(goal.xy[0] - pose.x_m, goal.xy[1] - pose.y_m)
+            if d <= (goal.reach_m or cfg.point_reach_m):
+                return PlanResult(Action.TURN_LEFT, reached=True, distance_m=d, reason="at point")
+
+        tilt_act = self._tilt_action(vssm, obs)
+        if tilt_act is not None:
+            return PlanResult(tilt_act, reason="tilt")
+
+        replanned = False
+        if self._needs_replan(vssm, pose, key, goal_cells):
+            box = self._crop(vssm, pose, goal_cells, margin_m=2.0)
+            self._field = self._compute_field(vssm, pose, goal, key, box)
+            replanned = True
+        f = self._field
+        assert f is not None
+        d_agent, _, _ = self._agent_dist(f, vssm, pose)
+        if not math.isfinite(d_agent):
+            return PlanResult(
+                Action.TURN_LEFT, unreachable=True, replanned=replanned, reason="no path"
+            )
+        # Progress bookkeeping: give up on goals we do not get closer to.
+        if d_agent < self._best_dist - 0.2:
+            self._best_dist = d_agent
+            self._since_progress = 0
+        else:
+            self._since_progress += 1
+        if self._since_progress > cfg.stuck_steps:
+            return PlanResult(
+                Action.TURN_LEFT,
+                unreachable=True,
+                distance_m=d_agent,
+                replanned=replanned,
+                reason="no progress",
+            )
+        if d_agent <= 1e-9:
+            # Inside the goal region but the goal test above did not pass (object behind a
+            # wall or out of the stop radius): exclude this part of the region and replan.
+            if isinstance(goal, ObjectGoal):
+                self._bad_sources.append((pose.x_m, pose.y_m))
+                self._field = None
+                return PlanResult(
+                    Action.TURN_LEFT,
+                    distance_m=d_agent,
+                    replanned=replanned,
+                    reason="goal region without sight",
+                )
+            return PlanResult(
+                Action.TURN_LEFT, reached=True, distance_m=d_agent, reason="in goal region"
+            )
+        wp = self._waypoint(f, vssm, pose)
+        if wp is None:
+            return PlanResult(
+                Action.TURN_LEFT,
+                unreachable=True,
+                distance_m=d_agent,
+                replanned=replanned,
+                reason="no waypoint",
+            )
+        angle = _wrap(math.atan2(wp[1] - pose.y_m, wp[0] - pose.x_m) - pose.yaw_rad)
+        half_turn = math.radians(cfg.turn_deg) / 2.0
+        if abs(angle) <= half_turn + 1e-6:
+            if not self._forward_blocked(vssm, pose):
+                return PlanResult(
+                    Action.MOVE_FORWARD,
+                    waypoint_xy=wp,
+                    distance_m=d_agent,
+                    replanned=replanned,
+                    reason="forward",
+                )
+            # The plan goes straight ahead into a known obstacle: keep the planner away from
+            # that spot and turn towards the freer side.
+            cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+            self._avoid.append(
+                (pose.x_m + cfg.forward_step_m * cy, pose.y_m + cfg.forward_step_m * sy, 0.1)
+            )
+            self._field = None
+            side = angle if abs(angle) > 1e-3 else self._free_side(vssm, pose)
+            return PlanResult(
+                self._turn_towards(side),
+                waypoint_xy=wp,
+                distance_m=d_agent,
+                replanned=replanned,
+                reason="forward blocked",
+            )
+        return PlanResult(
+            self._turn_towards(angle),
+            waypoint_xy=wp,
+            distance_m=d_agent,
+            replanned=replanned,
+            reason="turn to waypoint",
+        )
+
+    def _free_side(self, vssm: VSSM, pose: Pose) -> float:
+        """+1 if the left side has fewer obstacles within 1 m, else -1."""
+        grid = vssm.grid
+        score = []
+        for sgn in (1.0, -1.0):
+            a = pose.yaw_rad + sgn * math.radians(60)
+            pts = np.linspace(0.3, 1.0, 8)
+            rr, cc = grid.world_to_cell(pose.x_m + pts * math.cos(a), pose.y_m + pts * math.sin(a))
+            ok = grid.contains(rr, cc)
+            score.append(int(vssm.obstacles[rr[ok], cc[ok]].sum()))
+        return 1.0 if score[0] <= score[1] else -1.0
+
+    def _new_goal(self, ident: object) -> None:
+        self._current = ident
+        self._best_dist = math.inf
+        self._since_progress = 0
+        self._bad_sources = []
+        self._avoid = []
+        self._field = None
