@@ -1,0 +1,182 @@
+"""Simulator oracle for the vision roles: ground-truth instance masks as detections.
+
+:class:`OraclePerceiver` (PerceptVLM) answers each requested label with the masks of the visible
+instances whose category matches it, through the vocabulary's synonyms (``"sofa"`` finds couches,
+``"television"`` finds TVs). An attribute phrase such as ``"red chair"`` finds red chairs at a
+high score; chairs of another colour come back at a low score below the detection threshold,
+as a real open-set detector would give them. Seeded knobs add the errors of a real detector:
+misses, false positives (another visible object's mask under the requested label) and score
+noise. :class:`OracleSeer` is the seeing half of DiscoverVLM: the categories in view.
+
+Both read ``observation.semantic``; an observation without it raises ``ValueError``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from openfmnav.config import RoleConfig
+from openfmnav.foundation.roles import Usage
+from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
+from openfmnav.types import Detection, ObjectLabel, Observation, SemanticFrame
+
+#: Score of a visible instance that matches a label (before noise).
+MATCH_SCORE = 0.9
+#: Score of an instance of the right category whose attributes differ from the label's.
+ATTRIBUTE_MISMATCH_SCORE = 0.3
+#: Range of scores given to false positives.
+FALSE_POSITIVE_SCORES = (0.55, 0.8)
+
+
+def _semantic(observation: Observation) -> SemanticFrame:
+    if observation.semantic is None:
+        raise ValueError(
+            "the oracle backend needs observation.semantic (ground-truth instances from a "
+            "simulator); use the grounded_sam or openai backend on real images"
+        )
+    return observation.semantic
+
+
+def visible_instances(frame: SemanticFrame, min_pixels: int) -> list[tuple[int, int]]:
+    """(instance id, pixel count) of instances with at least ``min_pixels`` pixels, id order."""
+    ids = np.asarray(frame.instance_ids)
+    flat = ids[ids >= 0].ravel()
+    if flat.size == 0:
+        return []
+    uniq, counts = np.unique(flat, return_counts=True)
+    return [
+        (int(i), int(n))
+        for i, n in zip(uniq, counts, strict=True)
+        if n >= min_pixels and int(i) in frame.objects
+    ]
+
+
+def _box(mask: np.ndarray) -> tuple[float, float, float, float]:
+    rows = np.flatnonzero(mask.any(axis=1))
+    cols = np.flatnonzero(mask.any(axis=0))
+    return (float(cols[0]), float(rows[0]), float(cols[-1] + 1), float(rows[-1] + 1))
+
+
+def attributes_match(wanted: ObjectLabel, have: ObjectLabel) -> bool:
+    """True when every attribute of ``wanted`` has the same value in ``have`` (gray == grey)."""
+    for key, value in wanted.attributes.items():
+        got = have.attributes.get(key)
+        if got is None or normalize(got).replace("grey", "gray") != normalize(value).replace(
+            "grey", "gray"
+        ):
+            return False
+    return True
+
+
+class OraclePerceiver:
+    """PerceptVLM from simulator ground truth, with seeded detector errors.
+
+    Parameters
+    ----------
+    config : RoleConfig
+        Uses ``miss_rate``, ``false_positive_rate``, ``score_noise``, ``seed``, ``min_pixels``.
+    usage : Usage
+        The role's usage record (``calls`` per :meth:`detect`).
+    """
+
+    def __init__(
+        self,
+        config: RoleConfig | None = None,
+        usage: Usage | None = None,
+        *,
+        vocabulary: Vocabulary | None = None,
+    ) -> None:
+        self.config = config or RoleConfig(backend="oracle")
+        self.usage = usage if usage is not None else Usage()
+        self.vocab = vocabulary or load_vocabulary()
+        self.rng = np.random.default_rng(self.config.seed)
+        self._canon: dict[str, str] = {}
+
+    def reset(self, seed: int | None = None) -> None:
+        """Restart the error generator (from ``seed``, else from ``config.seed``)."""
+        self.rng = np.random.default_rng(self.config.seed if seed is None else seed)
+
+    def _category(self, name: str) -> str:
+        c = self._canon.get(name)
+        if c is None:
+            c = self._canon[name] = self.vocab.canonical(name)
+        return c
+
+    def _noisy(self, score: float) -> float:
+        if self.config.score_noise > 0:
+            score += float(self.rng.normal(0.0, self.config.score_noise))
+        return float(np.clip(score, 0.0, 1.0))
+
+    def detect(self, observation: Observation, labels: Sequence[str]) -> list[Detection]:
+        """Detections of ``labels`` in ``observation`` (one per matching visible instance).
+
+        Returns
+        -------
+        list of Detection
+            ``label`` is the requested label text as given; ``mask`` (H, W) bool.
+        """
+        frame = _semantic(observation)
+        self.usage.calls += 1
+        ids = np.asarray(frame.instance_ids)
+        visible = visible_instances(frame, self.config.min_pixels)
+        wanted: list[tuple[str, ObjectLabel]] = []
+        for label in dict.fromkeys(labels):
+            try:
+                wanted.append((label, parse_label(label, self.vocab)))
+            except ValueError:
+                continue
+        out: list[Detection] = []
+        for text, want in wanted:
+            matched: set[int] = set()
+            for inst, _n in visible:
+                have = frame.objects[inst]
+                if self._category(have.category) != want.category:
+                    continue
+                matched.add(inst)
+                score = MATCH_SCORE if attributes_match(want, have) else ATTRIBUTE_MISMATCH_SCORE
+                if self.config.miss_rate > 0 and self.rng.random() < self.config.miss_rate:
+                    continue
+                mask = ids == inst
+                out.append(Detection(text, self._noisy(score), mask, _box(mask)))
+            if self.config.false_positive_rate > 0 and self.rng.random() < (
+                self.config.false_positive_rate
+            ):
+                others = [i for i, _n in visible if i not in matched]
+                if others:
+                    inst = int(others[int(self.rng.integers(len(others)))])
+                    mask = ids == inst
+                    lo, hi = FALSE_POSITIVE_SCORES
+                    score = float(self.rng.uniform(lo, hi))
+                    out.append(Detection(text, self._noisy(score), mask, _box(mask)))
+        return out
+
+
+class OracleSeer:
+    """Seeing half of DiscoverVLM: the object categories in view (misses apply)."""
+
+    def __init__(
+        self,
+        config: RoleConfig | None = None,
+        *,
+        vocabulary: Vocabulary | None = None,
+    ) -> None:
+        self.config = config or RoleConfig(backend="oracle")
+        self.vocab = vocabulary or load_vocabulary()
+        self.rng = np.random.default_rng(self.config.seed + 1)
+
+    def reset(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng((self.config.seed if seed is None else seed) + 1)
+
+    def see(self, observation: Observation) -> list[str]:
+        """Canonical category names of the visible instances, largest first, no repeats."""
+        frame = _semantic(observation)
+        visible = visible_instances(frame, self.config.min_pixels)
+        visible.sort(key=lambda item: -item[1])
+        out: dict[str, None] = {}
+        for inst, _n in visible:
+            if self.config.miss_rate > 0 and self.rng.random() < self.config.miss_rate:
+                continue
+            out.setdefault(self.vocab.canonical(frame.objects[inst].category), None)
+        return list(out)

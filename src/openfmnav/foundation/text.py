@@ -1,0 +1,65 @@
+"""Checking instructions and reading frontier descriptions."""
+
+from __future__ import annotations
+
+import logging
+import re
+
+from openfmnav.foundation.vocabulary import normalize
+
+log = logging.getLogger(__name__)
+
+_DESCRIPTION = re.compile(r"^\s*this area contains\s+(.*?)\s*\.?\s*$", re.IGNORECASE | re.DOTALL)
+_NOTHING = {"", "nothing", "no objects", "nothing known", "unknown objects", "nothing yet"}
+
+
+def clean_instruction(instruction: object, max_chars: int = 2000) -> str:
+    """Validate a user instruction and bound its length.
+
+    Parameters
+    ----------
+    instruction : str
+        Free-form text from the user.
+    max_chars : int
+        Longer instructions are cut to this many characters (a warning is logged).
+
+    Returns
+    -------
+    str
+        The instruction with surrounding whitespace removed and inner runs of whitespace kept.
+
+    Raises
+    ------
+    ValueError
+        If ``instruction`` is not a string or is empty or only whitespace.
+    """
+    if not isinstance(instruction, str):
+        raise ValueError(f"instruction must be a string, got {type(instruction).__name__}")
+    text = instruction.strip()
+    if not text:
+        raise ValueError(f"instruction is empty or only whitespace: {instruction[:40]!r}")
+    if len(text) > max_chars:
+        log.warning("instruction of %d characters truncated to the first %d", len(text), max_chars)
+        text = text[:max_chars].rstrip()
+    return text
+
+
+def parse_description(description: str) -> list[str] | None:
+    """Object names in a frontier description ``"This area contains A, B and C."``.
+
+    Returns
+    -------
+    list of str or None
+        The names, normalized, in order (``[]`` for ``"This area contains nothing."``);
+        None if ``description`` does not follow the template.
+    """
+    m = _DESCRIPTION.match(str(description))
+    if m is None:
+        return None
+    body = m.group(1)
+    parts = re.split(r",\s*|\s+and\s+", body)
+    names = [normalize(re.sub(r"^(?:a|an|the|some)\s+", "", p.strip(), flags=re.I)) for p in parts]
+    names = [n for n in names if n]
+    if len(names) == 1 and names[0] in _NOTHING:
+        return []
+    return names

@@ -1,0 +1,205 @@
+"""Household vocabulary: object names, synonyms, rooms and uses, and phrase parsing.
+
+The vocabulary is package data (``foundation/data/vocabulary.json``). It serves three jobs:
+
+* canonical names: ``"sofa"`` → ``"couch"``, ``"television"`` → ``"tv"``, so that the oracle and
+  the map agree on one channel per category;
+* label parsing: ``"red chair"`` → ``ObjectLabel("chair", {"color": "red"})``;
+* text for the offline embedding backends: each entry is embedded as a short sentence that names
+  its rooms and uses, which carries the commonsense the embedding proposer and reasoner rank by.
+
+Nothing here imports the simulator.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+
+from openfmnav.types import ObjectLabel, TargetObject
+
+# Attribute words a proposal may carry, by attribute kind. Kept small and explicit: the oracle
+# compares these against the simulator's ObjectLabel.attributes.
+ATTRIBUTE_WORDS: Mapping[str, tuple[str, ...]] = {
+    "color": (
+        "red",
+        "green",
+        "blue",
+        "yellow",
+        "orange",
+        "purple",
+        "pink",
+        "brown",
+        "black",
+        "white",
+        "grey",
+        "gray",
+        "beige",
+        "golden",
+        "silver",
+    ),
+    "material": ("wooden", "metal", "leather", "glass", "plastic", "marble", "fabric"),
+    "size": ("small", "big", "large", "tall", "short", "tiny", "huge"),
+}
+
+_ATTRIBUTE_KIND = {word: kind for kind, words in ATTRIBUTE_WORDS.items() for word in words}
+_CANONICAL_ATTRIBUTE = {"grey": "gray"}
+
+
+@dataclass(frozen=True)
+class VocabEntry:
+    """One household object of the vocabulary."""
+
+    name: str
+    synonyms: tuple[str, ...] = ()
+    rooms: tuple[str, ...] = ()
+    uses: str = ""
+
+    @property
+    def sentence(self) -> str:
+        """The text embedded for this object: name, rooms and uses in one sentence."""
+        where = " or ".join(self.rooms) if self.rooms else "a house"
+        return f"A {self.name}, found in the {where}. People use it to {self.uses}."
+
+
+@dataclass(frozen=True)
+class Vocabulary:
+    """The household vocabulary with a synonym index."""
+
+    entries: tuple[VocabEntry, ...]
+    _index: Mapping[str, str] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        index: dict[str, str] = {}
+        for e in self.entries:
+            index.setdefault(normalize(e.name), e.name)
+        for e in self.entries:
+            for s in e.synonyms:
+                index.setdefault(normalize(s), e.name)
+        object.__setattr__(self, "_index", index)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(e.name for e in self.entries)
+
+    def get(self, name: str) -> VocabEntry | None:
+        """The entry whose name or synonym is ``name`` (any case), else None."""
+        canon = self._index.get(normalize(name))
+        if canon is None:
+            return None
+        return next(e for e in self.entries if e.name == canon)
+
+    def canonical(self, name: str) -> str:
+        """Canonical category for ``name``: ``"Sofa"`` → ``"couch"``; unknown names normalized."""
+        text = normalize(name)
+        if text in self._index:
+            return self._index[text]
+        # Simple plural: "chairs" → "chair", "benches" → "bench".
+        for cut in ("es", "s"):
+            if text.endswith(cut) and text[: -len(cut)] in self._index:
+                return self._index[text[: -len(cut)]]
+        return text
+
+    def sentence(self, name: str) -> str:
+        """Embedding text for ``name``: the entry's sentence, or the bare name if unknown."""
+        entry = self.get(name)
+        return entry.sentence if entry is not None else f"A {normalize(name)}."
+
+    def mentions(self, text: str) -> list[tuple[int, int, str]]:
+        """Every vocabulary name or synonym named in ``text``, longest match first.
+
+        Returns
+        -------
+        list of (start, end, canonical name)
+            Character spans in ``normalize(text)``, non-overlapping, in reading order.
+        """
+        norm = normalize(text)
+        keys = sorted(self._index, key=len, reverse=True)
+        taken: list[tuple[int, int, str]] = []
+        for key in keys:
+            for m in re.finditer(rf"(?<![a-z0-9]){re.escape(key)}(?:e?s)?(?![a-z0-9])", norm):
+                s, e = m.span()
+                if any(s < te and ts < e for ts, te, _ in taken):
+                    continue
+                taken.append((s, e, self._index[key]))
+        return sorted(taken)
+
+
+def normalize(text: str) -> str:
+    """Lower case, ``_``/``-`` to spaces, single spaces, no surrounding punctuation."""
+    text = str(text).lower().replace("_", " ").replace("-", " ")
+    text = re.sub(r"[^a-z0-9' ]+", " ", text)
+    return " ".join(text.split())
+
+
+@functools.lru_cache(maxsize=1)
+def load_vocabulary() -> Vocabulary:
+    """The packaged household vocabulary (read once, then cached)."""
+    raw = (
+        resources.files("openfmnav.foundation")
+        .joinpath("data", "vocabulary.json")
+        .read_text(encoding="utf-8")
+    )
+    data = json.loads(raw)
+    entries = tuple(
+        VocabEntry(
+            name=o["name"],
+            synonyms=tuple(o.get("synonyms", ())),
+            rooms=tuple(o.get("rooms", ())),
+            uses=o.get("uses", ""),
+        )
+        for o in data["objects"]
+    )
+    return Vocabulary(entries)
+
+
+def parse_label(text: str, vocabulary: Vocabulary | None = None) -> ObjectLabel:
+    """Split a label phrase into category and attributes: ``"red chair"`` → chair, color red.
+
+    Attribute words (colours, materials, sizes) are taken from the front of the phrase; the rest
+    is the category, made canonical through the vocabulary (``"red sofa"`` → couch, red).
+
+    Raises
+    ------
+    ValueError
+        If ``text`` holds no category word.
+    """
+    vocab = vocabulary or load_vocabulary()
+    words = normalize(text).split()
+    attributes: dict[str, str] = {}
+    while len(words) > 1 and words[0] in _ATTRIBUTE_KIND:
+        w = words.pop(0)
+        attributes.setdefault(_ATTRIBUTE_KIND[w], _CANONICAL_ATTRIBUTE.get(w, w))
+    category = " ".join(words)
+    if not category:
+        raise ValueError(f"label {text!r} names no object")
+    return ObjectLabel(vocab.canonical(category), attributes)
+
+
+def target_from_label(label: ObjectLabel, reason: str = "") -> TargetObject:
+    """A :class:`TargetObject` with the same category and attributes as ``label``."""
+    return TargetObject(label.category, dict(label.attributes), reason)
+
+
+def attributes_before(text: str, start: int) -> dict[str, str]:
+    """Attribute words directly before character ``start`` of ``normalize``-d ``text``."""
+    words = text[:start].split()
+    out: dict[str, str] = {}
+    while words and words[-1] in _ATTRIBUTE_KIND:
+        w = words.pop()
+        out.setdefault(_ATTRIBUTE_KIND[w], _CANONICAL_ATTRIBUTE.get(w, w))
+    return out
+
+
+def unique_labels(labels: Iterable[str]) -> list[str]:
+    """Normalized labels in first-seen order without repeats or empties."""
+    seen: dict[str, None] = {}
+    for label in labels:
+        t = normalize(label)
+        if t:
+            seen.setdefault(t, None)
+    return list(seen)
