@@ -241,3 +241,21 @@ def find_frontiers(
         object.__setattr__(f, "id", idx)
         out.append(f)
     return out
+
+
+def frontier_is_open(vssm: VSSM, frontier: Frontier, min_cells: int = 3) -> bool:
+    """Whether at least ``min_cells`` of ``frontier``'s cells still border unexplored space.
+
+    Cheap (looks only at the frontier's bounding box): use it to decide whether a frontier goal
+    chosen earlier is still worth driving to.
+    """
+    cells = frontier.cells
+    if cells.shape[0] == 0:
+        return False
+    g = vssm.grid
+    r0 = max(0, int(cells[:, 0].min()) - 1)
+    r1 = min(g.rows, int(cells[:, 0].max()) + 2)
+    c0 = max(0, int(cells[:, 1].min()) - 1)
+    c1 = min(g.cols, int(cells[:, 1].max()) + 2)
+    m = frontier_mask(vssm, (r0, r1, c0, c1))
+    return int(m[cells[:, 0] - r0, cells[:, 1] - c0].sum()) >= min(min_cells, cells.shape[0])

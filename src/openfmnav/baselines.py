@@ -1,0 +1,331 @@
+"""Baseline agents on the same ``Agent`` protocol as OpenFMNav: FBE and random.
+
+* :class:`FBEAgent`: frontier-based exploration (Yamauchi 1997). It maps with the VSSM, always
+  drives to the nearest reachable frontier, perceives only the target categories it is given,
+  and goes to and stops at the goal category once it is on the map (score >= threshold).
+* :class:`RandomAgent`: uniformly random movement actions from a seeded generator; STOP at the
+  step limit.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import Counter
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from openfmnav.config import Config
+from openfmnav.exploration import Frontier, find_frontiers, frontier_is_open
+from openfmnav.foundation.roles import Perceiver
+from openfmnav.mapping import VSSM
+from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
+from openfmnav.types import Action, Observation, StepInfo
+
+log = logging.getLogger(__name__)
+
+_SCAN_STEPS = 12  # one full turn at 30 degrees per step
+
+
+def _norm(label: str) -> str:
+    return " ".join(str(label).split()).strip().lower()
+
+
+class FBEAgent:
+    """Frontier-based exploration with a goal-category detector.
+
+    Parameters
+    ----------
+    perceiver : Perceiver or None
+        Detector asked only for the target categories each step (None: no detection, pure
+        exploration).
+    config : Config, optional
+        ``map``, ``exploration``, ``planner`` and ``sim.max_steps`` are used.
+    threshold : float, optional
+        Score for "on the map" (default ``config.agent.detection_threshold``, 0.55).
+    initial_scan : bool
+        Turn a full circle before the first frontier.
+    """
+
+    name = "fbe"
+
+    def __init__(
+        self,
+        perceiver: Perceiver | None = None,
+        config: Config | None = None,
+        *,
+        threshold: float | None = None,
+        initial_scan: bool = True,
+    ) -> None:
+        self.config = config or Config()
+        self.perceiver = perceiver
+        self.threshold = (
+            self.config.agent.detection_threshold if threshold is None else float(threshold)
+        )
+        self.initial_scan = initial_scan
+        self.planner = Planner(self.config.planner, hfov_deg=self.config.sim.hfov_deg)
+        self.reset("")
+
+    def reset(self, instruction: str, *, target_categories: Sequence[str] | None = None) -> None:
+        """Start an episode; ``target_categories`` are the labels to detect (default: the
+        instruction text itself as one open-set label)."""
+        self.instruction = str(instruction)
+        if target_categories:
+            targets = [_norm(t) for t in target_categories if _norm(t)]
+        else:
+            targets = [_norm(instruction)] if _norm(instruction) else []
+        self.targets: list[str] = list(dict.fromkeys(targets))
+        self.vssm: VSSM | None = None
+        self.planner.reset()
+        self._t = 0
+        self._goal: ObjectGoal | PointGoal | None = None
+        self._goal_kind = ""
+        self._goal_frontier: Frontier | None = None
+        self._goal_since = 0
+        self._bad_points: list[tuple[float, float]] = []
+        self._bad_objects: list[tuple[float, float]] = []
+        self._no_frontier = 0
+        self._fallbacks: Counter[str] = Counter()
+        self._goals: list[dict[str, Any]] = []
+        self._collisions = 0
+        self._stop_reason = ""
+        self._detections = 0
+
+    # ------------------------------------------------------------------ helpers
+    def _fallback(self, fallbacks: list[str], name: str) -> None:
+        fallbacks.append(name)
+        self._fallbacks[name] += 1
+
+    def _is_bad(self, xy: tuple[float, float], bad: list[tuple[float, float]], r: float) -> bool:
+        return any(math.hypot(xy[0] - bx, xy[1] - by) < r for bx, by in bad)
+
+    def _object_goal(self, obs: Observation) -> ObjectGoal | None:
+        assert self.vssm is not None
+        best = None
+        best_key = None
+        for label in self.targets:
+            for inst in self.vssm.instances(label, self.threshold):
+                if self._is_bad(inst.center_xy, self._bad_objects, 0.5):
+                    continue
+                d = math.hypot(inst.center_xy[0] - obs.pose.x_m, inst.center_xy[1] - obs.pose.y_m)
+                key = (-round(inst.score, 2), d)
+                if best_key is None or key < best_key:
+                    best, best_key = inst, key
+        if best is None:
+            return None
+        return ObjectGoal.from_instance(best)
+
+    def _choose_frontier(self, obs: Observation) -> Frontier | None:
+        assert self.vssm is not None
+        frontiers = find_frontiers(
+            self.vssm,
+            obs.pose,
+            self.config.exploration,
+            agent_radius_m=self.config.planner.agent_radius_m,
+        )
+        for f in frontiers:  # nearest first
+            if f.reachable and not self._is_bad(f.goal_xy, self._bad_points, 0.75):
+                return f
+        return None
+
+    def _set_goal(self, kind: str, goal: ObjectGoal | PointGoal, frontier: Frontier | None) -> None:
+        self._goal, self._goal_kind, self._goal_frontier = goal, kind, frontier
+        self._goal_since = self._t
+        rec: dict[str, Any] = {"step": self._t, "kind": kind}
+        if isinstance(goal, PointGoal):
+            rec["xy"] = [round(goal.xy[0], 3), round(goal.xy[1], 3)]
+            if frontier is not None:
+                rec["distance_m"] = round(frontier.distance_m, 3)
+        else:
+            rec["label"] = goal.label
+        self._goals.append(rec)
+
+    # ------------------------------------------------------------------ act
+    def act(self, observation: Observation) -> tuple[Action, StepInfo]:
+        """One step: perceive targets, map, pick the goal, plan."""
+        obs = observation
+        fallbacks: list[str] = []
+        if self.vssm is None:
+            self.vssm = VSSM(self.config.map, center_xy=obs.pose.xy)
+        detections = []
+        if self.perceiver is not None and self.targets:
+            try:
+                detections = list(self.perceiver.detect(obs, self.targets))
+            except Exception as exc:  # a detector failure must not end the episode
+                log.warning("perceiver failed: %s", exc)
+                self._fallback(fallbacks, f"perceiver_error:{type(exc).__name__}")
+        self._detections += len(detections)
+        self.vssm.update(obs, detections, labels=self.targets)
+
+        action, mode, result = self._decide(obs, fallbacks)
+        if result is not None and result.collision:
+            self._collisions += 1
+        if self._t + 1 >= self.config.sim.max_steps and action is not Action.STOP:
+            action, mode = Action.STOP, "step_limit"
+            self._stop_reason = "step_limit"
+        elif action is Action.STOP and not self._stop_reason:
+            self._stop_reason = mode
+        goal_xy = None
+        goal_label = None
+        if isinstance(self._goal, PointGoal):
+            goal_xy = self._goal.xy
+        elif isinstance(self._goal, ObjectGoal):
+            goal_label = self._goal.label
+            x, y = self.vssm.grid.cell_to_world(self._goal.cells[:, 0], self._goal.cells[:, 1])
+            goal_xy = (float(np.mean(x)), float(np.mean(y)))
+        extra: dict[str, Any] = {}
+        if result is not None:
+            extra["planner"] = {
+                "reason": result.reason,
+                "distance_m": result.distance_m if math.isfinite(result.distance_m) else None,
+                "replanned": result.replanned,
+            }
+        info = StepInfo(
+            step=self._t,
+            action=action,
+            mode=mode,
+            goal_xy=goal_xy,
+            goal_label=goal_label,
+            collision=bool(result.collision) if result is not None else False,
+            fallbacks=fallbacks,
+            extra=extra,
+        )
+        self._t += 1
+        return action, info
+
+    def _decide(
+        self, obs: Observation, fallbacks: list[str]
+    ) -> tuple[Action, str, PlanResult | None]:
+        assert self.vssm is not None
+        # Exploit: the goal category is on the map.
+        obj = self._object_goal(obs)
+        if obj is not None:
+            if self._goal_kind != "object":
+                self._set_goal("object", obj, None)
+            else:
+                self._goal = obj  # cells grow as more of it is seen
+            res = self.planner.act(self.vssm, obs, obj)
+            if res.action is Action.STOP:
+                return Action.STOP, "object", res
+            if not res.unreachable:
+                return res.action, "object", res
+            self._fallback(fallbacks, "object_unreachable")
+            x, y = self.vssm.grid.cell_to_world(obj.cells[:, 0], obj.cells[:, 1])
+            self._bad_objects.append((float(np.mean(x)), float(np.mean(y))))
+            self._goal, self._goal_kind = None, ""
+        elif self._goal_kind == "object":
+            self._goal, self._goal_kind = None, ""  # it faded from the map
+
+        if self.initial_scan and self._t < _SCAN_STEPS:
+            return Action.TURN_LEFT, "scan", None
+
+        # Explore: nearest frontier.
+        for _attempt in range(3):
+            if self._goal is None or self._goal_stale():
+                f = self._choose_frontier(obs)
+                if f is None:
+                    self._goal = None
+                    self._goal_kind = ""
+                    break
+                self._set_goal("frontier", PointGoal(f.goal_xy), f)
+            assert self._goal is not None
+            res = self.planner.act(self.vssm, obs, self._goal)
+            if res.reached:
+                self._goal = None
+                continue
+            if res.unreachable:
+                self._fallback(fallbacks, "frontier_unreachable")
+                assert isinstance(self._goal, PointGoal)
+                self._bad_points.append(self._goal.xy)
+                self._goal = None
+                continue
+            self._no_frontier = 0
+            return res.action, "frontier", res
+        # No frontier left: turn to look around; after two full turns give up.
+        self._no_frontier += 1
+        if self._no_frontier > 2 * _SCAN_STEPS:
+            self._fallback(fallbacks, "no_frontier_stop")
+            return Action.STOP, "no_frontier", None
+        self._fallback(fallbacks, "no_frontier_turn")
+        return Action.TURN_LEFT, "no_frontier", None
+
+    def _goal_stale(self) -> bool:
+        """Re-check the frontier goal every 10 steps: is it still next to unexplored space?"""
+        if self._goal_kind != "frontier" or self._goal_frontier is None:
+            return False
+        if self._t - self._goal_since < 10:
+            return False
+        assert self.vssm is not None
+        if frontier_is_open(self.vssm, self._goal_frontier):
+            self._goal_since = self._t
+            return False
+        return True
+
+    def episode_record(self) -> dict[str, Any]:
+        """JSON-able summary: targets, goals chosen, fallback counts, collisions, map size."""
+        labels = self.vssm.labels if self.vssm is not None else []
+        return {
+            "agent": self.name,
+            "instruction": self.instruction,
+            "targets": list(self.targets),
+            "steps": self._t,
+            "goals": list(self._goals),
+            "fallbacks": dict(self._fallbacks),
+            "collisions": self._collisions,
+            "detections": self._detections,
+            "planner_replans": self.planner.n_replans,
+            "map_labels": labels,
+            "stop_reason": self._stop_reason,
+        }
+
+
+class RandomAgent:
+    """Random actions (forward twice as likely as each turn), STOP at the step limit.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the ``np.random.Generator``; :meth:`reset` restarts the stream.
+    max_steps : int
+        The agent calls STOP at step ``max_steps - 1``.
+    """
+
+    name = "random"
+    _ACTIONS = (Action.MOVE_FORWARD, Action.MOVE_FORWARD, Action.TURN_LEFT, Action.TURN_RIGHT)
+
+    def __init__(self, seed: int = 0, max_steps: int = 500) -> None:
+        if int(max_steps) < 1:
+            raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
+        self.seed = int(seed)
+        self.max_steps = int(max_steps)
+        self.reset("")
+
+    def reset(self, instruction: str, *, target_categories: Sequence[str] | None = None) -> None:
+        self.instruction = str(instruction)
+        self.targets = list(target_categories or [])
+        self._rng = np.random.default_rng(self.seed)
+        self._t = 0
+        self._counts: Counter[str] = Counter()
+
+    def act(self, observation: Observation) -> tuple[Action, StepInfo]:
+        if self._t + 1 >= self.max_steps:
+            action = Action.STOP
+        else:
+            action = self._ACTIONS[int(self._rng.integers(len(self._ACTIONS)))]
+        self._counts[action.name] += 1
+        info = StepInfo(step=self._t, action=action, mode="random")
+        self._t += 1
+        return action, info
+
+    def episode_record(self) -> dict[str, Any]:
+        return {
+            "agent": self.name,
+            "instruction": self.instruction,
+            "targets": self.targets,
+            "seed": self.seed,
+            "steps": self._t,
+            "actions": dict(self._counts),
+            "fallbacks": {},
+        }
