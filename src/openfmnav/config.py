@@ -212,6 +212,15 @@ class AgentConfig:
     reason_interval: int = field(default=20, metadata=bounds(1, 100000))
     detection_threshold: float = field(default=0.55, metadata=bounds(0.0, 1.0))
     seed: int = field(default=0, metadata=bounds(0, 2**32 - 1))
+    # Turn a full circle (360° / turn) before the first frontier choice, as the FBE baseline
+    # does, so the first Reasoner call sees the whole surroundings (not in Algorithm 1).
+    initial_scan: bool = True
+    # Frontier choice maximises score - frontier_distance_weight * distance_m (per metre);
+    # 0 is the paper's argmax of the Reasoner scores (ties go to the nearest frontier).
+    frontier_distance_weight: float = field(default=0.0, metadata=bounds(0.0, 10.0))
+    # With no frontier and no object goal the agent turns in place; it calls STOP after this
+    # many such steps.
+    no_frontier_stop_steps: int = field(default=24, metadata=bounds(1, 100000))
 
 
 @dataclass(frozen=True)
