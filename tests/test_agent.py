@@ -73,6 +73,10 @@ class FakePlanner:
         self.goals.clear()
 
     def act(self, vssm, observation, goal):
+        if goal is None:
+            return type(
+                "R", (), {"action": Action.TURN_LEFT, "reached": False, "unreachable": False}
+            )()
         self.goals.append(goal)
         kind, xy = goal
         if kind == "point" and xy in self.unreachable_xy:
@@ -153,9 +157,8 @@ def make(roles=None, frontiers=None, config=None, ablations=(), frontier_open=No
         object_goal=lambda inst: ("object", tuple(inst.center_xy)),
         frontier_open=frontier_open,
     )
-    agent = OpenFMNavAgent(
-        roles, config or AgentConfig(discover_frequency=0.0), nav=nav, ablations=ablations
-    )
+    config = config or AgentConfig(discover_frequency=0.0, initial_scan=False)
+    agent = OpenFMNavAgent(roles, config, nav=nav, ablations=ablations)
     return agent, roles, planner, maps
 
 
@@ -322,7 +325,9 @@ def test_explored_goal_frontier_triggers_an_early_replan():
 
 def test_discovery_with_sigma_is_seeded_and_extends_prompt_and_proposals():
     roles = FakeRoles(discoveries={1: (("marble statue",), ("hammock",))})
-    agent, roles, _p, maps = make(roles=roles, config=AgentConfig(discover_frequency=1.0))
+    agent, roles, _p, maps = make(
+        roles=roles, config=AgentConfig(discover_frequency=1.0, initial_scan=False)
+    )
     agent.reset("I need to lie down")
     agent.act(obs())
     agent.act(obs())
@@ -333,7 +338,9 @@ def test_discovery_with_sigma_is_seeded_and_extends_prompt_and_proposals():
     assert info.goal_label == "hammock"
 
     def count(seed, ablations=()):
-        agent, roles, *_ = make(config=AgentConfig(discover_frequency=0.01), ablations=ablations)
+        agent, roles, *_ = make(
+            config=AgentConfig(discover_frequency=0.01, initial_scan=False), ablations=ablations
+        )
         agent.reset("bed", seed=seed)
         for _ in range(500):
             agent.act(obs())
@@ -352,3 +359,16 @@ def test_roles_are_reset_with_the_episode_seed():
     agent.reset("bed", seed=11)
     assert roles.reset_seeds == [11]
     assert math.isclose(agent.config.detection_threshold, 0.55)
+
+
+def test_initial_scan_turns_a_full_circle_before_the_first_reasoning_unless_it_sees_the_goal():
+    agent, roles, planner, maps = make(config=AgentConfig(discover_frequency=0.0))
+    agent.reset("bed")
+    acts = [agent.act(obs())[0] for _ in range(14)]
+    assert acts[:12] == [Action.TURN_LEFT] * 12 and acts[12] == Action.MOVE_FORWARD
+    assert [d["step"] for d in agent.episode_record()["decisions"]] == [12]
+    agent.reset("bed")
+    agent.act(obs())
+    maps[-1].objects["bed"] = (0, 0.9, (2.0, 0.0))
+    _a, info = agent.act(obs())
+    assert info.mode == "object"

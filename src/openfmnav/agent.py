@@ -121,6 +121,8 @@ class NavParts:
     frontier_open : callable or None
         ``frontier_open(vssm, frontier) -> bool``: whether the frontier still borders unexplored
         space. ``None`` means "assume it is open until the planner reports it reached".
+    scan_steps : int
+        Turns of a full circle (360° / turn angle), for ``AgentConfig.initial_scan``.
     """
 
     new_map: Callable[[tuple[float, float]], Any]
@@ -129,6 +131,7 @@ class NavParts:
     point_goal: Callable[[Any], Any]
     object_goal: Callable[[Any], Any]
     frontier_open: Callable[[Any, Any], bool] | None = None
+    scan_steps: int = 12
 
 
 @dataclass
@@ -489,11 +492,22 @@ class OpenFMNavAgent:
                 self._pending_reason = "object_lost"
                 self._set_goal(None, extra)
 
+            if (
+                self.goal is None
+                and self.config.initial_scan
+                and self._last_reason_step is None
+                and self._t < self.nav.scan_steps
+            ):
+                # Look around once before the first frontier choice.
+                extra["scan"] = True
+                result = self.nav.planner.act(self.vssm, obs, None)
+                action = Action.parse(getattr(result, "action", result))
+                return action if action != Action.STOP else Action.TURN_LEFT
             if self.goal is None or self.goal.kind == "frontier":
                 self._maybe_reason(obs, fallbacks, extra)
 
             if self.goal is None:
-                return self._no_goal_action(fallbacks)
+                return self._no_goal_action(obs, fallbacks)
 
             self._no_frontier_steps = 0
             result = self.nav.planner.act(self.vssm, obs, self.goal.nav)
@@ -523,14 +537,20 @@ class OpenFMNavAgent:
         self._fallback(fallbacks, "replan_limit")
         return Action.TURN_LEFT
 
-    def _no_goal_action(self, fallbacks: list[str]) -> Action:
-        """No object and no frontier: turn in place to see more; stop after two full turns."""
+    def _no_goal_action(self, obs: Observation, fallbacks: list[str]) -> Action:
+        """No object and no frontier: turn in place to see more; stop after two full turns.
+
+        The planner is still asked (with no goal) so that its collision and pose bookkeeping
+        sees every step.
+        """
         self._no_frontier_steps += 1
-        if self._no_frontier_steps > 24:
+        if self._no_frontier_steps > self.config.no_frontier_stop_steps:
             self._fallback(fallbacks, "no_frontier_stop")
             return Action.STOP
         self._fallback(fallbacks, "no_frontier_turn")
-        return Action.TURN_LEFT
+        result = self.nav.planner.act(self.vssm, obs, None)
+        action = Action.parse(getattr(result, "action", result))
+        return action if action != Action.STOP else Action.TURN_LEFT
 
     def _goal_frontier_gone(self) -> bool:
         """Whether the current frontier goal has been explored (it borders nothing unknown)."""
@@ -575,8 +595,11 @@ class OpenFMNavAgent:
         descriptions = [str(f.description) for f in frontiers]
         scores, how = self._score(descriptions, fallbacks)
         dist = [float(f.distance_m) for f in frontiers]
-        # argmax of the scores; ties (e.g. every area "contains nothing") go to the nearest.
-        order = sorted(range(len(frontiers)), key=lambda i: (-round(scores[i], 6), dist[i]))
+        # argmax of the scores (less a distance cost if configured); ties (e.g. every area
+        # "contains nothing") go to the nearest.
+        w = self.config.frontier_distance_weight
+        utility = [scores[i] - w * dist[i] for i in range(len(frontiers))]
+        order = sorted(range(len(frontiers)), key=lambda i: (-round(utility[i], 6), dist[i]))
         best = order[0]
         f = frontiers[best]
         gxy = (float(f.goal_xy[0]), float(f.goal_xy[1]))

@@ -139,6 +139,8 @@ def _model_usage(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     for r in recs:
         agent = r.get("agent") or {}
         for role, usage in (agent.get("usage") or {}).items():
+            if role == "total":  # the roles' own sum; recomputed below
+                continue
             c = roles.setdefault(role, Counter())
             for k, v in (usage or {}).items():
                 if isinstance(v, (int, float)) and not isinstance(v, bool):

@@ -1,0 +1,147 @@
+"""One factory: a :class:`~openfmnav.config.Config` in, an agent (by name, with ablations) or the
+embedded simulator out.
+
+* :func:`make_agent` ``(name, config, ablations=())``: ``openfmnav`` (the paper's method),
+  ``fbe`` (frontier-based exploration, Yamauchi 1997) or ``random``.
+* :func:`make_env` ``(config)``: the embedded MuJoCo simulator.
+* :func:`build_env_and_agent` ``(spec)``: what evaluation workers call (see
+  :class:`openfmnav.eval.runner.RunSpec`).
+
+Ablations (the paper's Table 2): ``discovery`` (no DiscoverVLM), ``scoring`` (no frontier
+rating: nearest frontier), ``cot`` (no chain-of-thought in any role).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from typing import Any
+
+from openfmnav.agent import ABLATIONS, NavParts, OpenFMNavAgent
+from openfmnav.config import Config, config_from_dict
+
+AGENTS: tuple[str, ...] = ("openfmnav", "fbe", "random")
+
+
+def check_agent(name: str, ablations: Sequence[str] = ()) -> None:
+    """Raise ValueError for an unknown agent or ablation, or ablations of a baseline."""
+    if name not in AGENTS:
+        raise ValueError(f"unknown agent {name!r} (allowed: {', '.join(AGENTS)})")
+    for a in ablations:
+        if a not in ABLATIONS:
+            raise ValueError(f"unknown ablation {a!r} (allowed: {', '.join(ABLATIONS)})")
+    if ablations and name != "openfmnav":
+        raise ValueError(f"ablations apply to the openfmnav agent only, not {name!r}")
+
+
+def foundation_config(config: Config, ablations: Sequence[str] = ()) -> Any:
+    """The foundation config with the ablations applied (``cot``: no chain-of-thought)."""
+    fc = config.foundation
+    if "cot" in ablations:
+        fc = dataclasses.replace(
+            fc,
+            **{
+                role: dataclasses.replace(getattr(fc, role), chain_of_thought=False)
+                for role in ("propose", "discover", "reason")
+            },
+        )
+    return fc
+
+
+def make_roles(config: Config, ablations: Sequence[str] = ()) -> Any:
+    """The four foundation roles for ``config`` (lazy: nothing loads before first use)."""
+    from openfmnav.foundation import build_roles
+
+    return build_roles(foundation_config(config, ablations))
+
+
+def make_nav_parts(config: Config) -> NavParts:
+    """VSSM, frontiers and the FMM planner of :mod:`openfmnav.mapping`,
+    :mod:`openfmnav.exploration` and :mod:`openfmnav.planning`."""
+    from openfmnav.exploration import find_frontiers, frontier_is_open
+    from openfmnav.mapping import VSSM
+    from openfmnav.planning import ObjectGoal, Planner, PointGoal
+
+    planner = Planner(config.planner, hfov_deg=config.sim.hfov_deg)
+    radius = config.planner.agent_radius_m
+
+    def frontiers(vssm: Any, pose: Any) -> list[Any]:
+        return find_frontiers(
+            vssm,
+            pose,
+            config.exploration,
+            agent_radius_m=radius,
+            threshold=config.agent.detection_threshold,
+        )
+
+    return NavParts(
+        new_map=lambda center: VSSM(config.map, center_xy=center),
+        find_frontiers=frontiers,
+        planner=planner,
+        point_goal=lambda f: PointGoal(tuple(f.goal_xy)),
+        object_goal=ObjectGoal.from_instance,
+        frontier_open=frontier_is_open,
+        scan_steps=max(1, round(360.0 / config.sim.turn_deg)),
+    )
+
+
+def make_agent(
+    name: str,
+    config: Config | None = None,
+    *,
+    ablations: Sequence[str] = (),
+    roles: Any | None = None,
+) -> Any:
+    """An agent following :class:`openfmnav.agent.Agent`.
+
+    Parameters
+    ----------
+    name : {"openfmnav", "fbe", "random"}
+    config : Config, optional
+        Default :class:`Config()` (offline defaults).
+    ablations : sequence of str
+        For ``openfmnav`` only; see :data:`openfmnav.agent.ABLATIONS`.
+    roles : Roles, optional
+        Prebuilt foundation roles (default: :func:`make_roles`).
+
+    Raises
+    ------
+    ValueError
+        Unknown agent or ablation name.
+    """
+    config = config or Config()
+    check_agent(name, ablations)
+    if name == "openfmnav":
+        roles = roles if roles is not None else make_roles(config, ablations)
+        return OpenFMNavAgent(roles, config.agent, nav=make_nav_parts(config), ablations=ablations)
+    from openfmnav import baselines
+
+    if name == "fbe":
+        roles = roles if roles is not None else make_roles(config)
+        return baselines.FBEAgent(roles.perceiver, config)
+    return baselines.RandomAgent(seed=config.agent.seed, max_steps=config.sim.max_steps)
+
+
+def make_env(config: Config | None = None) -> Any:
+    """The embedded simulator (:class:`openfmnav.envs.sim.SimEnv`)."""
+    from openfmnav.envs.sim import SimEnv
+
+    return SimEnv((config or Config()).sim)
+
+
+def build_env_and_agent(spec: Any) -> tuple[Any, Any]:
+    """Runner builder: the simulator and the agent named by ``spec`` (a ``RunSpec``)."""
+    config = config_from_dict(dict(spec.config))
+    return make_env(config), make_agent(spec.agent, config, ablations=tuple(spec.ablations))
+
+
+__all__ = [
+    "AGENTS",
+    "build_env_and_agent",
+    "check_agent",
+    "foundation_config",
+    "make_agent",
+    "make_env",
+    "make_nav_parts",
+    "make_roles",
+]
