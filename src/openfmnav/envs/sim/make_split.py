@@ -1,0 +1,261 @@
+"""Generate the fixed benchmark split ``sim-val`` (and others like it) from house seeds.
+
+Run ``python -m openfmnav.envs.sim.make_split --out src/openfmnav/envs/sim/data/sim-val-v1.json``
+to regenerate the shipped file; the same code and seeds give a byte-identical file.
+
+Per house, episodes mix three kinds (see :mod:`openfmnav.envs.sim.episodes`):
+
+* ObjectNav episodes over the HM3D six categories (chair, couch, plant, bed, toilet, tv);
+* demand-style instructions ("I need to wash my hands.") whose targets are all instances of the
+  categories that satisfy the need;
+* attribute-style instructions ("Find the blue bed.") naming a colour that singles out some
+  instances of a category while others of a different colour exist (distractors).
+
+Starts are drawn like HM3D's: on the reachable floor, at least 1 m (geodesic) from the nearest
+view point of any target, preferring 3–15 m and a room that contains no target (so the goal is
+usually not in sight at the start).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from openfmnav.envs.sim.catalog import HM3D_CATEGORIES
+from openfmnav.envs.sim.episodes import Episode, episodes_json
+from openfmnav.envs.sim.house import House, generate_house
+from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid
+
+#: Demand-style instructions and the categories that satisfy each.
+DEMANDS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("I need to wash my hands.", ("sink",)),
+    ("I want to take a bath.", ("bathtub",)),
+    ("I want to take a shower.", ("shower",)),
+    ("I need to dry my hands.", ("towel",)),
+    ("I need to use the toilet.", ("toilet",)),
+    ("I want to watch the news.", ("tv",)),
+    ("I am tired and want to lie down and sleep.", ("bed",)),
+    ("I need to keep my milk cold.", ("refrigerator",)),
+    ("I want to cook some pasta.", ("stove",)),
+    ("I want to warm up my leftovers quickly.", ("microwave",)),
+    ("I need to wash my dirty clothes.", ("washing machine",)),
+    ("My wet clothes need drying.", ("dryer",)),
+    ("I would like to play some music.", ("piano", "guitar")),
+    ("I want to go for a run indoors.", ("treadmill",)),
+    ("I want to do some exercise.", ("treadmill", "exercise bike")),
+    ("I want to look at the fish.", ("aquarium",)),
+    ("I want to warm myself by a fire.", ("fireplace",)),
+    ("I want to read a book.", ("bookshelf",)),
+    ("I need to throw this wrapper away.", ("trashcan",)),
+    ("I want to check how my hair looks.", ("mirror",)),
+    ("I need to check my email.", ("computer",)),
+    ("I want to sit down and have dinner.", ("dining table",)),
+    ("I need to iron my shirt.", ("ironing board",)),
+    ("Where can I hang my coat?", ("coat rack",)),
+    ("I want to know what time it is.", ("clock",)),
+    ("I need to water the plants.", ("plant",)),
+    ("I need to load the dirty dishes.", ("dishwasher",)),
+    ("I want to make some toast.", ("toaster",)),
+    ("I need to print a document.", ("printer",)),
+    ("I want to go upstairs.", ("stairs",)),
+    ("I want to sit on the sofa and relax.", ("couch",)),
+    ("The baby needs to take a nap.", ("crib",)),
+    ("I need to put my shoes away.", ("shoe rack",)),
+    ("I want to hang up my clothes.", ("wardrobe",)),
+)
+
+#: Categories attribute episodes may use (several instances of varied colour are common).
+ATTRIBUTE_CATEGORIES: tuple[str, ...] = (
+    "bed",
+    "chair",
+    "couch",
+    "towel",
+    "lamp",
+    "trashcan",
+    "rug",
+    "armchair",
+    "sink",
+    "nightstand",
+    "wardrobe",
+    "dresser",
+    "bookshelf",
+    "refrigerator",
+    "cabinet",
+    "laundry basket",
+    "desk",
+    "counter",
+    "tv",
+    "toilet",
+    "bathtub",
+    "painting",
+    "mirror",
+    "clock",
+)
+
+DEFAULT_SEEDS: tuple[int, ...] = tuple(range(100, 124))  # 24 houses
+EPISODES_PER_HOUSE = 5
+
+
+def _valid_targets(house: House, nav: NavGrid, categories: Sequence[str]) -> list[int]:
+    return [
+        o.instance_id
+        for o in house.objects
+        if o.category in categories and nav.has_view_points(o.instance_id)
+    ]
+
+
+def _sample_start(
+    rng: np.random.Generator, house: House, nav: NavGrid, targets: Sequence[int]
+) -> tuple[float, float, float, float] | None:
+    """(x, y, yaw, geodesic) of a start for ``targets``, or None if none fits."""
+    field = nav.target_field(targets)
+    rr, cc = np.nonzero(nav.reachable)
+    d = field[rr, cc]
+    target_rooms = {house.object(t).room_id for t in targets}
+    xs, ys = nav.grid.cell_to_world(rr, cc)
+    room_ok = np.array(
+        [
+            (r := house.room_at(float(x), float(y))) is not None and r.room_id not in target_rooms
+            for x, y in zip(xs[::7], ys[::7], strict=True)
+        ]
+    )
+    # Subsample every 7th cell (5 cm cells are much denser than needed) for speed.
+    rr, cc, d, xs, ys = rr[::7], cc[::7], d[::7], xs[::7], ys[::7]
+    finite = np.isfinite(d)
+    tiers = [
+        finite & (d >= 3.0) & (d <= 15.0) & room_ok,
+        finite & (d >= 2.0) & room_ok,
+        finite & (d >= 1.5),
+        finite & (d >= 1.0),
+    ]
+    for mask in tiers:
+        idx = np.nonzero(mask)[0]
+        rng.shuffle(idx)
+        for i in idx[:20]:
+            x, y = float(xs[i]), float(ys[i])
+            x, y = round(x, 3), round(y, 3)
+            if not nav.is_free(x, y):
+                continue
+            geo = nav.lookup(field, x, y)
+            if not (math.isfinite(geo) and geo >= 1.0):
+                continue
+            yaw = round(float(rng.uniform(-math.pi, math.pi)), 6)
+            return x, y, yaw, geo
+    return None
+
+
+def house_episodes(
+    seed: int, n: int, rng: np.random.Generator, prefix: str, start_index: int
+) -> list[Episode]:
+    """Up to ``n`` episodes in the house of ``seed``: about 3 ObjectNav, 1 demand, 1 attribute."""
+    house = generate_house(seed)
+    nav = build_nav_grid(house)
+    out: list[Episode] = []
+
+    def add(
+        kind: str,
+        instruction: str,
+        object_category: str | None,
+        targets: list[int],
+        cats: tuple[str, ...],
+    ) -> bool:
+        start = _sample_start(rng, house, nav, targets)
+        if start is None:
+            return False
+        x, y, yaw, geo = start
+        vps = np.concatenate([nav.view_points(t) for t in targets])
+        vx, vy = nav.grid.cell_to_world(vps[:, 0], vps[:, 1])
+        euclid = float(np.hypot(vx - x, vy - y).min())
+        out.append(
+            Episode(
+                episode_id=f"{prefix}-{start_index + len(out):04d}",
+                scene_id=house.scene_id,
+                house_seed=seed,
+                start_position=(x, y, 0.0),
+                start_yaw_rad=yaw,
+                object_category=object_category,
+                instruction=instruction,
+                targets=tuple(sorted(targets)),
+                target_categories=cats,
+                kind=kind,
+                info={"geodesic_distance": round(geo, 3), "euclidean_distance": round(euclid, 3)},
+            )
+        )
+        return True
+
+    # ObjectNav over the HM3D six present in this house.
+    present = [c for c in HM3D_CATEGORIES if _valid_targets(house, nav, [c])]
+    order = [present[int(i)] for i in rng.permutation(len(present))]
+    n_obj = min(len(order), max(1, n - 2))
+    for cat in order[:n_obj]:
+        add("objectnav", f"Find a {cat}.", cat, _valid_targets(house, nav, [cat]), (cat,))
+
+    # Demand-style.
+    demands = [(text, cats) for text, cats in DEMANDS if _valid_targets(house, nav, cats)]
+    # Prefer needs served by few rooms' worth of objects (not "the plants" everywhere).
+    if demands:
+        text, cats = demands[int(rng.integers(len(demands)))]
+        present_cats = tuple(c for c in cats if _valid_targets(house, nav, [c]))
+        add("demand", text, None, _valid_targets(house, nav, cats), present_cats)
+
+    # Attribute-style: a colour singling out some instances of a category with distractors.
+    options = []
+    for cat in ATTRIBUTE_CATEGORIES:
+        objs = [
+            o for o in house.objects if o.category == cat and nav.has_view_points(o.instance_id)
+        ]
+        colors = sorted({o.color for o in objs})
+        if len(colors) >= 2:
+            for col in colors:
+                options.append((cat, col, [o.instance_id for o in objs if o.color == col]))
+    if options:
+        cat, col, targets = options[int(rng.integers(len(options)))]
+        add("attribute", f"Find the {col} {cat}.", None, targets, (cat,))
+
+    # Top up with more demands if the house lacked some kind.
+    tries = 0
+    while len(out) < n and demands and tries < 10:
+        tries += 1
+        text, cats = demands[int(rng.integers(len(demands)))]
+        if any(e.instruction == text for e in out):
+            continue
+        present_cats = tuple(c for c in cats if _valid_targets(house, nav, [c]))
+        add("demand", text, None, _valid_targets(house, nav, cats), present_cats)
+    return out[:n]
+
+
+def make_split(
+    seeds: Sequence[int] = DEFAULT_SEEDS,
+    *,
+    per_house: int = EPISODES_PER_HOUSE,
+    prefix: str = "sim-val",
+    split_seed: int = 2024,
+) -> list[Episode]:
+    """Episodes over the houses of ``seeds`` (deterministic in all arguments)."""
+    rng = np.random.default_rng(np.random.SeedSequence([split_seed, len(seeds), per_house]))
+    episodes: list[Episode] = []
+    for s in seeds:
+        episodes += house_episodes(int(s), per_house, rng, prefix, len(episodes))
+    return episodes
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", required=True, help="output JSON path")
+    p.add_argument("--name", default="sim-val")
+    p.add_argument("--version", type=int, default=1)
+    args = p.parse_args(argv)
+    eps = make_split(prefix=args.name)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(
+        episodes_json(eps, name=args.name, version=args.version), encoding="utf-8"
+    )
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
