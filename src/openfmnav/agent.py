@@ -237,6 +237,7 @@ class OpenFMNavAgent:
         self.discover_calls = 0
         self.perceive_calls = 0
         self.last_step: StepInfo | None = None
+        self.frontiers: list[Any] = []  # the frontiers of the last decision (for pictures)
         self.trajectory: list[tuple[float, float, float]] = []
 
     def reset(
@@ -586,6 +587,7 @@ class OpenFMNavAgent:
         ]
         self._last_reason_step = self._t
         self._pending_reason = None
+        self.frontiers = frontiers
         if not frontiers:
             self._fallback(fallbacks, "no_frontier")
             if self.goal is not None:

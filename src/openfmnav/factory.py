@@ -124,7 +124,10 @@ def make_agent(
 
 def make_env(config: Config | None = None) -> Any:
     """The embedded simulator (:class:`openfmnav.envs.sim.SimEnv`)."""
-    from openfmnav.envs.sim import SimEnv
+    try:
+        from openfmnav.envs.sim import SimEnv
+    except ImportError:  # the package may not re-export it
+        from openfmnav.envs.sim.env import SimEnv
 
     return SimEnv((config or Config()).sim)
 

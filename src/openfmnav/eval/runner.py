@@ -129,7 +129,7 @@ def episode_meta(ep: Any) -> dict[str, Any]:
         "object_category": category,
         "target_categories": list(cats),
         "targets": [int(t) for t in (get("targets") or ())],
-        "kind": "objectnav" if category else "free-form",
+        "kind": str(get("kind") or ("objectnav" if category else "free-form")),
         "geodesic_distance": (get("info") or {}).get("geodesic_distance")
         if isinstance(get("info"), Mapping)
         else None,

@@ -10,7 +10,8 @@ North-up: +y points up on screen (rows are flipped), +x right, as in
   with the label written at each instance; the labels the agent is looking for are outlined in
   red in the legend;
 * magenta: frontier cells, with their goal points; a red ring: the current goal;
-* blue line: the trajectory, a green dot at the start and a blue arrow at the agent.
+* blue line: the trajectory, a green dot at the start and a blue arrow at the agent;
+* green diamonds: extra markers (``run`` marks the true targets, which the agent never sees).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ FRONTIER = (220, 0, 200)
 TRAJECTORY = (30, 90, 230)
 GOAL = (230, 20, 20)
 START = (20, 170, 60)
+TARGET = (0, 140, 60)
 
 # Distinct colours for labels (tab20-like, RGB), picked in the order labels appear.
 PALETTE: tuple[tuple[int, int, int], ...] = (
@@ -123,6 +125,7 @@ def render_map(
     legend: bool = True,
     title: str | None = None,
     labels_on_map: bool = True,
+    markers: Sequence[tuple[float, float, str]] = (),
 ) -> np.ndarray:
     """An RGB picture of ``vssm`` with the trajectory, frontiers and goal.
 
@@ -150,6 +153,9 @@ def render_map(
         Add a legend column on the right.
     title : str, optional
         A line of text above the map.
+    markers : sequence of (x, y, text)
+        Extra points (world metres) drawn as green diamonds with their text, e.g. the true
+        targets of a simulator episode for reference.
 
     Returns
     -------
@@ -168,6 +174,12 @@ def render_map(
     img[:] = UNEXPLORED
     explored = np.asarray(vssm.explored[r0:r1, c0:c1]).astype(bool)
     img[explored] = FREE
+    # Obstacles first, object scores on top (objects are obstacles too; their colour says more).
+    obstacles = np.asarray(vssm.occupied[r0:r1, c0:c1]).astype(bool)
+    blocked = getattr(vssm, "blocked", None)
+    if blocked is not None:
+        obstacles |= np.asarray(blocked[r0:r1, c0:c1]).astype(bool)
+    img[obstacles] = OBSTACLE
     labels = list(vssm.labels)
     present: list[tuple[int, str]] = []
     for i, label in enumerate(labels):
@@ -180,11 +192,6 @@ def render_map(
         # Darker with score: from 0.55 (light) to 1.0 (full colour).
         a = (0.45 + 0.55 * np.clip((ch[m] - threshold) / max(1e-6, 1 - threshold), 0, 1))[:, None]
         img[m] = (a * col + (1 - a) * 255).astype(np.uint8)
-    obstacles = np.asarray(vssm.occupied[r0:r1, c0:c1]).astype(bool)
-    blocked = getattr(vssm, "blocked", None)
-    if blocked is not None:
-        obstacles |= np.asarray(blocked[r0:r1, c0:c1]).astype(bool)
-    img[obstacles] = OBSTACLE
     for f in frontiers:
         cells = np.asarray(getattr(f, "cells", np.zeros((0, 2))), np.int64).reshape(-1, 2)
         rr, cc = cells[:, 0] - r0, cells[:, 1] - c0
@@ -233,6 +240,11 @@ def render_map(
         cv2.drawMarker(img, g, GOAL, cv2.MARKER_CROSS, max(8, 3 * scale), 2)
         if goal_text:
             _text(img, f"goal: {goal_text}"[:40], (g[0] + 10, g[1] + 14), fs, GOAL)
+    for mx, my, mtext in markers:
+        m = to_px(float(mx), float(my))
+        cv2.drawMarker(img, m, TARGET, cv2.MARKER_DIAMOND, max(10, 3 * scale), 2, cv2.LINE_AA)
+        if mtext:
+            _text(img, mtext[:30], (m[0] + 8, m[1] + 16), fs, TARGET)
     # Scale bar: 1 m.
     bar = int(round(1.0 / grid.cell_m * scale))
     y = img.shape[0] - 10
@@ -259,6 +271,7 @@ def _legend(
         ("frontier", FRONTIER, False),
         ("trajectory", TRAJECTORY, False),
         ("goal", GOAL, False),
+        ("true target (marker)", TARGET, False),
     ]
     want = {" ".join(s.lower().split()) for s in looking_for}
     rows += [(label, label_color(i), label in want) for i, label in present]

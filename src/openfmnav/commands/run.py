@@ -1,0 +1,313 @@
+"""``openfmnav run "INSTRUCTION" [--seed 7] [--out DIR]``: one episode on the embedded simulator.
+
+Writes ``DIR/episode.json`` (the record: instruction, proposals, every decision with the
+frontier descriptions and scores, actions, metrics, model usage), ``DIR/map.png`` (the final
+VSSM with trajectory, frontiers, goal and, for reference, the true targets) and
+``DIR/episode.mp4`` (RGB beside the growing map, the current goal and reasoning written below;
+``.gif`` if ffmpeg is missing). Prints a short summary.
+
+Which house, start and targets (a free-form instruction has no ground truth by itself):
+
+1. If the shipped ``sim-val`` split has episodes with this instruction (case and final
+   punctuation ignored), the seed picks one of them (the one in house ``seed`` if any, else
+   ``matches[seed % len(matches)]``): its house, start and targets are used, so the metrics
+   are the benchmark's.
+2. Otherwise house ``seed`` is generated, the start is a navigable point drawn with the seed,
+   and the targets are the house's objects whose category is one the proposer proposed for the
+   instruction. The metrics then measure whether the agent reached something *it* judged to
+   satisfy the instruction (said in the summary as "targets from the proposals").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+log = logging.getLogger(__name__)
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "run",
+        help="run one episode on the embedded simulator (record, map picture, video)",
+        description=__doc__.split("\n\n")[0] if __doc__ else None,
+    )
+    p.add_argument("instruction", help='what to find, e.g. "I\'m exhausted, I need to lie down"')
+    p.add_argument("--seed", type=int, default=7, help="picks the house/episode (default 7)")
+    p.add_argument("--out", default="runs/run", help="output directory (default runs/run)")
+    p.add_argument("--agent", default="openfmnav", help="openfmnav (default), fbe or random")
+    p.add_argument(
+        "--ablate",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="ablation of openfmnav: discovery, scoring or cot (repeatable)",
+    )
+    p.add_argument("--config", help="YAML config file (default: offline defaults)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config value, e.g. sim.width_px=320 (repeatable)",
+    )
+    p.add_argument("--episode", help="run this episode id of --episodes instead")
+    p.add_argument("--episodes", default="sim-val", help="episode split or file to match")
+    p.add_argument("--no-video", action="store_true", help="skip the video")
+    p.add_argument("--video", default="episode.mp4", help="video file name (.mp4 or .gif)")
+    p.set_defaults(func=main)
+
+
+def load_cli_config(path: str | None, sets: list[str]) -> Any:
+    """Config from ``--config`` and ``--set key=value`` (values parsed as YAML scalars)."""
+    import yaml
+
+    from openfmnav.config import load_config, with_overrides
+
+    cfg = load_config(path)
+    overrides: dict[str, Any] = {}
+    for item in sets:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
+        overrides[key.strip()] = yaml.safe_load(value)
+    return with_overrides(cfg, overrides) if overrides else cfg
+
+
+def _norm_instruction(text: str) -> str:
+    return " ".join(text.lower().replace("’", "'").split()).rstrip(" .!?")
+
+
+def pick_episode(
+    instruction: str, seed: int, env: Any, agent: Any, episodes_source: str = "sim-val"
+) -> tuple[Any, str]:
+    """The episode to run for ``instruction`` (see the module docstring) and how it was chosen."""
+    import numpy as np
+
+    from openfmnav.envs.sim.episodes import Episode, load_episodes
+
+    want = _norm_instruction(instruction)
+    matches = [
+        e for e in load_episodes(episodes_source) if _norm_instruction(e.instruction) == want
+    ]
+    if matches:
+        same_house = [e for e in matches if e.house_seed == seed]
+        ep = same_house[0] if same_house else matches[seed % len(matches)]
+        return ep, f"{episodes_source} episode {ep.episode_id} (same instruction)"
+    house = env.load_house(seed)
+    agent.reset(instruction)
+    proposed = {p.category for p in getattr(agent, "proposals", [])}
+    targets = [o for o in house.objects if o.category in proposed]
+    if not targets:
+        raise ValueError(
+            f"house {seed} has no object of the proposed categories "
+            f"({', '.join(sorted(proposed)) or 'none'}); try another --seed"
+        )
+    rng = np.random.default_rng(seed)
+    points = np.asarray(env.nav.reachable_points())
+    field = env.nav.target_field([o.instance_id for o in targets])
+    order = rng.permutation(len(points))
+    start = None
+    for i in order[:2000]:
+        x, y = (float(v) for v in points[i][:2])
+        d = env.nav.lookup(field, x, y)
+        if math.isfinite(d) and d >= 2.0:
+            start = (x, y, d)
+            break
+    if start is None:
+        raise ValueError(f"no start at least 2 m from a target in house {seed}")
+    ep = Episode(
+        episode_id=f"run-{seed}",
+        scene_id=house.scene_id,
+        house_seed=seed,
+        start_position=(start[0], start[1], 0.0),
+        start_yaw_rad=float(rng.uniform(-math.pi, math.pi)),
+        object_category=None,
+        instruction=instruction,
+        targets=tuple(o.instance_id for o in targets),
+        target_categories=tuple(sorted({o.category for o in targets})),
+        kind="demand",
+        info={"geodesic_distance": start[2]},
+    )
+    return ep, f"house {seed}, targets from the proposals ({', '.join(sorted(proposed))})"
+
+
+class _Recorder:
+    """``on_step`` callback: one video frame per step."""
+
+    def __init__(self, video: Any, agent: Any) -> None:
+        self.video = video
+        self.agent = agent
+        self.box: tuple[int, int, int, int] | None = None
+        self.trajectory: list[tuple[float, float, float]] = []
+        self.last_reasoning = ""
+
+    def __call__(self, t: int, obs: Any, action: Any, info: Any, env_info: Any, agent: Any) -> None:
+        from openfmnav.viz.map import render_map, union_box, view_box
+
+        p = obs.pose
+        self.trajectory.append((p.x_m, p.y_m, p.yaw_rad))
+        vssm = getattr(agent, "vssm", None)
+        if vssm is None or self.video is None:
+            return
+        dec = (getattr(info, "extra", {}) or {}).get("decision")
+        if dec:
+            fr = dec["frontiers"]
+            best = fr[dec["chosen"]] if fr else None
+            parts = [f"{f['description'][18:].rstrip('.') or '?'}={f['score']:.2f}" for f in fr[:5]]
+            self.last_reasoning = (
+                f"step {dec['step']} ({dec['reason']}, {dec['how']}): "
+                + "; ".join(parts)
+                + (f" -> {best['description']}" if best else "")
+            )
+        pts = [(q[0], q[1]) for q in self.trajectory]
+        self.box = union_box(self.box, view_box(vssm, pts, min_size_m=8.0))
+        looking = agent.proposal_labels() if hasattr(agent, "proposal_labels") else []
+        img = render_map(
+            vssm,
+            trajectory=self.trajectory,
+            frontiers=getattr(agent, "frontiers", []),
+            goal_xy=info.goal_xy,
+            goal_text=info.goal_label if info.mode == "object" else None,
+            looking_for=looking,
+            box=self.box,
+            max_px=480,
+            legend=False,
+        )
+        goal = (
+            f"object '{info.goal_label}'"
+            if info.mode == "object"
+            else f"frontier: {info.goal_label}"
+            if info.mode == "frontier"
+            else info.mode or "none"
+        )
+        d = env_info.get("distance_to_goal_m")
+        lines = [
+            f"t={t}  action={action.name}  goal: {goal}"
+            + (
+                f"  (true distance to target {d:.1f} m)"
+                if d is not None and math.isfinite(d)
+                else ""
+            ),
+            f"looking for: {', '.join(looking[:6])}"
+            + (f"  | fallbacks: {', '.join(info.fallbacks)}" if info.fallbacks else ""),
+            f"reasoner: {self.last_reasoning}" if self.last_reasoning else "reasoner: (not yet)",
+        ]
+        self.video.add(obs.rgb, img, lines)
+
+
+def final_map(agent: Any, env: Any, record: dict[str, Any], title: str) -> Any:
+    """The final VSSM picture with the true targets marked (reference only)."""
+    from openfmnav.viz.map import render_map
+
+    vssm = agent.vssm
+    traj = record["trajectory"]
+    house = getattr(env, "house", None)
+    markers = []
+    if house is not None:
+        for tid in record.get("targets", []):
+            o = house.object(tid)
+            markers.append((o.x_m, o.y_m, "target"))
+    goal = agent.goal.xy if getattr(agent, "goal", None) is not None else None
+    img = render_map(
+        vssm,
+        trajectory=traj,
+        frontiers=getattr(agent, "frontiers", []),
+        goal_xy=goal,
+        goal_text=None,
+        looking_for=agent.proposal_labels() if hasattr(agent, "proposal_labels") else [],
+        max_px=800,
+        title=title,
+        markers=markers,
+    )
+    return img
+
+
+def main(args: argparse.Namespace) -> int:
+    from openfmnav.eval.records import write_json
+    from openfmnav.eval.runner import run_episode
+    from openfmnav.factory import check_agent, make_agent, make_env
+    from openfmnav.viz.video import EpisodeVideo
+
+    if not args.instruction.strip():
+        raise ValueError("the instruction is empty")
+    check_agent(args.agent, args.ablate)
+    cfg = load_cli_config(args.config, args.set)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    env = make_env(cfg)
+    agent = make_agent(args.agent, cfg, ablations=args.ablate)
+    if args.episode:
+        from openfmnav.envs.sim.episodes import load_episodes
+
+        eps = [e for e in load_episodes(args.episodes) if e.episode_id == args.episode]
+        if not eps:
+            raise ValueError(f"no episode {args.episode!r} in {args.episodes!r}")
+        episode, how = eps[0], f"{args.episodes} episode {args.episode}"
+    else:
+        episode, how = pick_episode(args.instruction, args.seed, env, agent, args.episodes)
+    if args.episode:
+        episode = _with_instruction(episode, args.instruction)
+    video = None if args.no_video else EpisodeVideo(out / args.video, fps=8)
+    rec_cb = _Recorder(video, agent)
+    record = run_episode(env, agent, episode, seed=args.seed, on_step=rec_cb)
+    record["episode"] = episode.to_dict()
+    record["chosen"] = how
+    from openfmnav.config import config_to_dict
+
+    record["config"] = config_to_dict(cfg)
+    write_json(out / "episode.json", record)
+    m = record["metrics"]
+    ok = "SUCCESS" if m.get("success") else "failure"
+    title = (
+        f'"{args.instruction}"  {ok} ({record["failure"]}), {record["steps"]} steps, '
+        f"final distance {m.get('distance_to_goal_m', float('nan')):.2f} m"
+    )
+    written = [out / "episode.json"]
+    if getattr(agent, "vssm", None) is not None:
+        import imageio.v2 as imageio
+
+        imageio.imwrite(out / "map.png", final_map(agent, env, record, title))
+        written.append(out / "map.png")
+    if video is not None and video.n_frames:
+        written.append(video.close())
+    env.close()
+    a = record["agent"]
+    props = ", ".join(p["text"] for p in a.get("proposals", [])) or "-"
+    calls = a.get("calls", {})
+    print(f"instruction : {args.instruction}")
+    print(f"episode     : {how}; targets {', '.join(episode.target_categories)}")
+    print(f"proposals   : {props}")
+    print(
+        f"result      : {ok} ({record['failure']}) after {record['steps']} steps; "
+        f"distance to goal {m.get('distance_to_goal_m', float('nan')):.2f} m, "
+        f"SPL {m.get('spl', 0):.3f}, success within 1 m {bool(m.get('success_1m'))}"
+    )
+    if calls:
+        print(
+            f"model calls : reason {calls.get('reason', 0)} "
+            f"(skipped {calls.get('reason_skipped', 0)}, "
+            f"schedule {calls.get('reason_schedule', 0)}), discover {calls.get('discover', 0)}, "
+            f"perceive {calls.get('perceive', 0)}"
+        )
+    print(f"wrote       : {', '.join(str(p) for p in written)} ({time.perf_counter() - t0:.1f} s)")
+    log.info("episode record: %s", json.dumps(record["metrics"]))
+    return 0
+
+
+def _with_instruction(episode: Any, instruction: str) -> Any:
+    """``--episode`` keeps its own instruction unless a different one was given."""
+    import dataclasses
+
+    if _norm_instruction(instruction) in ("", _norm_instruction(episode.instruction)):
+        return episode
+    log.warning(
+        "running episode %s with the instruction given on the command line", episode.episode_id
+    )
+    return dataclasses.replace(episode, instruction=instruction)
