@@ -307,7 +307,10 @@ class House:
                     int(r["room_id"]),
                     str(r["kind"]),
                     str(r["name"]),
-                    *map(float, r["rect_m"]),
+                    float(r["rect_m"][0]),
+                    float(r["rect_m"][1]),
+                    float(r["rect_m"][2]),
+                    float(r["rect_m"][3]),
                     floor_color=str(r["floor_color"]),
                 )
                 for r in data["rooms"]
