@@ -123,8 +123,9 @@ def test_clean_instruction_and_descriptions():
 
 def test_prompt_and_data_files_are_covered_by_package_data_globs():
     import fnmatch
-    import tomllib
     from pathlib import Path
+
+    import tomllib
 
     root = Path(__file__).resolve().parents[2]
     globs = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"][
