@@ -20,7 +20,7 @@ import numpy as np
 
 from openfmnav.config import ExplorationConfig, PlannerConfig
 from openfmnav.mapping.vssm import VSSM
-from openfmnav.planning.fmm import block_reduce_all, geodesic_distance, inflate
+from openfmnav.planning.fmm import block_reduce_all, block_reduce_any, geodesic_distance, inflate
 from openfmnav.types import Pose
 
 
@@ -180,7 +180,7 @@ def find_frontiers(
     if not fmask.any():
         return []
     bridged = cv2.dilate(fmask.astype(np.uint8), np.ones((3, 3), np.uint8))
-    n, lab = cv2.connectedComponents(bridged, connectivity=8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(bridged, connectivity=8)
     lab = np.where(fmask, lab, 0)
 
     dist, k = agent_distance_field(vssm, pose, box, radius, cfg.distance_downsample)
@@ -191,16 +191,23 @@ def find_frontiers(
     near = np.where(near >= 1e9, np.inf, near.astype(np.float64) + cell * k)
     near = np.minimum(near, dist)
 
+    # Labels near a frontier: distance to each label's cells on the coarse grid (the
+    # description radius is about a metre, so 20 cm cells are plenty).
     masks = vssm.label_masks(thr, box)
-    rad_cells = cfg.description_radius_m / cell
+    kd = max(1, int(cfg.distance_downsample))
+    rad_coarse = cfg.description_radius_m / (cell * kd) + 0.5
     label_dt = {}
     for key, m in masks.items():
-        label_dt[key] = cv2.distanceTransform((~m).astype(np.uint8), cv2.DIST_L2, 5)
+        mc = block_reduce_any(m, kd)
+        label_dt[key] = cv2.distanceTransform((~mc).astype(np.uint8), cv2.DIST_L2, 5)
 
     max_cells = cfg.max_frontier_m / cell
     found: list[tuple[float, Frontier]] = []
     for i in range(1, n):
-        rr_all, cc_all = np.nonzero(lab == i)
+        x0, y0, w, h = (int(v) for v in stats[i, :4])
+        rr_all, cc_all = np.nonzero(lab[y0 : y0 + h, x0 : x0 + w] == i)
+        rr_all += y0
+        cc_all += x0
         if rr_all.size < cfg.min_frontier_cells:
             continue
         for part in _split(rr_all, cc_all, max_cells):
@@ -221,7 +228,9 @@ def find_frontiers(
             gx, gy = grid.cell_to_world(rr[j] + r0, cc[j] + c0)
             cx, cy = grid.cell_to_world(mr + r0, mc + c0)
             labels = tuple(
-                key for key, dt in label_dt.items() if float(dt[rr, cc].min()) <= rad_cells
+                key
+                for key, dt in label_dt.items()
+                if float(dt[rr // kd, cc // kd].min()) <= rad_coarse
             )
             cells = np.stack([rr + r0, cc + c0], axis=1).astype(np.int64)
             f = Frontier(

@@ -175,6 +175,21 @@ class VSSM:
         """(r0, r1, c0, c1) bounding box of explored cells, or None before the first frame."""
         return self._explored_box
 
+    def refresh(self) -> None:
+        """Recompute bounding boxes and versions after editing the arrays by hand."""
+
+        def box_of(mask: np.ndarray) -> Box | None:
+            rr = np.flatnonzero(mask.any(axis=1))
+            if rr.size == 0:
+                return None
+            cc = np.flatnonzero(mask.any(axis=0))
+            return (int(rr[0]), int(rr[-1]) + 1, int(cc[0]), int(cc[-1]) + 1)
+
+        self._explored_box = box_of(self.explored | self.occupied | self.blocked)
+        for key, ch in self._channels.items():
+            self._chan_box[key] = box_of(ch > 0)
+        self.obstacle_version += 1
+
     def local_window(self, center_xy: tuple[float, float]) -> tuple[slice, slice]:
         """Row and column slices of the ``local_size_m`` window around ``center_xy``."""
         r, c = self.grid.point_to_cell(*center_xy)
@@ -366,7 +381,8 @@ class VSSM:
         """
         rr, cc = self.grid.world_to_cell(x_m, y_m)
         inside = self.grid.contains(rr, cc)
-        rr, cc = rr[inside], cc[inside]
+        flat = np.unique(rr[inside] * self.grid.cols + cc[inside])
+        rr, cc = flat // self.grid.cols, flat % self.grid.cols
         new = int((~self.blocked[rr, cc]).sum())
         if new:
             self.blocked[rr, cc] = True

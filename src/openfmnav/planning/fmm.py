@@ -25,6 +25,15 @@ def inflate(obstacles: np.ndarray, radius_m: float, cell_m: float) -> np.ndarray
     return cv2.dilate(obstacles.astype(np.uint8), disk(n)).astype(bool)
 
 
+def _block_mean_u8(mask: np.ndarray, k: int, pad_value: bool) -> np.ndarray:
+    r, c = mask.shape
+    R, C = -(-r // k), -(-c // k)
+    img = np.full((R * k, C * k), 255 if pad_value else 0, np.uint8)
+    img[:r, :c] = mask.astype(np.uint8) * 255
+    # INTER_AREA with an integer factor is the exact block mean (rounded).
+    return cv2.resize(img, (C, R), interpolation=cv2.INTER_AREA)
+
+
 def block_reduce_all(mask: np.ndarray, k: int) -> np.ndarray:
     """Coarse (ceil(r/k), ceil(c/k)) bool: True where every fine cell of the block is True.
 
@@ -32,22 +41,14 @@ def block_reduce_all(mask: np.ndarray, k: int) -> np.ndarray:
     """
     if k == 1:
         return mask.astype(bool, copy=True)
-    r, c = mask.shape
-    R, C = -(-r // k), -(-c // k)
-    pad = np.ones((R * k, C * k), bool)
-    pad[:r, :c] = mask
-    return pad.reshape(R, k, C, k).all(axis=(1, 3))
+    return _block_mean_u8(mask, k, True) == 255
 
 
 def block_reduce_any(mask: np.ndarray, k: int) -> np.ndarray:
     """Coarse bool: True where any fine cell of the block is True."""
     if k == 1:
         return mask.astype(bool, copy=True)
-    r, c = mask.shape
-    R, C = -(-r // k), -(-c // k)
-    pad = np.zeros((R * k, C * k), bool)
-    pad[:r, :c] = mask
-    return pad.reshape(R, k, C, k).any(axis=(1, 3))
+    return _block_mean_u8(mask, k, False) > 0
 
 
 def geodesic_distance(traversible: np.ndarray, sources: np.ndarray, cell_m: float) -> np.ndarray:

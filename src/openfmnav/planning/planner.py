@@ -173,7 +173,6 @@ class Planner:
         self._current: object = None
         self._best_dist = math.inf
         self._since_progress = 0
-        self._avoid: list[tuple[float, float, float]] = []  # (x, y, radius) planner-local
         self._bad_sources: list[tuple[float, float]] = []
         self._last_look_step = -(10**9)
         self._step = 0
@@ -207,50 +206,23 @@ class Planner:
         moved = math.hypot(pose.x_m - lp.x_m, pose.y_m - lp.y_m)
         if moved >= cfg.collision_move_m:
             return False
-        # Mark a short strip of cells just ahead of the body as blocked.
+        # Mark a strip of cells just ahead of the body as blocked. If the map already shows an
+        # obstacle touching the step, that explains the collision: a narrow strip is enough to
+        # change the plan. Otherwise the obstacle is unseen (too low, thin, or transparent):
+        # block the body's whole width so the next try goes well around it.
         r = cfg.agent_radius_m
         cell = vssm.grid.cell_m
-        ahead = np.arange(r + cell * 0.5, r + cfg.forward_step_m * 0.6 + 1e-9, cell * 0.5)
-        side = np.arange(-r * 0.9, r * 0.9 + 1e-9, cell * 0.5)
+        known = bool(self._moves_blocked(vssm, lp, np.array([lp.yaw_rad]), margin_m=cell)[0])
+        width = 0.5 * r if known else 1.0 * r
+        depth = 2.0 * cell if known else 3.0 * cell
+        ahead = np.arange(r + cell * 0.5, r + depth + 1e-9, cell * 0.5)
+        side = np.arange(-width, width + 1e-9, cell * 0.5)
         a, s = np.meshgrid(ahead, side, indexing="ij")
         cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
         xs = pose.x_m + a * cy - s * sy
         ys = pose.y_m + a * sy + s * cy
         vssm.mark_blocked(xs.ravel(), ys.ravel())
         return True
-
-    def _forward_blocked(self, vssm: VSSM, pose: Pose) -> bool:
-        """Would a forward step bring the body onto a known obstacle or blocked cell?"""
-        cfg = self.config
-        grid = vssm.grid
-        cell = grid.cell_m
-        cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-        reach = cfg.forward_step_m
-        r_obs = max(cell, cfg.agent_radius_m - cell)  # occupied cells: body overlap
-        r_blk = cfg.agent_radius_m + 0.5 * cell  # collision evidence: full radius
-        n = int(math.ceil((reach + r_blk) / cell)) + 2
-        ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
-        r0, r1 = max(0, ar - n), min(grid.rows, ar + n + 1)
-        c0, c1 = max(0, ac - n), min(grid.cols, ac + n + 1)
-        if r0 >= r1 or c0 >= c1:
-            return False
-        xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
-        occ = vssm.occupied[r0:r1, c0:c1]
-        blk = vssm.blocked[r0:r1, c0:c1]
-        for t in (0.5, 1.0):
-            px, py = pose.x_m + t * reach * cy, pose.y_m + t * reach * sy
-            d2 = (xs - px) ** 2 + (ys - py) ** 2
-            # Only cells ahead of the current body matter (an obstacle touching the body
-            # from behind must not freeze the agent).
-            ahead = (xs - pose.x_m) * cy + (ys - pose.y_m) * sy > 0
-            if (blk & (d2 <= r_blk**2) & ahead).any():
-                return True
-            if (occ & (d2 <= r_obs**2) & ahead).any():
-                return True
-        for ax, ay, rad in self._avoid:
-            if math.hypot(pose.x_m + reach * cy - ax, pose.y_m + reach * sy - ay) < rad:
-                return True
-        return False
 
     def _crop(self, vssm: VSSM, pose: Pose, goal_cells: np.ndarray, margin_m: float) -> tuple:
         grid = vssm.grid
@@ -283,10 +255,6 @@ class Planner:
         cell = vssm.grid.cell_m
         obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
         trav = ~inflate(obs, self.config.agent_radius_m + cell, cell)
-        if self._avoid:
-            xs, ys = vssm.grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
-            for ax, ay, rad in self._avoid:
-                trav &= (xs - ax) ** 2 + (ys - ay) ** 2 > rad**2
         return trav
 
     def _sources(
@@ -380,35 +348,6 @@ class Planner:
         d_new = f.dist[newly]
         return bool((d_new <= d_agent + 2 * f.k * grid.cell_m).any())
 
-    def _waypoint(self, f: _Field, vssm: VSSM, pose: Pose) -> tuple[float, float] | None:
-        cr_cc = self._agent_dist(f, vssm, pose)
-        _, cr, cc = cr_cc
-        k = f.k
-        cell_c = vssm.grid.cell_m * k
-        n = max(1, int(round(self.config.waypoint_radius_m / cell_c)))
-        R, C = f.dist.shape
-        a0, a1 = max(0, cr - n), min(R, cr + n + 1)
-        b0, b1 = max(0, cc - n), min(C, cc + n + 1)
-        if a0 >= a1 or b0 >= b1:
-            return None
-        win = f.dist[a0:a1, b0:b1]
-        ii, jj = np.mgrid[a0:a1, b0:b1]
-        d_lin = np.hypot(ii - cr, jj - cc)
-        cand = np.where(d_lin <= n + 0.5, win, np.inf)
-        # Prefer far-reaching waypoints on ties (smoother heading).
-        score = cand - 1e-3 * d_lin
-        idx = np.unravel_index(int(np.argmin(score)), score.shape)
-        if not math.isfinite(cand[idx]):
-            return None
-        wr = a0 + idx[0]
-        wc = b0 + idx[1]
-        if wr == cr and wc == cc:
-            return None
-        r0, _, c0, _ = f.box
-        # Centre of the coarse cell in fine-cell coordinates.
-        x, y = vssm.grid.cell_to_world(r0 + wr * k + (k - 1) / 2, c0 + wc * k + (k - 1) / 2)
-        return float(x), float(y)
-
     def _line_of_sight(self, vssm: VSSM, pose: Pose, goal: ObjectGoal) -> tuple[bool, float, int]:
         """(clear, euclidean distance to the nearest object cell, index of that cell)."""
         grid = vssm.grid
@@ -440,7 +379,7 @@ class Planner:
             self._last_turn is not None
             and self._last_action in (Action.TURN_LEFT, Action.TURN_RIGHT)
             and want != self._last_turn
-            and abs(angle) < math.radians(150)
+            and abs(angle) < math.radians(45)
         ):
             want = self._last_turn
         return want
@@ -556,8 +495,11 @@ class Planner:
             return PlanResult(
                 Action.TURN_LEFT, unreachable=True, replanned=replanned, reason="no path"
             )
-        # Progress bookkeeping: give up on goals we do not get closer to.
-        if d_agent < self._best_dist - 0.2:
+        # Progress bookkeeping: give up on goals we do not get closer to. A recomputed field
+        # that puts the goal much farther away is new knowledge (a wall found), not a lack of
+        # progress: measure from there.
+        found_wall = replanned and d_agent > self._best_dist + 0.5
+        if found_wall or d_agent < self._best_dist - 0.2:
             self._best_dist = d_agent
             self._since_progress = 0
         else:
@@ -585,65 +527,126 @@ class Planner:
             return PlanResult(
                 Action.TURN_LEFT, reached=True, distance_m=d_agent, reason="in goal region"
             )
-        wp = self._waypoint(f, vssm, pose)
-        if wp is None:
+        return self._choose_motion(vssm, pose, f, d_agent, replanned)
+
+    def _field_at(self, f: _Field, vssm: VSSM, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Distance-to-goal (metres) at world points from the coarse field.
+
+        A point in a non-traversible coarse cell takes its best 8-neighbour plus one cell, so
+        positions close to walls still get a value.
+        """
+        r0, _, c0, _ = f.box
+        rr, cc = vssm.grid.world_to_cell(x, y)
+        cr = (rr - r0) // f.k
+        ccol = (cc - c0) // f.k
+        R, C = f.dist.shape
+        out = np.full(np.shape(x), np.inf)
+        step = f.k * vssm.grid.cell_m
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                r = cr + dr
+                c = ccol + dc
+                ok = (r >= 0) & (r < R) & (c >= 0) & (c < C)
+                vals = np.full(np.shape(x), np.inf)
+                vals[ok] = f.dist[r[ok], c[ok]]
+                if dr or dc:
+                    vals = vals + step * math.hypot(dr, dc)
+                out = np.minimum(out, vals)
+        return out
+
+    def _moves_blocked(
+        self, vssm: VSSM, pose: Pose, yaws: np.ndarray, margin_m: float = 0.0
+    ) -> np.ndarray:
+        """(n,) bool: would a forward step at each heading put the body on a known obstacle?
+
+        The body (``agent_radius_m``) may not overlap an occupied or blocked cell (the cell's
+        square, approximated by its centre plus half a cell) at the middle or the end of the
+        step; cells already behind the agent's centre are ignored so that an obstacle touching
+        the body from behind cannot freeze it.
+        """
+        cfg = self.config
+        grid = vssm.grid
+        cell = grid.cell_m
+        reach = cfg.forward_step_m
+        r_hit = cfg.agent_radius_m + 0.5 * cell + margin_m
+        n = int(math.ceil((reach + r_hit) / cell)) + 2
+        ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
+        r0, r1 = max(0, ar - n), min(grid.rows, ar + n + 1)
+        c0, c1 = max(0, ac - n), min(grid.cols, ac + n + 1)
+        out = np.zeros(len(yaws), bool)
+        if r0 >= r1 or c0 >= c1:
+            return out
+        obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+        rr, cc = np.nonzero(obs)
+        if rr.size == 0:
+            return out
+        ox, oy = grid.cell_to_world(rr + r0, cc + c0)
+        for i, yaw in enumerate(yaws):
+            cy, sy = math.cos(yaw), math.sin(yaw)
+            ahead = (ox - pose.x_m) * cy + (oy - pose.y_m) * sy > 0
+            if not ahead.any():
+                continue
+            for t in (0.5, 1.0):
+                px, py = pose.x_m + t * reach * cy, pose.y_m + t * reach * sy
+                d2 = (ox[ahead] - px) ** 2 + (oy[ahead] - py) ** 2
+                if (d2 < r_hit**2).any():
+                    out[i] = True
+                    break
+        return out
+
+    def _choose_motion(
+        self, vssm: VSSM, pose: Pose, f: _Field, d_agent: float, replanned: bool
+    ) -> PlanResult:
+        """Evaluate a forward step at every reachable heading; turn to or step along the best.
+
+        Each heading ``yaw + i * turn`` costs the field value at the end of its step plus a
+        small price per turn needed, so the choice is stable while turning (no oscillation)
+        and never a step into a known obstacle.
+        """
+        cfg = self.config
+        turn = math.radians(cfg.turn_deg)
+        n_head = max(1, int(round(2 * math.pi / turn)))
+        offsets = np.array([((i + n_head // 2) % n_head) - n_head // 2 for i in range(n_head)])
+        yaws = pose.yaw_rad + offsets * turn
+        px = pose.x_m + cfg.forward_step_m * np.cos(yaws)
+        py = pose.y_m + cfg.forward_step_m * np.sin(yaws)
+        value = self._field_at(f, vssm, px, py)
+        blocked = self._moves_blocked(vssm, pose, yaws)
+        # A turn costs a step: price it at a fraction of a step's progress.
+        cost = value + 0.15 * cfg.forward_step_m * np.abs(offsets)
+        cost = np.where(blocked, np.inf, cost)
+        i = int(np.argmin(cost))
+        if not math.isfinite(cost[i]):
             return PlanResult(
-                Action.TURN_LEFT,
-                unreachable=True,
+                self._turn_towards(1.0),
+                unreachable=self._consecutive_collisions >= 3,
                 distance_m=d_agent,
                 replanned=replanned,
-                reason="no waypoint",
+                reason="boxed in",
             )
-        angle = _wrap(math.atan2(wp[1] - pose.y_m, wp[0] - pose.x_m) - pose.yaw_rad)
-        half_turn = math.radians(cfg.turn_deg) / 2.0
-        if abs(angle) <= half_turn + 1e-6:
-            if not self._forward_blocked(vssm, pose):
-                return PlanResult(
-                    Action.MOVE_FORWARD,
-                    waypoint_xy=wp,
-                    distance_m=d_agent,
-                    replanned=replanned,
-                    reason="forward",
-                )
-            # The plan goes straight ahead into a known obstacle: keep the planner away from
-            # that spot and turn towards the freer side.
-            cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-            self._avoid.append(
-                (pose.x_m + cfg.forward_step_m * cy, pose.y_m + cfg.forward_step_m * sy, 0.1)
-            )
-            self._field = None
-            side = angle if abs(angle) > 1e-3 else self._free_side(vssm, pose)
+        wp = (float(px[i]), float(py[i]))
+        if offsets[i] == 0:
             return PlanResult(
-                self._turn_towards(side),
+                Action.MOVE_FORWARD,
                 waypoint_xy=wp,
                 distance_m=d_agent,
                 replanned=replanned,
-                reason="forward blocked",
+                reason="forward",
             )
+        action = Action.TURN_LEFT if offsets[i] > 0 else Action.TURN_RIGHT
+        if abs(offsets[i]) == n_head // 2 and self._last_turn is not None:
+            action = self._last_turn  # exactly behind: keep turning the same way
         return PlanResult(
-            self._turn_towards(angle),
+            action,
             waypoint_xy=wp,
             distance_m=d_agent,
             replanned=replanned,
-            reason="turn to waypoint",
+            reason="turn to heading",
         )
-
-    def _free_side(self, vssm: VSSM, pose: Pose) -> float:
-        """+1 if the left side has fewer obstacles within 1 m, else -1."""
-        grid = vssm.grid
-        score = []
-        for sgn in (1.0, -1.0):
-            a = pose.yaw_rad + sgn * math.radians(60)
-            pts = np.linspace(0.3, 1.0, 8)
-            rr, cc = grid.world_to_cell(pose.x_m + pts * math.cos(a), pose.y_m + pts * math.sin(a))
-            ok = grid.contains(rr, cc)
-            score.append(int(vssm.obstacles[rr[ok], cc[ok]].sum()))
-        return 1.0 if score[0] <= score[1] else -1.0
 
     def _new_goal(self, ident: object) -> None:
         self._current = ident
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources = []
-        self._avoid = []
         self._field = None

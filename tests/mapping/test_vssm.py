@@ -1,0 +1,127 @@
+"""VSSM score channels: projection of detections, growth, fusion both ways, queries."""
+
+import math
+
+import numpy as np
+import pytest
+
+from openfmnav.mapping import VSSM
+from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
+from openfmnav.types import Action, CameraIntrinsics, Detection, Observation, Pose
+
+K = CameraIntrinsics(160, 120, 79.0)
+CHAIR = Box(2.0, 2.5, -0.25, 0.25, 0.0, 0.9, "chair")
+
+
+def _room(*boxes):
+    return BoxWorld(-1.0, 5.0, -3.0, 3.0, boxes=list(boxes))
+
+
+def _obs(world, pose, tilt=0.0):
+    depth, ids = world.render(pose, tilt, K)
+    return Observation(np.zeros((120, 160, 3), np.uint8), depth, pose, tilt, K), ids
+
+
+def test_detection_lands_on_the_object_cells():
+    world = _room(CHAIR)
+    obs, ids = _obs(world, Pose(0, 0, 0))
+    v = VSSM(center_xy=(0, 0))
+    v.update(obs, [Detection("chair", 0.8, ids == 0)])
+    cells = v.cells_above("chair", 0.55)
+    assert len(cells) > 3
+    x, y = v.grid.cell_to_world(cells[:, 0], cells[:, 1])
+    assert (x >= 1.95).all() and (x <= 2.55).all() and (np.abs(y) <= 0.3).all()
+    inst = v.instances("chair")
+    assert len(inst) == 1 and inst[0].score == pytest.approx(0.8)
+    cx, cy = inst[0].center_xy
+    assert 1.95 <= cx <= 2.55 and abs(cy) < 0.3
+    assert v.labels_near((1.5, 0.0), 1.0) == ["chair"]
+    assert v.labels_near((-0.5, 2.0), 1.0) == []
+
+
+def test_repeated_detection_reinforces_and_missing_one_fades():
+    world = _room(CHAIR)
+    obs, ids = _obs(world, Pose(0, 0, 0))
+    v = VSSM(center_xy=(0, 0))
+    v.update(obs, [Detection("chair", 0.6, ids == 0)])
+    s1 = v.channel("chair").max()
+    v.update(obs, [Detection("chair", 0.6, ids == 0)])
+    s2 = v.channel("chair").max()
+    assert s1 == pytest.approx(0.6) and 0.6 < s2 <= 1.0
+
+    # A wrong detection on the empty floor/wall area to the left, not repeated.
+    w = _room()
+    obs2, _ = _obs(w, Pose(0, 0, math.radians(90)))
+    fake = np.zeros((120, 160), bool)
+    fake[30:90, 60:100] = True
+    v2 = VSSM(center_xy=(0, 0))
+    v2.update(obs2, [Detection("bed", 0.9, fake)])
+    assert v2.instances("bed") and v2.instances("bed")[0].score == pytest.approx(0.9)
+    v2.update(obs2, [])  # seen again, nothing there
+    v2.update(obs2, [])
+    assert v2.channel("bed").max() < 0.55
+    assert v2.instances("bed") == []
+
+
+def test_labels_not_asked_for_do_not_fade():
+    world = _room(CHAIR)
+    obs, ids = _obs(world, Pose(0, 0, 0))
+    v = VSSM(center_xy=(0, 0))
+    v.update(obs, [Detection("chair", 0.8, ids == 0)], labels=["chair"])
+    v.update(obs, [], labels=["tv"])  # the detector was not asked about chairs
+    assert v.channel("chair").max() == pytest.approx(0.8)
+    assert v.labels == ["chair", "tv"]
+    v.update(obs, [], labels=["chair"])
+    assert v.channel("chair").max() < 0.55
+
+
+def test_channel_added_at_step_50_works_like_one_from_step_0():
+    world = BoxWorld(-1.0, 6.0, -3.0, 3.0, boxes=[Box(3.0, 3.5, 1.0, 1.5, 0, 0.9, "chair")])
+    env = BoxWorldEnv(world, Pose(0.0, 0.0, 0.0), K)
+    obs, _ = env.reset()
+    a = VSSM(center_xy=(0, 0))
+    b = VSSM(center_xy=(0, 0))
+    a.add_channel("chair")  # present from step 0
+    rng = np.random.default_rng(0)
+    for t in range(60):
+        sem = obs.semantic
+        dets = []
+        if t >= 50:
+            dets = [Detection("chair", 0.9, sem.instance_ids == 0)]
+        a.update(obs, dets, labels=["chair"])
+        b.update(obs, dets, labels=["chair"] if t >= 50 else [])
+        if t == 49:
+            assert "chair" not in b.labels
+        act = [Action.TURN_LEFT, Action.MOVE_FORWARD][int(rng.integers(2))]
+        obs, *_ = env.step(act if t < 50 else Action.TURN_LEFT)
+    assert np.array_equal(a.channel("chair"), b.channel("chair"))
+    assert np.array_equal(a.occupied, b.occupied) and np.array_equal(a.explored, b.explored)
+    ia, ib = a.instances("chair"), b.instances("chair")
+    assert len(ia) == len(ib) >= 1
+    assert ia[0].center_xy == ib[0].center_xy
+
+
+def test_label_text_is_the_key_and_bad_masks_are_rejected():
+    world = _room(CHAIR)
+    obs, ids = _obs(world, Pose(0, 0, 0))
+    v = VSSM()
+    v.update(obs, [Detection("Red  Chair", 0.7, ids == 0)])
+    assert v.labels == ["red chair"] and v.has_channel("red chair")
+    assert v.channel("red chair").dtype == np.float32
+    assert v.instances("chair") == []
+    with pytest.raises(KeyError, match="no channel 'sofa'"):
+        v.channel("sofa")
+    with pytest.raises(ValueError, match="mask for 'chair' has shape"):
+        v.update(obs, [Detection("chair", 0.7, np.ones((10, 10), bool))])
+    with pytest.raises(ValueError, match="label must not be empty"):
+        v.add_channel("  ")
+
+
+def test_collision_blocked_cells_and_local_window():
+    v = VSSM(center_xy=(0, 0))
+    n = v.mark_blocked(np.array([1.02, 1.03]), np.array([0.02, 0.02]))
+    assert n == 1 and v.obstacles[v.grid.point_to_cell(1.02, 0.02)]
+    rs, cs = v.local_window((0.0, 0.0))
+    assert (rs.stop - rs.start, cs.stop - cs.start) == (480, 480)
+    rs, cs = v.local_window((23.0, 23.0))  # near the corner: clipped, still 480 cells
+    assert rs.stop == v.grid.rows and rs.stop - rs.start == 480

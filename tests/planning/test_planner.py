@@ -1,0 +1,187 @@
+"""The FMM planner in closed loop on exact box worlds, plus its distance field."""
+
+import math
+
+import numpy as np
+import pytest
+
+from openfmnav.mapping import VSSM
+from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
+from openfmnav.planning import ObjectGoal, Planner, PointGoal, geodesic_distance
+from openfmnav.types import Action, CameraIntrinsics, Observation, Pose
+
+K = CameraIntrinsics(160, 120, 79.0)
+
+
+def _drive(world, start, goal_fn, steps=200, tilt=0.0):
+    """Run planner + map in closed loop; returns (env, vssm, results, actions)."""
+    env = BoxWorldEnv(world, start, K)
+    obs, _ = env.reset()
+    env.tilt = tilt
+    obs = env._obs()
+    v = VSSM(center_xy=start.xy)
+    planner = Planner()
+    results, actions = [], []
+    for _ in range(steps):
+        v.update(obs)
+        goal = goal_fn(v)
+        res = planner.act(v, obs, goal)
+        results.append(res)
+        actions.append(res.action)
+        if res.reached or res.unreachable:
+            break
+        obs, *_ = env.step(res.action)
+    return env, v, results, actions
+
+
+def test_geodesic_distance_known_answers():
+    trav = np.ones((41, 41), bool)
+    src = np.zeros_like(trav)
+    src[20, 20] = True
+    d = geodesic_distance(trav, src, 0.1)
+    assert d[20, 20] == 0.0
+    assert d[20, 40] == pytest.approx(2.0, abs=0.05)
+    assert d[40, 40] == pytest.approx(2.0 * math.sqrt(2), abs=0.1)
+    trav[10, :35] = False  # a wall with a gap on the right
+    d = geodesic_distance(trav, src, 0.1)
+    straight = 1.6
+    assert d[4, 20] > straight + 1.0
+    trav[10, :] = False  # now closed: the far side is unreachable
+    d = geodesic_distance(trav, src, 0.1)
+    assert np.isinf(d[4, 20]) and np.isfinite(d[30, 20])
+    assert np.isinf(geodesic_distance(trav, np.zeros_like(trav), 0.1)).all()
+
+
+def test_routes_around_a_wall():
+    world = BoxWorld(0, 8, 0, 6, boxes=[Box(3.9, 4.1, 0.0, 4.5)])
+    env, v, res, acts = _drive(world, Pose(1.0, 1.0, 0.0), lambda v: PointGoal((7.0, 1.0)))
+    assert res[-1].reached, res[-1].reason
+    assert math.hypot(env.pose.x_m - 7.0, env.pose.y_m - 1.0) <= 0.5
+    assert env.collisions <= 1
+    assert len(acts) < 120
+
+
+def test_escapes_a_dead_end():
+    # A pocket open to the west; the agent starts inside it facing the goal beyond its back.
+    pocket = [
+        Box(2.0, 4.2, 2.0, 2.2),  # south side
+        Box(2.0, 4.2, 3.8, 4.0),  # north side
+        Box(4.0, 4.2, 2.0, 4.0),  # back wall (east)
+    ]
+    world = BoxWorld(0, 8, 0, 6, boxes=pocket)
+    env, v, res, acts = _drive(world, Pose(3.0, 3.0, 0.0), lambda v: PointGoal((6.5, 3.0)), 250)
+    assert res[-1].reached, res[-1].reason
+    assert env.collisions <= 2
+
+
+def test_recovers_from_collisions_with_an_obstacle_depth_cannot_see():
+    # Too low for the obstacle height band (0.25 m), but the body still hits it.
+    curb = Box(2.5, 2.8, 0.0, 3.0, 0.0, 0.2)
+    world = BoxWorld(0, 6, 0, 5, boxes=[curb])
+    env, v, res, acts = _drive(world, Pose(1.0, 1.5, 0.0), lambda v: PointGoal((4.5, 1.5)), 250)
+    assert res[-1].reached, res[-1].reason
+    assert v.blocked.any()  # the collision left evidence on the map
+    assert 1 <= env.collisions <= 6
+    assert len(res) < 150
+    # After a collision the planner never pushes straight on.
+    for i in range(1, len(res)):
+        if res[i].collision:
+            assert res[i].action is not Action.MOVE_FORWARD
+
+
+def test_never_commands_a_move_into_a_known_blocked_cell():
+    rng = np.random.default_rng(1)
+    planner = Planner()
+    k = CameraIntrinsics(16, 12, 79.0)
+    empty = np.zeros((12, 16), np.float32)
+    for trial in range(60):
+        v = VSSM(center_xy=(0, 0))
+        xs = rng.uniform(-2, 2, 30)
+        ys = rng.uniform(-2, 2, 30)
+        v.mark_blocked(xs, ys)
+        pose = Pose(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-math.pi, math.pi))
+        obs = Observation(np.zeros((12, 16, 3), np.uint8), empty, pose, 0.0, k)
+        planner.reset()
+        goal = PointGoal(
+            (pose.x_m + 3 * math.cos(pose.yaw_rad), pose.y_m + 3 * math.sin(pose.yaw_rad))
+        )
+        for _ in range(3):
+            res = planner.act(v, obs, goal)
+            if res.action is Action.MOVE_FORWARD:
+                dx = pose.x_m + 0.25 * math.cos(pose.yaw_rad)
+                dy = pose.y_m + 0.25 * math.sin(pose.yaw_rad)
+                rr, cc = np.nonzero(v.blocked)
+                bx, by = v.grid.cell_to_world(rr, cc)
+                assert np.hypot(bx - dx, by - dy).min() > 0.18, f"trial {trial}"
+                break
+
+
+def test_unreachable_goal_is_reported_not_looped_on():
+    world = BoxWorld(
+        0,
+        8,
+        0,
+        6,
+        boxes=[Box(5, 7, 2, 2.2), Box(5, 7, 3.8, 4), Box(5, 5.2, 2, 4), Box(6.8, 7, 2, 4)],
+    )
+    env, v, res, acts = _drive(world, Pose(2.0, 3.0, math.pi), lambda v: PointGoal((6.0, 3.0)), 200)
+    assert res[-1].unreachable, res[-1].reason
+    assert len(res) < 120
+    # Known walls all around: reported as soon as the map shows it.
+    v2 = VSSM(center_xy=(0, 0))
+    ring = np.zeros(v2.grid.shape, bool)
+    r, c = v2.grid.point_to_cell(3.0, 0.0)
+    ring[r - 10 : r + 11, c - 10 : c + 11] = True
+    ring[r - 8 : r + 9, c - 8 : c + 9] = False
+    v2.occupied |= ring
+    v2.explored[r - 30 : r + 31, c - 90 : c + 31] = True
+    v2.refresh()
+    obs = Observation(
+        np.zeros((12, 16, 3), np.uint8),
+        np.zeros((12, 16), np.float32),
+        Pose(0, 0, 0),
+        0.0,
+        CameraIntrinsics(16, 12, 79.0),
+    )
+    out = Planner().act(v2, obs, PointGoal((3.0, 0.0)))
+    assert out.unreachable and out.reason == "no path"
+
+
+def test_stops_next_to_an_object_in_sight():
+    chair = Box(5.0, 5.5, 3.0, 3.5, 0.0, 0.9, "chair")
+    world = BoxWorld(0, 8, 0, 6, boxes=[chair])
+    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.5), K)
+    obs, _ = env.reset()
+    v = VSSM(center_xy=(1.0, 1.0))
+    planner = Planner()
+    from openfmnav.types import Detection
+
+    stopped = False
+    for _ in range(150):
+        ids = obs.semantic.instance_ids
+        dets = [Detection("chair", 0.9, ids == 0)] if (ids == 0).sum() > 3 else []
+        v.update(obs, dets)
+        inst = v.instances("chair")
+        goal = ObjectGoal.from_instance(inst[0]) if inst else PointGoal((5.2, 3.2))
+        res = planner.act(v, obs, goal)
+        if res.action is Action.STOP:
+            stopped = True
+            break
+        obs, *_ = env.step(res.action)
+    assert stopped
+    d = env.distance_to_box(0)
+    assert 0.25 <= d <= 0.9  # within Habitat's 1.0 m view-point radius, not touching
+    bearing = math.atan2(3.25 - env.pose.y_m, 5.25 - env.pose.x_m) - env.pose.yaw_rad
+    bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+    assert abs(bearing) < math.radians(39.5)
+
+
+def test_tilt_returns_to_level_and_is_not_overused():
+    world = BoxWorld(0, 8, 0, 6, boxes=[Box(3.9, 4.1, 0.0, 4.5)])
+    env, v, res, acts = _drive(
+        world, Pose(1.0, 1.0, 0.0), lambda v: PointGoal((7.0, 1.0)), tilt=-math.radians(30)
+    )
+    assert acts[0] is Action.LOOK_UP or acts[1] is Action.LOOK_UP
+    looks = sum(a in (Action.LOOK_UP, Action.LOOK_DOWN) for a in acts)
+    assert looks <= 4
+    assert res[-1].reached
