@@ -25,7 +25,8 @@ an unreachable goal, ...) is named in :attr:`StepInfo.fallbacks` and counted in
 :meth:`OpenFMNavAgent.episode_record`.
 
 Model-call economy: the Reasoner is not called when the set of frontier descriptions is the same
-as at its last call; the scores of that call are reused (``reason_skipped`` in the record).
+as at its last call, or a part of it (a frontier was set aside); the scores of that call are
+reused (``reason_skipped`` in the record). Replies are also cached on disk by the roles.
 """
 
 from __future__ import annotations
@@ -44,6 +45,10 @@ from openfmnav.config import AgentConfig
 from openfmnav.types import Action, Observation, Pose, StepInfo, TargetObject
 
 log = logging.getLogger(__name__)
+
+# Around the goal of a frontier found unreachable (or reached), new frontiers are set aside.
+UNREACHABLE_RADIUS_M = 1.0
+REACHED_RADIUS_M = 0.5
 
 ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot")
 """Names accepted by ``OpenFMNavAgent(ablations=...)``:
@@ -223,7 +228,7 @@ class OpenFMNavAgent:
         self._last_reason_step: int | None = None
         self._last_descriptions: tuple[str, ...] | None = None
         self._last_scores: dict[str, float] = {}
-        self._blocked_xy: list[tuple[float, float]] = []
+        self._blocked_xy: list[tuple[float, float, float]] = []  # (x, y, radius) set aside
         self._blocked_instances: list[tuple[str, tuple[float, float]]] = []
         self._pending_reason: str | None = None
         self._no_frontier_steps = 0
@@ -373,6 +378,11 @@ class OpenFMNavAgent:
                 self.vssm.add_channel(label)
         detections = self.roles.perceiver.detect(observation, prompt)
         self.perceive_calls += 1
+        # The detector's confidence threshold (Grounding DINO's box threshold in the paper):
+        # weaker detections are not mapped, so repeated weak evidence (a red lamp asked for as
+        # "blue lamp") cannot add up to a confident map cell.
+        thr = self.config.detection_threshold
+        detections = [d for d in detections if d.score >= thr]
         self.vssm.update(observation, detections)
         extra["detections"] = sorted({d.label for d in detections})
 
@@ -460,7 +470,7 @@ class OpenFMNavAgent:
         self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]
     ) -> Action:
         pose = obs.pose
-        for _attempt in range(3):
+        for _attempt in range(2):
             found = self._best_instance(pose)
             if found is not None:
                 label, inst = found
@@ -522,7 +532,8 @@ class OpenFMNavAgent:
                 if self.goal.kind == "object":
                     self._blocked_instances.append((self.goal.label or "", self.goal.xy))
                 else:
-                    self._blocked_xy.append(self.goal.xy)
+                    # Frontiers come back a little moved each time: set aside the whole area.
+                    self._blocked_xy.append((*self.goal.xy, UNREACHABLE_RADIUS_M))
                 self._pending_reason = f"{self.goal.kind}_unreachable"
                 self._set_goal(None, extra)
                 continue
@@ -530,7 +541,7 @@ class OpenFMNavAgent:
                 action == Action.STOP or getattr(result, "reached", False)
             ):
                 # A frontier is not the target: never stop there; choose the next one.
-                self._blocked_xy.append(self.goal.xy)
+                self._blocked_xy.append((*self.goal.xy, REACHED_RADIUS_M))
                 self._pending_reason = "frontier_reached"
                 self._set_goal(None, extra)
                 continue
@@ -576,15 +587,7 @@ class OpenFMNavAgent:
         elif self.goal is None and self._last_reason_step is None:
             reason = "start"
 
-        frontiers = [
-            f
-            for f in self.nav.find_frontiers(self.vssm, obs.pose)
-            if math.isfinite(float(f.distance_m))
-            and not any(
-                math.hypot(float(f.goal_xy[0]) - bx, float(f.goal_xy[1]) - by) < 0.3
-                for bx, by in self._blocked_xy
-            )
-        ]
+        frontiers, dist = self._candidate_frontiers(obs.pose, fallbacks)
         self._last_reason_step = self._t
         self._pending_reason = None
         self.frontiers = frontiers
@@ -596,7 +599,6 @@ class OpenFMNavAgent:
             return
         descriptions = [str(f.description) for f in frontiers]
         scores, how = self._score(descriptions, fallbacks)
-        dist = [float(f.distance_m) for f in frontiers]
         # argmax of the scores (less a distance cost if configured); ties (e.g. every area
         # "contains nothing") go to the nearest.
         w = self.config.frontier_distance_weight
@@ -641,12 +643,47 @@ class OpenFMNavAgent:
                 extra,
             )
 
+    def _candidate_frontiers(
+        self, pose: Pose, fallbacks: list[str]
+    ) -> tuple[list[Any], list[float]]:
+        """Frontiers to choose from, with their distances (m).
+
+        Reachable frontiers not known to be unreachable or reached. If the map gives no
+        reachable frontier at all (e.g. the agent stands in an inflated obstacle cell after a
+        collision, so the distance field from it is empty), the unreachable ones are taken with
+        straight-line distances and the planner's own path search decides (recorded). If every
+        frontier was set aside earlier, the set-aside list is cleared once (recorded).
+        """
+        found = list(self.nav.find_frontiers(self.vssm, pose))
+        if not found:
+            return [], []
+        dist = [float(f.distance_m) for f in found]
+        if not any(math.isfinite(d) for d in dist):
+            self._fallback(fallbacks, "frontier_distance_euclidean")
+            dist = [
+                math.hypot(float(f.goal_xy[0]) - pose.x_m, float(f.goal_xy[1]) - pose.y_m)
+                for f in found
+            ]
+
+        def blocked(f: Any) -> bool:
+            gx, gy = float(f.goal_xy[0]), float(f.goal_xy[1])
+            return any(math.hypot(gx - bx, gy - by) < r for bx, by, r in self._blocked_xy)
+
+        keep = [i for i, f in enumerate(found) if math.isfinite(dist[i]) and not blocked(found[i])]
+        if not keep and self._blocked_xy:
+            self._fallback(fallbacks, "frontier_blocklist_cleared")
+            self._blocked_xy.clear()
+            keep = [i for i in range(len(found)) if math.isfinite(dist[i])]
+        return [found[i] for i in keep], [dist[i] for i in keep]
+
     def _score(self, descriptions: list[str], fallbacks: list[str]) -> tuple[list[float], str]:
         """Reasoner scores for ``descriptions``; skipped when the set is unchanged."""
         if "scoring" in self.ablations:
             return [0.0] * len(descriptions), "nearest"
         key = tuple(sorted(set(descriptions)))
-        if key == self._last_descriptions and all(d in self._last_scores for d in descriptions):
+        # Same descriptions as at the last call (or some of them, after a frontier was set
+        # aside): the scores of that call still hold for the same goal and thought.
+        if self._last_descriptions is not None and set(key) <= set(self._last_descriptions):
             self.reason_skipped += 1
             return [self._last_scores[d] for d in descriptions], "reused"
         thought = "" if "cot" in self.ablations else self.thought

@@ -37,7 +37,12 @@ def register(sub: Any) -> None:
         help="run one episode on the embedded simulator (record, map picture, video)",
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
-    p.add_argument("instruction", help='what to find, e.g. "I\'m exhausted, I need to lie down"')
+    p.add_argument(
+        "instruction",
+        nargs="?",
+        default="",
+        help='what to find, e.g. "I\'m exhausted, I need to lie down" (optional with --episode)',
+    )
     p.add_argument("--seed", type=int, default=7, help="picks the house/episode (default 7)")
     p.add_argument("--out", default="runs/run", help="output directory (default runs/run)")
     p.add_argument("--agent", default="openfmnav", help="openfmnav (default), fbe or random")
@@ -234,8 +239,8 @@ def main(args: argparse.Namespace) -> int:
     from openfmnav.factory import check_agent, make_agent, make_env
     from openfmnav.viz.video import EpisodeVideo
 
-    if not args.instruction.strip():
-        raise ValueError("the instruction is empty")
+    if not args.instruction.strip() and not args.episode:
+        raise ValueError("the instruction is empty (give one, or --episode ID)")
     check_agent(args.agent, args.ablate)
     cfg = load_cli_config(args.config, args.set)
     out = Path(args.out)
@@ -254,6 +259,7 @@ def main(args: argparse.Namespace) -> int:
         episode, how = pick_episode(args.instruction, args.seed, env, agent, args.episodes)
     if args.episode:
         episode = _with_instruction(episode, args.instruction)
+    args.instruction = episode.instruction
     video = None if args.no_video else EpisodeVideo(out / args.video, fps=8)
     rec_cb = _Recorder(video, agent)
     record = run_episode(env, agent, episode, seed=args.seed, on_step=rec_cb)

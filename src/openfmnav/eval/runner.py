@@ -502,22 +502,30 @@ def _run_pool(
             pool.shutdown(wait=not broken, cancel_futures=True)
 
 
-def compare_table(dirs: Iterable[str | Path]) -> str:
-    """One table of several run directories (their ``summary.json``, else their records)."""
+def load_summary(path: str | Path) -> dict[str, Any]:
+    """The summary of a run directory: its ``summary.json``, else computed from its records.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the directory holds neither.
+    """
     import json
 
-    from openfmnav.eval.records import RunDir as _RunDir
+    rd = RunDir(path)
+    if rd.summary_file.exists():
+        return dict(json.loads(rd.summary_file.read_text(encoding="utf-8")))
+    if rd.records_file.exists():
+        run = json.loads(rd.run_file.read_text(encoding="utf-8")) if rd.run_file.exists() else {}
+        return summarize(rd.records(), run=run)
+    raise FileNotFoundError(f"{str(path)!r} holds no summary.json or episodes.jsonl")
 
+
+def compare_table(dirs: Iterable[str | Path]) -> str:
+    """One table of several run directories (see :func:`load_summary`)."""
     rows = []
     for d in dirs:
-        rd = _RunDir(d)
-        if rd.summary_file.exists():
-            s = json.loads(rd.summary_file.read_text(encoding="utf-8"))
-        elif rd.records_file.exists():
-            run = json.loads(rd.run_file.read_text()) if rd.run_file.exists() else {}
-            s = summarize(rd.records(), run=run)
-        else:
-            raise FileNotFoundError(f"{str(d)!r} holds no summary.json or episodes.jsonl")
+        s = load_summary(d)
         rows.append((f"{run_name(s)} ({Path(d).name})", s))
     return format_table(rows)
 

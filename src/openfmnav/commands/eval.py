@@ -1,0 +1,118 @@
+"""``openfmnav eval``: run an agent on an episode set, resumable, in parallel; print a table.
+
+Example::
+
+    openfmnav eval --episodes sim-val --limit 50 --agent openfmnav --workers 2 --out runs/ofn
+    openfmnav eval --episodes sim-val --limit 50 --agent fbe --workers 2 --out runs/fbe
+    openfmnav compare runs/ofn runs/fbe
+
+Writes ``OUT/run.json`` (what was run), ``OUT/episodes.jsonl`` (one record per finished
+episode, appended durably; a killed run loses only the episodes in flight) and
+``OUT/summary.json``. ``--resume`` continues a killed run (refused if ``OUT`` holds another
+agent's or config's records); without it a non-empty ``OUT`` is refused.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "eval",
+        help="evaluate an agent on many episodes (parallel, resumable) and print a table",
+        description=__doc__.split("\n\n")[0] if __doc__ else None,
+    )
+    p.add_argument("--episodes", default="sim-val", help="split name or episode JSON file")
+    p.add_argument("--limit", type=int, help="only the first N episodes")
+    p.add_argument("--agent", default="openfmnav", help="openfmnav (default), fbe or random")
+    p.add_argument(
+        "--ablate",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="ablation of openfmnav: discovery, scoring or cot (repeatable)",
+    )
+    p.add_argument("--workers", type=int, help="parallel workers (default eval.workers)")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--resume", action="store_true", help="continue the run in OUT")
+    p.add_argument("--executor", choices=("process", "ray"), help="default eval.executor")
+    p.add_argument("--address", help="Ray cluster address (with --executor ray)")
+    p.add_argument("--config", help="YAML config file (default: offline defaults)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config value, e.g. sim.width_px=320 (repeatable)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="run seed (episode seeds derive from it)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=main)
+
+
+def load_episode_list(source: str, limit: int | None) -> list[Any]:
+    """Episodes of a split or file, the first ``limit`` of them.
+
+    Raises
+    ------
+    ValueError
+        If the file does not parse, holds no episode, or ``limit`` is below 1.
+    """
+    from openfmnav.envs.sim.episodes import load_episodes
+
+    if limit is not None and limit < 1:
+        raise ValueError(f"--limit must be at least 1, got {limit}")
+    try:
+        episodes = load_episodes(source)
+    except FileNotFoundError:
+        raise
+    except ValueError as exc:
+        raise ValueError(f"cannot load episodes from {source!r}: {exc}") from exc
+    if not episodes:
+        raise ValueError(f"no episodes in {source!r}")
+    return episodes[:limit] if limit else episodes
+
+
+def main(args: argparse.Namespace) -> int:
+    from openfmnav.commands.run import load_cli_config
+    from openfmnav.config import config_to_dict
+    from openfmnav.eval.runner import RunSpec, evaluate
+    from openfmnav.eval.summary import format_table, run_name
+    from openfmnav.factory import check_agent
+
+    check_agent(args.agent, args.ablate)
+    cfg = load_cli_config(args.config, args.set)
+    workers = args.workers if args.workers is not None else cfg.eval.workers
+    if workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {workers}")
+    executor = args.executor or cfg.eval.executor
+    episodes = load_episode_list(args.episodes, args.limit)
+    spec = RunSpec(
+        agent=args.agent,
+        ablations=tuple(sorted(set(args.ablate))),
+        config=config_to_dict(cfg),
+        seed=args.seed,
+    )
+    source = args.episodes + (f"[:{args.limit}]" if args.limit else "")
+    res = evaluate(
+        spec,
+        episodes,
+        args.out,
+        episodes_source=source,
+        workers=workers,
+        resume=args.resume,
+        executor=executor,
+        address=args.address,
+        progress=not args.no_progress,
+    )
+    s = res.summary
+    print(format_table([(run_name(s), s)]))
+    t = s.get("timing", {})
+    print(
+        f"{res.ran} episodes run, {res.skipped} already done; {s['n_errors']} errors; "
+        f"{t.get('this_run_wall_s', 0):.0f} s with {workers} worker(s). "
+        f"Records: {res.out_dir}/episodes.jsonl, summary: {res.out_dir}/summary.json"
+    )
+    return 0
