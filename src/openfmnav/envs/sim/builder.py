@@ -204,6 +204,9 @@ def build_model(
     vis.map.znear = 0.02
     vis.map.zfar = 40.0
     vis.quality.shadowsize = 0
+    # No multisampling: depth and segmentation are then sampled at pixel centres (a resolved
+    # MSAA buffer gives depth of one sub-sample and blends instance colours at edges).
+    vis.quality.offsamples = 0
     vis.headlight.ambient = [0.45, 0.45, 0.45]
     vis.headlight.diffuse = [0.45, 0.45, 0.45]
     vis.headlight.specular = [0.0, 0.0, 0.0]

@@ -86,6 +86,7 @@ class SimEnv:
         self._built: BuiltHouse | None = None
         self._renderer: HouseRenderer | None = None
         self._labels: dict[int, ObjectLabel] = {}
+        self._generated_seed: int | None = None
         self.np_random = np.random.default_rng()
         self.intrinsics = CameraIntrinsics(
             self.config.width_px, self.config.height_px, self.config.hfov_deg
@@ -124,11 +125,21 @@ class SimEnv:
                 raise ValueError("no episodes to draw from")
         return self._episode_list
 
-    def load_house(self, seed: int) -> House:
-        """Generate, build and make current the house of ``seed`` (kept while unchanged)."""
-        if self.house is not None and self.house.seed == seed and self._renderer is not None:
-            return self.house
-        house = generate_house(seed)
+    def load_house(self, seed_or_house: int | House) -> House:
+        """Make current the house of a seed (generated) or a given :class:`House`.
+
+        The compiled model is kept while the house stays the same.
+        """
+        if isinstance(seed_or_house, House):
+            house = seed_or_house
+            if house is self.house and self._renderer is not None:
+                return house
+        else:
+            seed = seed_or_house
+            if self._renderer is not None and self._generated_seed == seed:
+                assert self.house is not None
+                return self.house
+            house = generate_house(seed)
         nav = build_nav_grid(
             house,
             agent_radius_m=self.config.agent_radius_m,
@@ -143,6 +154,7 @@ class SimEnv:
             self._renderer.close()
         self._renderer = HouseRenderer(built, self.config.width_px, self.config.height_px)
         self.house, self.nav, self._built = house, nav, built
+        self._generated_seed = None if isinstance(seed_or_house, House) else house.seed
         self._labels = house.labels
         log.debug(
             "loaded %s: %d rooms, %d objects, %d geoms",
@@ -166,7 +178,8 @@ class SimEnv:
             Seeds ``self.np_random`` (used to draw an episode when ``options`` names none).
         options : mapping or None
             ``{"episode": Episode or its dict}`` or ``{"episode_id": str}`` (from the episode
-            source); neither draws one at random.
+            source); neither draws one at random. ``{"house": House}`` runs the episode in that
+            house instead of the one generated from its ``house_seed`` (hand-made test worlds).
 
         Returns
         -------
@@ -183,10 +196,11 @@ class SimEnv:
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
         options = dict(options or {})
-        unknown = set(options) - {"episode", "episode_id"}
+        unknown = set(options) - {"episode", "episode_id", "house"}
         if unknown:
             raise ValueError(
-                f"unknown reset option(s) {sorted(unknown)} (allowed: 'episode', 'episode_id')"
+                f"unknown reset option(s) {sorted(unknown)} "
+                "(allowed: 'episode', 'episode_id', 'house')"
             )
         ep = options.get("episode")
         if ep is None and "episode_id" in options:
@@ -202,7 +216,10 @@ class SimEnv:
             ep = Episode.from_dict(ep)
         if not isinstance(ep, Episode):
             raise ValueError(f"options['episode'] must be an Episode, got {type(ep).__name__}")
-        house = self.load_house(ep.house_seed)
+        given = options.get("house")
+        if given is not None and not isinstance(given, House):
+            raise ValueError(f"options['house'] must be a House, got {type(given).__name__}")
+        house = self.load_house(given if given is not None else ep.house_seed)
         assert self.nav is not None
         ids = {o.instance_id for o in house.objects}
         missing = [t for t in ep.targets if t not in ids]

@@ -1,0 +1,137 @@
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from openfmnav.envs.sim.catalog import HM3D_CATEGORIES
+from openfmnav.envs.sim.episodes import (
+    Episode,
+    episodes_json,
+    load_episodes,
+    save_episodes,
+    split_path,
+)
+from openfmnav.envs.sim.house import generate_house
+from openfmnav.envs.sim.make_split import house_episodes, make_split
+from openfmnav.envs.sim.navigation import build_nav_grid
+
+
+def test_sim_val_split_shape() -> None:
+    eps = load_episodes("sim-val")
+    assert len(eps) >= 100
+    assert len({e.house_seed for e in eps}) >= 20
+    kinds = Counter(e.kind for e in eps)
+    assert kinds["objectnav"] >= 50 and kinds["demand"] >= 15 and kinds["attribute"] >= 15
+    cats = {e.object_category for e in eps if e.kind == "objectnav"}
+    assert cats == set(HM3D_CATEGORIES)
+    assert len({e.episode_id for e in eps}) == len(eps)
+    for e in eps:
+        if e.kind == "objectnav":
+            assert e.instruction == f"Find a {e.object_category}."
+            assert e.target_categories == (e.object_category,)
+        else:
+            assert e.object_category is None and e.target_categories
+
+
+def test_every_sim_val_episode_is_reachable_and_consistent() -> None:
+    eps = load_episodes("sim-val")
+    by_seed: dict[int, list[Episode]] = {}
+    for e in eps:
+        by_seed.setdefault(e.house_seed, []).append(e)
+    for seed, group in by_seed.items():
+        house = generate_house(seed)
+        nav = build_nav_grid(house)
+        for e in group:
+            assert e.scene_id == house.scene_id
+            objs = [house.object(t) for t in e.targets]
+            assert {o.category for o in objs} <= set(e.target_categories)
+            if e.kind == "objectnav":
+                # Targets are all reachable instances of the category.
+                want = {
+                    o.instance_id
+                    for o in house.objects
+                    if o.category == e.object_category and nav.has_view_points(o.instance_id)
+                }
+                assert set(e.targets) == want
+            if e.kind == "attribute":
+                color = e.instruction.split()[2]
+                (cat,) = e.target_categories
+                assert all(o.color == color for o in objs)
+                others = [o for o in house.objects if o.category == cat and o.color != color]
+                assert others, "attribute episodes need distractors"
+            assert nav.is_free(*e.start_xy)
+            geo = nav.lookup(nav.target_field(e.targets), *e.start_xy)
+            assert math.isfinite(geo) and geo >= 1.0
+            assert geo == pytest.approx(e.info["geodesic_distance"], abs=0.01)
+            assert e.info["euclidean_distance"] <= geo + 0.06
+
+
+def test_episodes_are_deterministic(tmp_path: Path) -> None:
+    a = house_episodes(105, 5, __import__("numpy").random.default_rng(3), "x", 0)
+    b = house_episodes(105, 5, __import__("numpy").random.default_rng(3), "x", 0)
+    assert episodes_json(a) == episodes_json(b)
+    p1 = save_episodes(a, tmp_path / "a.json")
+    p2 = save_episodes(load_episodes(p1), tmp_path / "b.json")
+    assert p1.read_bytes() == p2.read_bytes()
+
+
+@pytest.mark.slow
+def test_shipped_split_regenerates_byte_identical() -> None:
+    text = episodes_json(make_split(), name="sim-val", version=1)
+    assert text == split_path("sim-val").read_text(encoding="utf-8")
+
+
+def _write(tmp_path: Path, doc: object) -> Path:
+    p = tmp_path / "eps.json"
+    p.write_text(json.dumps(doc), encoding="utf-8")
+    return p
+
+
+def test_malformed_episode_files(tmp_path: Path) -> None:
+    good = load_episodes("sim-val")[0].to_dict()
+    p = tmp_path / "broken.json"
+    p.write_text("{not json", encoding="utf-8")
+    with pytest.raises(ValueError, match="not valid JSON"):
+        load_episodes(p)
+    with pytest.raises(ValueError, match="expected a list"):
+        load_episodes(_write(tmp_path, {"episodes": 3}))
+    bad = dict(good)
+    del bad["targets"]
+    with pytest.raises(ValueError, match="missing field 'targets'"):
+        load_episodes(_write(tmp_path, {"episodes": [bad]}))
+    bad = dict(good, object_category="unicorn")
+    with pytest.raises(ValueError, match="unknown category 'unicorn'"):
+        load_episodes(_write(tmp_path, {"episodes": [bad]}))
+    bad = dict(good, house_seed=-4)
+    with pytest.raises(ValueError, match="-4"):
+        load_episodes(_write(tmp_path, {"episodes": [bad]}))
+    with pytest.raises(ValueError, match="duplicate"):
+        load_episodes(_write(tmp_path, {"episodes": [good, good]}))
+    with pytest.raises(ValueError, match="unknown episode split 'sim-test'"):
+        load_episodes("sim-test")
+    with pytest.raises(FileNotFoundError):
+        load_episodes(tmp_path / "missing.json")
+
+
+def test_habitat_fields_round_trip() -> None:
+    e = load_episodes("sim-val")[0]
+    d = e.to_dict()
+    for key in (
+        "episode_id",
+        "scene_id",
+        "start_position",
+        "start_rotation",
+        "object_category",
+        "info",
+        "instruction",
+        "targets",
+    ):
+        assert key in d
+    assert len(d["start_position"]) == 3 and len(d["start_rotation"]) == 4
+    # The quaternion alone gives back the yaw.
+    d2 = dict(d)
+    del d2["start_yaw_rad"]
+    assert Episode.from_dict(d2).start_yaw_rad == pytest.approx(e.start_yaw_rad, abs=1e-5)
+    assert Episode.from_dict(d) == e
