@@ -1035,6 +1035,8 @@ def _recipe_living(rp: _RoomPlanner) -> None:
         stand = rp.wall("tv stand", sides=side, t=_fraction_along(rp, c, side))
         if stand is None:
             stand = rp.wall("tv stand", sides=side)
+        if stand is None:
+            stand = rp.wall("tv stand", tries=40)
         if stand is not None:
             rp.on("tv", stand, along=0.0)
             if rp.maybe(0.3):
@@ -1047,9 +1049,15 @@ def _recipe_living(rp: _RoomPlanner) -> None:
         if rp.maybe(0.5):
             rp.near("lamp", couch, str(rp.rng.choice(["left", "right"])))
         if rp.maybe(0.6):
-            rp.wall("painting", sides=_opposite_side(_opposite_yaw(c.yaw)))
+            rp.wall("painting")
+    else:
+        stand = rp.wall("tv stand", tries=40)
+        if stand is not None:
+            rp.on("tv", stand, along=0.0)
     if rp.maybe(0.6):
         rp.corner("armchair")
+    if rp.maybe(0.3):
+        rp.corner("chair")
     if rp.maybe(0.85):
         rp.corner("plant")
     if rp.maybe(0.4):
@@ -1086,14 +1094,18 @@ def _recipe_kitchen(rp: _RoomPlanner, has_dining: bool) -> None:
         chain.insert(2, "dishwasher")
     last_counter = None
     counters: list[int] = []
+    # One kitchen, one counter colour (and one sink colour for the run).
+    counter_color = rp.pick_color("counter")
     for cat in chain:
+        col = counter_color if cat == "counter" else None
         if anchor is None:
-            anchor = rp.wall(cat, sides=run_side, t=0.0)
+            anchor = rp.wall(cat, sides=run_side, t=0.0, color=col)
             got = anchor
         else:
-            got = rp.near(cat, anchor, "right")
+            got = rp.near(cat, anchor, "right", color=col)
             if got is None:
-                got = rp.wall(cat, sides="".join(s for s in "SNWE" if s != run_side))
+                others = "".join(s for s in "SNWE" if s != run_side)
+                got = rp.wall(cat, sides=others, color=col)
         if got is not None:
             anchor = got
             if cat == "counter":
