@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from openfmnav.envs.sim import catalog
-from openfmnav.envs.sim.house import House
-from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid
+from openfmnav.envs.sim.house import House, Room, SceneObject
+from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid, object_rect, rect_distance
 
 _ROOM_TINT: dict[str, tuple[float, float, float]] = {
     "living room": (0.99, 0.94, 0.85),
@@ -127,6 +127,26 @@ def draw_topdown(
         ax.scatter(xs[::step], ys[::step], s=1.2, c="#1a9e3a", alpha=0.55, linewidths=0, zorder=2)
 
     fs = max(5.0, min(8.0, px_per_m / 12.0))
+    floor_objs = [
+        o
+        for o in house.objects
+        if o.support_id is None and catalog.SPECS[o.category].placement != "wall_mounted"
+    ]
+    # Objects on top of others and things hung on the wall above furniture are named inside
+    # their host's label ("counter / microwave"), so labels never sit on top of each other.
+    extra: dict[int, list[str]] = {o.instance_id: [] for o in floor_objs}
+    own_label: list = []
+    for o in house.objects:
+        on_wall = catalog.SPECS[o.category].placement == "wall_mounted"
+        if o.support_id is not None:
+            extra.setdefault(o.support_id, []).append(o.category)
+            continue
+        if on_wall:
+            host = _host_below(o, floor_objs)
+            if host is not None:
+                extra[host.instance_id].append(f"{o.category} (on wall)")
+                continue
+        own_label.append(o)
     for o in sorted(house.objects, key=lambda o: (o.support_id is not None, o.base_z_m)):
         corners = o.footprint_corners()
         rgb = catalog.color_rgb(o.color)
@@ -141,35 +161,38 @@ def draw_topdown(
                 zorder=6 if on_wall else (4 if o.support_id is None else 4.5),
             )
         )
-        label = o.category
+    for o in own_label:
+        on_wall = catalog.SPECS[o.category].placement == "wall_mounted"
+        label = "\n".join([o.category, *extra.get(o.instance_id, [])])
         lx, ly = o.x_m, o.y_m
-        if on_wall or o.support_id is not None:
-            # Push the label of wall-mounted and stacked objects into the room a little.
-            fx, fy = math.cos(o.yaw_rad), math.sin(o.yaw_rad)
-            k = 0.22 if on_wall else -0.12
-            lx, ly = lx + k * fx, ly + k * fy
+        if on_wall:
+            # Push the label of a wall-mounted object into the room.
+            lx, ly = lx + 0.2 * math.cos(o.yaw_rad), ly + 0.2 * math.sin(o.yaw_rad)
         rot = 0.0
         wdt, dep = o.size_m[0], o.size_m[1]
-        if abs(math.cos(o.yaw_rad)) > 0.7 and wdt > dep * 1.3 and wdt > 0.8:
+        if abs(math.cos(o.yaw_rad)) > 0.7 and wdt > dep * 1.3 and wdt > 0.8 and not on_wall:
             rot = 90.0  # long side vertical on the picture
         ax.text(
             lx,
             ly,
             label,
-            fontsize=fs,
+            fontsize=fs if not on_wall else fs - 0.5,
             ha="center",
             va="center",
             rotation=rot,
             zorder=8,
             color="#111111",
+            style="italic" if on_wall else "normal",
+            linespacing=1.0,
             bbox={"boxstyle": "round,pad=0.12", "facecolor": (1, 1, 1, 0.7), "edgecolor": "none"},
         )
 
+    rects = np.array([object_rect(o) for o in house.objects]).reshape(-1, 5)
     for r in house.rooms:
-        cx, cy = r.center_xy
+        lx, ly = _label_spot(r, rects)
         ax.text(
-            cx,
-            cy + 0.12 * (r.y1_m - r.y0_m) / 2 + 0.25,
+            lx,
+            ly,
             r.name.upper(),
             fontsize=fs + 3,
             ha="center",
@@ -222,3 +245,27 @@ def draw_topdown(
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         iio.imwrite(str(out), img)
     return img
+
+
+def _host_below(o: SceneObject, floor_objs: Sequence[SceneObject]) -> SceneObject | None:
+    """The floor object whose footprint overlaps the wall-mounted object ``o`` in plan."""
+    c = o.footprint_corners().mean(axis=0)
+    best = None
+    for f in floor_objs:
+        if f.room_id != o.room_id:
+            continue
+        d = rect_distance(np.array(c[0]), np.array(c[1]), np.array([object_rect(f)]))[0]
+        if d < 0.1 and (best is None or f.size_m[0] > best.size_m[0]):
+            best = f
+    return best
+
+
+def _label_spot(room: Room, rects: np.ndarray) -> tuple[float, float]:
+    """A point in the room as far as possible from furniture (for the room's name)."""
+    x0, y0, x1, y1 = room.interior(0.45)
+    xs, ys = np.meshgrid(np.linspace(x0, x1, 15), np.linspace(y0, y1, 15))
+    d = rect_distance(xs, ys, rects).min(axis=-1) if len(rects) else np.zeros_like(xs)
+    cx, cy = room.center_xy
+    score = np.minimum(d, 0.8) - 0.05 * np.hypot(xs - cx, ys - cy)
+    i = np.unravel_index(int(np.argmax(score)), score.shape)
+    return float(xs[i]), float(ys[i])
