@@ -5,6 +5,7 @@ returns a :class:`Roles` (proposer, discoverer, perceiver, reasoner, usage).
 """
 
 from openfmnav.foundation.build import ROLE_CHOICES, Roles, build_roles
+from openfmnav.foundation.errors import FoundationError
 from openfmnav.foundation.roles import (
     Discoverer,
     Discovery,
@@ -22,6 +23,7 @@ __all__ = [
     "ROLE_CHOICES",
     "Discoverer",
     "Discovery",
+    "FoundationError",
     "Perceiver",
     "Proposal",
     "Proposer",

@@ -74,7 +74,18 @@ def _load_sentence_model(path: str, device: str) -> Any:
             'the embedding backend needs sentence-transformers: pip install "openfmnav[offline]"'
         ) from exc
     log.info("loading sentence embedding model from %s", path)
-    return SentenceTransformer(path, device=device, local_files_only=True)
+    try:
+        from transformers.utils import logging as hf_logging
+    except ImportError:  # pragma: no cover - transformers comes with sentence-transformers
+        return SentenceTransformer(path, device=device, local_files_only=True)
+    # No progress bar for a local load; put the setting back as it was afterwards.
+    bar = hf_logging.is_progress_bar_enabled()
+    hf_logging.disable_progress_bar()
+    try:
+        return SentenceTransformer(path, device=device, local_files_only=True)
+    finally:
+        if bar:
+            hf_logging.enable_progress_bar()
 
 
 def default_model_path() -> Path:
@@ -269,17 +280,15 @@ class EmbeddingProposer:
         else:
             ranked = self.rank_needs(text)
             objects = tuple(TargetObject(name, {}, self._reason(name)) for name, _score in ranked)
-            listed = "; ".join(f"a {o.category} ({o.reason})" for o in objects)
-            thought = (
-                f"The user expresses a need rather than an object. What can serve it: {listed}."
-            )
+            listed = "; ".join(f"{o.category}: {o.reason}" for o in objects)
+            thought = f"No object is named, so find what serves the need. {listed}."
         if not self.config.chain_of_thought:
             thought = ""
         return Proposal(objects=objects, thought=thought)
 
     def _reason(self, name: str) -> str:
         entry = self.vocab.get(name)
-        return f"people use it to {entry.uses}" if entry and entry.uses else ""
+        return f"used to {entry.uses}" if entry and entry.uses else ""
 
 
 def goal_objects(goal: str, vocabulary: Vocabulary) -> list[str]:

@@ -56,7 +56,8 @@ def load_grounded_sam(dino_path: str, sam_path: str, device: str = "cpu") -> Gro
         )
     except ImportError as exc:  # pragma: no cover - depends on the install
         raise ImportError(
-            'the grounded_sam backend needs transformers and torch: pip install "openfmnav[grounded-sam]"'
+            "the grounded_sam backend needs transformers and torch: "
+            'pip install "openfmnav[grounded-sam]"'
         ) from exc
     try:
         dino_processor = AutoProcessor.from_pretrained(dino_path, local_files_only=True)
@@ -71,8 +72,8 @@ def load_grounded_sam(dino_path: str, sam_path: str, device: str = "cpu") -> Gro
             f"sam_path={sam_path!r}); openfmnav never downloads weights: fetch them into a "
             f"folder or the Hugging Face cache first"
         ) from exc
-    dino_model.to(device).eval()
-    sam_model.to(device).eval()
+    dino_model.to(device).eval()  # type: ignore[arg-type]
+    sam_model.to(device).eval()  # type: ignore[arg-type]
     return GroundedSAMModels(dino_processor, dino_model, sam_processor, sam_model)
 
 
@@ -185,6 +186,7 @@ class GroundedSAMPerceiver:
         out = []
         for k, (i, label) in enumerate(keep):
             mask = np.asarray(masks[k, 0].numpy(), dtype=bool)
-            x0, y0, x1, y1 = (float(np.clip(v, 0, lim)) for v, lim in zip(boxes[i], (w, h, w, h)))
+            x0, x1 = (float(np.clip(v, 0, w)) for v in boxes[i][[0, 2]])
+            y0, y1 = (float(np.clip(v, 0, h)) for v in boxes[i][[1, 3]])
             out.append(Detection(label, float(scores[i]), mask, (x0, y0, x1, y1)))
         return out

@@ -1,0 +1,64 @@
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from openfmnav.cli import main
+
+
+def test_single_instruction_text_and_json(encoder, capsys):
+    assert main(["propose", "I need to wash my hands"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("I need to wash my hands\n  objects: ") and "sink" in out
+    assert main(["propose", "find the red chair", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["instruction"] == "find the red chair"
+    assert rec["objects"] == [
+        {"category": "chair", "attributes": {"color": "red"}, "reason": "named in the instruction"}
+    ]
+    assert set(rec) == {"instruction", "objects", "thought"}
+
+
+def test_file_gives_one_json_object_per_line(encoder, tmp_path, capsys):
+    f = tmp_path / "ins.txt"
+    f.write_text("I'm exhausted, I need to lie down\n\n  \nI want to watch a movie\n")
+    assert main(["propose", "--file", str(f), "--json", "--no-cot"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    recs = [json.loads(line) for line in lines]
+    assert [r["instruction"] for r in recs] == [
+        "I'm exhausted, I need to lie down",
+        "I want to watch a movie",
+    ]
+    assert {"bed", "couch"} <= {o["category"] for o in recs[0]["objects"]}
+    assert [o["category"] for o in recs[1]["objects"]] == ["tv"]
+    assert all(r["thought"] == "" for r in recs)
+
+
+def test_bad_input_is_a_clear_error(tmp_path, capsys):
+    assert main(["propose", "   "]) == 2
+    assert "empty" in capsys.readouterr().err
+    assert main(["propose"]) == 2
+    assert "either an instruction or --file" in capsys.readouterr().err
+    assert main(["propose", "--file", str(tmp_path / "missing.txt")]) == 2
+    assert "no such instructions file" in capsys.readouterr().err
+
+
+def test_openai_backend_through_the_cli(fake_server, capsys, monkeypatch):
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    fake_server.script = [("reply", 'Thought: toilets are in bathrooms.\n{"objects": ["toilet"]}')]
+    args = ["propose", "I need to pee", "--backend", "openai", "--model", "m", "--json"]
+    assert main([*args, "--base-url", fake_server.base_url]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert [o["category"] for o in rec["objects"]] == ["toilet"]
+    assert rec["thought"] == "toilets are in bathrooms."
+    fake_server.script = [("status", 400)]
+    assert main([*args, "--base-url", fake_server.base_url]) == 1
+    assert "HTTP 400" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flag", ["--backend", "--model"])
+def test_help_lists_options(flag, capsys):
+    with pytest.raises(SystemExit):
+        main(["propose", "--help"])
+    assert flag in capsys.readouterr().out
