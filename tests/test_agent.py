@@ -372,3 +372,41 @@ def test_initial_scan_turns_a_full_circle_before_the_first_reasoning_unless_it_s
     maps[-1].objects["bed"] = (0, 0.9, (2.0, 0.0))
     _a, info = agent.act(obs())
     assert info.mode == "object"
+
+
+def test_proposed_objects_win_over_nearer_discovered_ones():
+    roles = FakeRoles(discoveries={1: ((), ("hammock",))})
+    cfg = AgentConfig(discover_frequency=1.0, initial_scan=False)
+    agent, roles, _p, maps = make(roles=roles, config=cfg)
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    maps[0].objects["hammock"] = (0, 0.9, (0.5, 0.0))  # near, discovered
+    maps[0].objects["bed"] = (0, 0.9, (5.0, 0.0))  # far, proposed
+    _a, info = agent.act(obs())
+    assert info.goal_label == "bed"
+
+
+def test_unreachable_object_is_set_aside_then_retried():
+    agent, roles, planner, maps = make()
+    agent.reset("bed")
+    agent.act(obs())
+    maps[0].objects["bed"] = (0, 0.9, (2.0, 1.0))
+    planner_act = planner.act
+
+    def unreachable_object(vssm, observation, goal):
+        if goal is not None and goal[0] == "object":
+            return type(
+                "R", (), {"action": Action.TURN_LEFT, "reached": False, "unreachable": True}
+            )()
+        return planner_act(vssm, observation, goal)
+
+    planner.act = unreachable_object
+    _a, info = agent.act(obs())
+    assert "object_unreachable" in info.fallbacks and info.mode == "frontier"
+    planner.act = planner_act
+    for _ in range(30):
+        _a, info = agent.act(obs())
+    assert info.mode == "frontier"  # still set aside
+    for _ in range(40):
+        _a, info = agent.act(obs())
+    assert info.mode == "object" and info.goal_label == "bed"  # retried

@@ -49,6 +49,9 @@ log = logging.getLogger(__name__)
 # Around the goal of a frontier found unreachable (or reached), new frontiers are set aside.
 UNREACHABLE_RADIUS_M = 1.0
 REACHED_RADIUS_M = 0.5
+# An object the planner found unreachable is tried again after this many steps (the map
+# around it will have grown).
+OBJECT_RETRY_STEPS = 60
 
 ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot")
 """Names accepted by ``OpenFMNavAgent(ablations=...)``:
@@ -229,7 +232,9 @@ class OpenFMNavAgent:
         self._last_descriptions: tuple[str, ...] | None = None
         self._last_scores: dict[str, float] = {}
         self._blocked_xy: list[tuple[float, float, float]] = []  # (x, y, radius) set aside
-        self._blocked_instances: list[tuple[str, tuple[float, float]]] = []
+        # (label, xy, until step): objects the planner found unreachable, retried later.
+        self._blocked_instances: list[tuple[str, tuple[float, float], int]] = []
+        self._proposed_labels: set[str] = set()
         self._pending_reason: str | None = None
         self._no_frontier_steps = 0
         self.decisions: list[dict[str, Any]] = []
@@ -291,6 +296,7 @@ class OpenFMNavAgent:
             # Nothing to look for: keep the instruction itself as the one proposal.
             self.proposals = [TargetObject(category=self._instruction.lower())]
             self.fallback_counts["propose:empty"] += 1
+        self._proposed_labels = set(self.proposal_labels())
         self._started = True
 
     # ------------------------------------------------------------------ helpers
@@ -436,21 +442,27 @@ class OpenFMNavAgent:
         extra["discovery"] = entry
 
     def _best_instance(self, pose: Pose) -> tuple[str, Any] | None:
-        """Nearest map instance of any proposal with score ≥ threshold, not known blocked."""
+        """The map instance to go to: a proposal with score ≥ threshold, not set aside.
+
+        The ProposeLLM's own proposals come before those the DiscoverVLM added during the
+        episode (the instruction-level reasoning is trusted over a judgement on one frame);
+        within each group the nearest instance (straight line) wins.
+        """
         thr = self.config.detection_threshold
-        best: tuple[float, str, Any] | None = None
+        best: tuple[int, float, str, Any] | None = None
         for label in self.proposal_labels():
+            tier = 0 if label in self._proposed_labels else 1
             for inst in self.vssm.instances(label, thr):
                 cx, cy = (float(v) for v in inst.center_xy)
                 if any(
-                    lab == label and math.hypot(cx - bx, cy - by) < 0.5
-                    for lab, (bx, by) in self._blocked_instances
+                    lab == label and math.hypot(cx - bx, cy - by) < 0.5 and self._t < until
+                    for lab, (bx, by), until in self._blocked_instances
                 ):
                     continue
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
-                if best is None or d < best[0]:
-                    best = (d, label, inst)
-        return None if best is None else (best[1], best[2])
+                if best is None or (tier, d) < (best[0], best[1]):
+                    best = (tier, d, label, inst)
+        return None if best is None else (best[2], best[3])
 
     def _set_goal(self, goal: _Goal | None, extra: dict[str, Any]) -> None:
         old = self.goal
@@ -530,7 +542,9 @@ class OpenFMNavAgent:
             if getattr(result, "unreachable", False):
                 self._fallback(fallbacks, f"{self.goal.kind}_unreachable")
                 if self.goal.kind == "object":
-                    self._blocked_instances.append((self.goal.label or "", self.goal.xy))
+                    self._blocked_instances.append(
+                        (self.goal.label or "", self.goal.xy, self._t + OBJECT_RETRY_STEPS)
+                    )
                 else:
                     # Frontiers come back a little moved each time: set aside the whole area.
                     self._blocked_xy.append((*self.goal.xy, UNREACHABLE_RADIUS_M))
