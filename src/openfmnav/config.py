@@ -169,7 +169,7 @@ class RoleConfig:
     # the proposer keeps at most top_k objects scoring within proposal_margin of the best one.
     embedding_model: str = ""
     top_k: int = field(default=3, metadata=bounds(1, 50))
-    proposal_margin: float = field(default=0.1, metadata=bounds(0.0, 1.0))
+    proposal_margin: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     # embedding reasoner: score of an area with no known object ("This area contains nothing.").
     unknown_area_score: float = field(default=0.4, metadata=bounds(0.0, 1.0))
     # oracle: seeded detector errors. Each visible matching instance is missed with miss_rate;
