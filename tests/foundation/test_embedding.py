@@ -52,6 +52,15 @@ def test_named_object_is_kept_as_asked_with_attributes(proposer):
     ]
 
 
+def test_activity_naming_an_object_adds_what_serves_it(proposer):
+    p = proposer.propose("I want to read a book.")
+    assert [o.category for o in p.objects][:2] == ["book", "bookshelf"]
+    p = proposer.propose("I need to find the gold painting")
+    assert [(o.category, dict(o.attributes)) for o in p.objects] == [
+        ("painting", {"color": "gold"})
+    ]
+
+
 def test_bad_instructions(proposer, caplog):
     for bad in ["", "   \n\t"]:
         with pytest.raises(ValueError, match="empty"):

@@ -39,6 +39,7 @@ ATTRIBUTE_WORDS: Mapping[str, tuple[str, ...]] = {
         "grey",
         "gray",
         "beige",
+        "gold",
         "golden",
         "silver",
     ),

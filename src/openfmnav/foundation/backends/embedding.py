@@ -52,6 +52,11 @@ _THOUGHT_WEIGHT = 0.9
 # A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
 _MIN_PROPOSAL_SCORE = 0.35
 
+_FIND_VERB = re.compile(
+    r"\b(?:find|locate|look for|search for|go to|navigate to|take me to|bring me to|"
+    r"where is|where's|show me|get me)\b"
+)
+_PERSONAL = re.compile(r"\b(?:i|i'm|im|i'd|we|we're|me|my|our)\b")
 _OPEN_SET = re.compile(
     r"\b(?:find|locate|look for|search for|go to|navigate to|take me to|bring me to|"
     r"where is|where's|show me)\s+(?:the|a|an|my|some|any)?\s*([a-z][a-z ]{0,40}?)"
@@ -273,10 +278,25 @@ class EmbeddingProposer:
         text = clean_instruction(instruction, self.max_instruction_chars)
         self.usage.calls += 1
         named = named_objects(text, self.vocab)
-        if named:
+        norm = normalize(text)
+        if named and (_FIND_VERB.search(norm) or not _PERSONAL.search(norm)):
             objects = tuple(named)
             listed = ", ".join(o.text for o in objects)
             thought = f"The instruction names what to find directly: {listed}."
+        elif named:
+            # An activity that names an object ("I want to read a book"): the object first,
+            # then what else serves the activity ("bookshelf").
+            have = {o.category for o in named}
+            extra = [
+                TargetObject(name, {}, self._reason(name))
+                for name, _s in self.rank_needs(text)
+                if name not in have
+            ]
+            objects = tuple([*named, *extra][: max(self.config.top_k, len(named))])
+            listed = ", ".join(o.text for o in objects)
+            thought = (
+                f"The instruction names {named[0].text} for an activity; serving it: {listed}."
+            )
         else:
             ranked = self.rank_needs(text)
             objects = tuple(TargetObject(name, {}, self._reason(name)) for name, _score in ranked)
