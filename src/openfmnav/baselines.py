@@ -125,8 +125,11 @@ class FBEAgent:
             self.config.exploration,
             agent_radius_m=self.config.planner.agent_radius_m,
         )
+        reach = self.config.planner.point_reach_m
         for f in frontiers:  # nearest first
-            if f.reachable and not self._is_bad(f.goal_xy, self._bad_points, 0.75):
+            if not f.reachable or f.distance_m <= reach:
+                continue  # a frontier at our feet would count as reached at once
+            if not self._is_bad(f.goal_xy, self._bad_points, 0.75):
                 return f
         return None
 
@@ -233,6 +236,9 @@ class FBEAgent:
             assert self._goal is not None
             res = self.planner.act(self.vssm, obs, self._goal)
             if res.reached:
+                # A frontier still open after we reached it shows nothing new from here.
+                assert isinstance(self._goal, PointGoal)
+                self._bad_points.append(self._goal.xy)
                 self._goal = None
                 continue
             if res.unreachable:

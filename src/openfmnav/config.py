@@ -68,6 +68,9 @@ class SimConfig:
     min_depth_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
     max_depth_m: float = field(default=5.0, metadata=bounds(0.1, 100.0))
     agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
+    # Obstacles are inflated by agent_radius_m + this for planning, and a forward step is only
+    # taken if no obstacle cell centre is closer than that to the body centre.
+    inflation_margin_m: float = field(default=0.02, metadata=bounds(0.0, 1.0))
     forward_step_m: float = field(default=0.25, metadata=bounds(0.01, 5.0))
     turn_deg: float = field(default=30.0, metadata=bounds(1.0, 180.0))
     tilt_deg: float = field(default=30.0, metadata=bounds(1.0, 90.0))
@@ -120,13 +123,20 @@ class ExplorationConfig:
 class PlannerConfig:
     """Fast-marching planner and discrete controller."""
 
-    # STOP when the agent centre is this close (euclidean) to the nearest cell of an object goal,
-    # the object is in sight and nothing occupied lies between (Habitat success: within 0.1 m of
-    # a navigable view point within 1.0 m of the object).
-    stop_distance_m: float = field(default=0.8, metadata=bounds(0.0, 10.0))
+    # STOP when the agent centre is within stop_distance_m (euclidean) of the nearest cell of
+    # an object goal, with a free line of sight and the object in view (Habitat success: within
+    # 0.1 m of a navigable view point less than 1.0 m from the object, in the object's room, so
+    # aim well inside). When no traversible cell is that close (an object on a desk, behind
+    # furniture) or the agent makes no progress, the distance is relaxed in steps up to
+    # max_stop_distance_m.
+    stop_distance_m: float = field(default=0.5, metadata=bounds(0.0, 10.0))
+    max_stop_distance_m: float = field(default=0.9, metadata=bounds(0.0, 10.0))
     # A point goal (frontier) counts as reached within this distance.
     point_reach_m: float = field(default=0.5, metadata=bounds(0.0, 10.0))
     agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
+    # Obstacles are inflated by agent_radius_m + this for planning, and a forward step is only
+    # taken if no obstacle cell centre is closer than that to the body centre.
+    inflation_margin_m: float = field(default=0.02, metadata=bounds(0.0, 1.0))
     forward_step_m: float = field(default=0.25, metadata=bounds(0.01, 5.0))
     turn_deg: float = field(default=30.0, metadata=bounds(1.0, 180.0))
     tilt_deg: float = field(default=30.0, metadata=bounds(1.0, 90.0))

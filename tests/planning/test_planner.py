@@ -81,7 +81,8 @@ def test_recovers_from_collisions_with_an_obstacle_depth_cannot_see():
     env, v, res, acts = _drive(world, Pose(1.0, 1.5, 0.0), lambda v: PointGoal((4.5, 1.5)), 250)
     assert res[-1].reached, res[-1].reason
     assert v.blocked.any()  # the collision left evidence on the map
-    assert 1 <= env.collisions <= 6
+    # Each collision reveals about a body width of the 3 m curb.
+    assert 1 <= env.collisions <= 10
     assert len(res) < 150
     # After a collision the planner never pushes straight on.
     for i in range(1, len(res)):

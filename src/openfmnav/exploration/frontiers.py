@@ -20,7 +20,7 @@ import numpy as np
 
 from openfmnav.config import ExplorationConfig, PlannerConfig
 from openfmnav.mapping.vssm import VSSM
-from openfmnav.planning.fmm import block_reduce_all, block_reduce_any, geodesic_distance, inflate
+from openfmnav.planning.fmm import block_reduce_any, geodesic_distance, inflate
 from openfmnav.types import Pose
 
 
@@ -122,9 +122,14 @@ def agent_distance_field(
     cell = vssm.grid.cell_m
     obstacles = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
     trav = ~inflate(obstacles, agent_radius_m, cell)
-    k = max(1, int(downsample))
-    coarse = block_reduce_all(trav, k)
+    # The agent's own footprint is traversible: it stands there, even if close to a wall.
     ar, ac = vssm.grid.point_to_cell(pose.x_m, pose.y_m)
+    n = int(math.ceil(agent_radius_m / cell))
+    trav[
+        max(0, ar - r0 - n) : max(0, ar - r0 + n + 1), max(0, ac - c0 - n) : max(0, ac - c0 + n + 1)
+    ] = True
+    k = max(1, int(downsample))
+    coarse = block_reduce_any(trav, k)
     src = np.zeros_like(coarse)
     cr, cc_ = (ar - r0) // k, (ac - c0) // k
     if 0 <= cr < src.shape[0] and 0 <= cc_ < src.shape[1]:

@@ -9,20 +9,22 @@ import numpy as np
 import skfmm
 
 
-def disk(radius_cells: int) -> np.ndarray:
-    """(2r+1, 2r+1) uint8 disk structuring element for cv2 morphology."""
-    r = max(0, int(radius_cells))
-    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+def disk(radius_cells: float) -> np.ndarray:
+    """uint8 structuring element of the cells whose centres lie within ``radius_cells``."""
+    r = max(0.0, float(radius_cells))
+    n = int(math.floor(r + 1e-9))
+    yy, xx = np.mgrid[-n : n + 1, -n : n + 1]
+    return ((yy * yy + xx * xx) <= r * r + 1e-9).astype(np.uint8)
 
 
 def inflate(obstacles: np.ndarray, radius_m: float, cell_m: float) -> np.ndarray:
-    """(r, c) bool: cells within ``radius_m`` of an obstacle cell (the obstacles included)."""
+    """(r, c) bool: cells whose centre is within ``radius_m`` of an obstacle cell's centre."""
     if radius_m < 0 or not math.isfinite(radius_m):
         raise ValueError(f"radius_m must be a non-negative number, got {radius_m!r}")
-    n = int(math.ceil(radius_m / cell_m - 1e-9))
-    if n == 0:
+    k = disk(radius_m / cell_m)
+    if k.shape[0] == 1:
         return obstacles.astype(bool, copy=True)
-    return cv2.dilate(obstacles.astype(np.uint8), disk(n)).astype(bool)
+    return cv2.dilate(obstacles.astype(np.uint8), k).astype(bool)
 
 
 def _block_mean_u8(mask: np.ndarray, k: int, pad_value: bool) -> np.ndarray:

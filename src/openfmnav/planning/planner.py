@@ -34,7 +34,6 @@ import numpy as np
 from openfmnav.config import PlannerConfig
 from openfmnav.mapping.vssm import VSSM, MapInstance
 from openfmnav.planning.fmm import (
-    block_reduce_all,
     block_reduce_any,
     geodesic_distance,
     inflate,
@@ -77,7 +76,8 @@ class ObjectGoal:
     cells : np.ndarray
         (N, 2) int ``(row, col)`` cells of the object in ``vssm.grid``.
     stop_distance_m : float or None
-        None uses ``PlannerConfig.stop_distance_m``.
+        Fixed stop distance; None uses ``PlannerConfig.stop_distance_m`` relaxed in steps up to
+        ``max_stop_distance_m`` when closer is not reachable.
     """
 
     label: str
@@ -171,6 +171,7 @@ class Planner:
         self._last_action: Action | None = None
         self._last_turn: Action | None = None
         self._current: object = None
+        self._level = 0
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources: list[tuple[float, float]] = []
@@ -195,8 +196,12 @@ class Planner:
         """When this changes, the distance field is recomputed."""
         if isinstance(goal, PointGoal):
             return ("point", round(goal.xy[0], 2), round(goal.xy[1], 2), goal.reach_m)
+        # Cells grow and jitter as the object is seen again: replan when its size changes by
+        # about a fifth or its centre moves by a quarter metre (in 5 cm cells), not each step.
         c = goal.cells
-        return ("object", goal.label, c.shape[0], int(c[:, 0].sum()), int(c[:, 1].sum()))
+        m = c.mean(axis=0)
+        size = int(round(4 * math.log2(max(1, c.shape[0]))))
+        return ("object", goal.label, size, int(round(m[0] / 5)), int(round(m[1] / 5)))
 
     def _detect_collision(self, vssm: VSSM, pose: Pose) -> bool:
         cfg = self.config
@@ -254,7 +259,7 @@ class Planner:
         r0, r1, c0, c1 = box
         cell = vssm.grid.cell_m
         obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
-        trav = ~inflate(obs, self.config.agent_radius_m + cell, cell)
+        trav = ~inflate(obs, self.config.agent_radius_m + self.config.inflation_margin_m, cell)
         return trav
 
     def _sources(
@@ -270,8 +275,7 @@ class Planner:
             cc = goal.cells[:, 1] - c0
             ok = (rr >= 0) & (rr < shape[0]) & (cc >= 0) & (cc < shape[1])
             target[rr[ok], cc[ok]] = 1
-            stop = goal.stop_distance_m or self.config.stop_distance_m
-            radius = max(cell, stop - 0.15)
+            radius = max(cell, self._stop_levels(goal)[self._level] - 0.1)
         else:
             r, c = grid.point_to_cell(*goal.xy)
             if 0 <= r - r0 < shape[0] and 0 <= c - c0 < shape[1]:
@@ -304,12 +308,19 @@ class Planner:
         win = f.dist[max(0, cr - 2) : cr + 3, max(0, cc - 2) : cc + 3]
         return float(win.min()) + f.k * vssm.grid.cell_m, cr, cc
 
+    def _stop_levels(self, goal: ObjectGoal) -> list[float]:
+        """Stop distances to try, nearest first."""
+        if goal.stop_distance_m:
+            return [float(goal.stop_distance_m)]
+        lo = self.config.stop_distance_m
+        hi = max(lo, self.config.max_stop_distance_m)
+        return sorted({round(lo, 3), round((lo + hi) / 2, 3), round(hi, 3)})
+
     def _compute_field(
         self, vssm: VSSM, pose: Pose, goal: Goal, key: object, box: tuple[int, int, int, int]
     ) -> _Field:
         k = self.config.plan_downsample
         trav_f = self._traversible(vssm, box)
-        src_f, forced = self._sources(vssm, goal, box, trav_f)
         # The agent's own footprint is traversible (it is standing there).
         r0, r1, c0, c1 = box
         ar, ac = vssm.grid.point_to_cell(pose.x_m, pose.y_m)
@@ -318,11 +329,25 @@ class Planner:
         ra, rb = max(0, ar - r0 - n), max(0, ar - r0 + n + 1)
         ca, cb = max(0, ac - c0 - n), max(0, ac - c0 + n + 1)
         trav_plan[ra:rb, ca:cb] = True
-        coarse = block_reduce_all(trav_plan, k)
-        src_c = block_reduce_any(src_f, k)
-        dist = geodesic_distance(coarse, src_c, vssm.grid.cell_m * k)
-        self.n_replans += 1
-        return _Field(key, box, k, block_reduce_all(trav_f, k), dist, src_f, forced)
+        # A coarse cell is traversible if any of its fine cells is: narrow passages stay open
+        # (the fine forward check keeps the body off obstacles), and inflated walls are wider
+        # than two coarse cells, so nothing leaks through them.
+        coarse = block_reduce_any(trav_plan, k)
+        cr, cc = (ar - r0) // k, (ac - c0) // k
+        n_levels = len(self._stop_levels(goal)) if isinstance(goal, ObjectGoal) else 1
+        while True:
+            src_f, forced = self._sources(vssm, goal, box, trav_f)
+            src_c = block_reduce_any(src_f, k)
+            dist = geodesic_distance(coarse, src_c, vssm.grid.cell_m * k)
+            self.n_replans += 1
+            inside = 0 <= cr < dist.shape[0] and 0 <= cc < dist.shape[1]
+            ok = inside and bool(
+                np.isfinite(dist[max(0, cr - 1) : cr + 2, max(0, cc - 1) : cc + 2]).any()
+            )
+            if (ok and not forced) or self._level + 1 >= n_levels:
+                break
+            self._level += 1  # nothing reachable that close: relax the stop distance
+        return _Field(key, box, k, block_reduce_any(trav_f, k), dist, src_f, forced)
 
     def _needs_replan(self, vssm: VSSM, pose: Pose, key: object, goal_cells: np.ndarray) -> bool:
         f = self._field
@@ -340,7 +365,7 @@ class Planner:
         d_agent, _, _ = self._agent_dist(f, vssm, pose)
         if not math.isfinite(d_agent):
             return True
-        trav_now = block_reduce_all(self._traversible(vssm, f.box), f.k)
+        trav_now = block_reduce_any(self._traversible(vssm, f.box), f.k)
         newly = f.trav & ~trav_now
         if not newly.any():
             return False
@@ -384,26 +409,28 @@ class Planner:
             want = self._last_turn
         return want
 
-    def _tilt_action(self, vssm: VSSM, obs: Observation) -> Action | None:
-        cfg = self.config
-        tilt = obs.tilt_rad
-        half = math.radians(cfg.tilt_deg) * 0.5
-        if tilt > half:
+    def _tilt_action(self, obs: Observation) -> Action | None:
+        """Bring the camera back to level (a look down lasts one frame: it is mapped)."""
+        half = math.radians(self.config.tilt_deg) * 0.5
+        if obs.tilt_rad > half:
             return Action.LOOK_DOWN
-        pose = obs.pose
+        if obs.tilt_rad < -half:
+            return Action.LOOK_UP
+        return None
+
+    def _should_look_down(self, vssm: VSSM, pose: Pose) -> bool:
+        """About to step onto floor nobody has seen (not even carved)? Look down once."""
+        cfg = self.config
+        if self._step - self._last_look_step < cfg.look_cooldown_steps:
+            return False
         grid = vssm.grid
         cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-        ahead_ok = True
-        for dist in (0.5, 1.0):
+        for dist in (cfg.forward_step_m, 2 * cfg.forward_step_m):
             r, c = grid.point_to_cell(pose.x_m + dist * cy, pose.y_m + dist * sy)
             if grid.contains(r, c) and not vssm.explored[r, c]:
-                ahead_ok = False
-        if tilt < -half:
-            return Action.LOOK_UP if ahead_ok or self._step - self._last_look_step > 2 else None
-        if not ahead_ok and self._step - self._last_look_step >= cfg.look_cooldown_steps:
-            self._last_look_step = self._step
-            return Action.LOOK_DOWN
-        return None
+                self._last_look_step = self._step
+                return True
+        return False
 
     # ------------------------------------------------------------------ main
     def act(self, vssm: VSSM, observation: Observation, goal: Goal | None) -> PlanResult:
@@ -460,7 +487,7 @@ class Planner:
 
         # Object goal: STOP when close, in sight and facing it.
         if isinstance(goal, ObjectGoal):
-            stop = goal.stop_distance_m or cfg.stop_distance_m
+            stop = self._stop_levels(goal)[self._level]
             clear, dist, j = self._line_of_sight(vssm, pose, goal)
             if dist <= stop and clear:
                 gx, gy = vssm.grid.cell_to_world(goal.cells[j, 0], goal.cells[j, 1])
@@ -479,9 +506,9 @@ class Planner:
             if d <= (goal.reach_m or cfg.point_reach_m):
                 return PlanResult(Action.TURN_LEFT, reached=True, distance_m=d, reason="at point")
 
-        tilt_act = self._tilt_action(vssm, obs)
+        tilt_act = self._tilt_action(obs)
         if tilt_act is not None:
-            return PlanResult(tilt_act, reason="tilt")
+            return PlanResult(tilt_act, reason="level camera")
 
         replanned = False
         if self._needs_replan(vssm, pose, key, goal_cells):
@@ -504,6 +531,17 @@ class Planner:
             self._since_progress = 0
         else:
             self._since_progress += 1
+        if (
+            self._since_progress > cfg.stuck_steps
+            and isinstance(goal, ObjectGoal)
+            and self._level + 1 < len(self._stop_levels(goal))
+        ):
+            self._level += 1  # cannot get that close: accept a farther stop
+            self._since_progress = 0
+            self._field = None
+            return PlanResult(
+                Action.TURN_LEFT, distance_m=d_agent, replanned=replanned, reason="relax stop"
+            )
         if self._since_progress > cfg.stuck_steps:
             return PlanResult(
                 Action.TURN_LEFT,
@@ -568,7 +606,7 @@ class Planner:
         grid = vssm.grid
         cell = grid.cell_m
         reach = cfg.forward_step_m
-        r_hit = cfg.agent_radius_m + 0.5 * cell + margin_m
+        r_hit = cfg.agent_radius_m + cfg.inflation_margin_m + margin_m
         n = int(math.ceil((reach + r_hit) / cell)) + 2
         ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
         r0, r1 = max(0, ar - n), min(grid.rows, ar + n + 1)
@@ -626,6 +664,14 @@ class Planner:
             )
         wp = (float(px[i]), float(py[i]))
         if offsets[i] == 0:
+            if self._should_look_down(vssm, pose):
+                return PlanResult(
+                    Action.LOOK_DOWN,
+                    waypoint_xy=wp,
+                    distance_m=d_agent,
+                    replanned=replanned,
+                    reason="floor ahead unexplored",
+                )
             return PlanResult(
                 Action.MOVE_FORWARD,
                 waypoint_xy=wp,
@@ -646,6 +692,7 @@ class Planner:
 
     def _new_goal(self, ident: object) -> None:
         self._current = ident
+        self._level = 0
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources = []
