@@ -102,6 +102,9 @@ class MapConfig:
     # repeated detection s on a cell with score S gives max(s, S + (1 - S) * s * reinforce).
     score_decay: float = field(default=0.6, metadata=bounds(0.0, 1.0))
     score_reinforce: float = field(default=0.3, metadata=bounds(0.0, 1.0))
+    # Obstacle points at least this high mark a cell "tall" (walls, wardrobes): tall cells block
+    # the line of sight on the map, lower furniture (a TV stand, a bed) does not.
+    tall_height_m: float = field(default=1.1, metadata=bounds(0.0, 5.0))
     # Detection masks are eroded by this many pixels before projection (edge bleeding).
     mask_erode_px: int = field(default=1, metadata=bounds(0, 50))
 

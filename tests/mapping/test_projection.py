@@ -149,3 +149,14 @@ def test_bad_input_errors_name_the_value():
         VSSM(dataclasses.replace(MapConfig(), cell_m=-0.05))
     with pytest.raises(ValueError, match="stride"):
         project_depth(np.zeros((480, 640)), K, Pose(0, 0, 0), 0.0, 0.88, stride=0)
+
+
+def test_walls_are_tall_and_low_furniture_is_not():
+    world = BoxWorld(-6.0, 3.02, -6.0, 6.0, boxes=[Box(1.52, 1.9, -0.3, 0.3, 0.0, 0.5)])
+    depth, _ = world.render(Pose(0, 0, 0), 0.0, K)
+    v = VSSM(center_xy=(0.0, 0.0))
+    v.update(_obs(depth))
+    x, y = _cells_xy(v, v.tall)
+    assert len(x) > 0 and np.allclose(x, 3.025)  # only the wall
+    x, _ = _cells_xy(v, v.occupied & ~v.tall)
+    assert ((x > 1.5) & (x < 1.95)).any()  # the low box is an obstacle, not tall

@@ -186,3 +186,27 @@ def test_tilt_returns_to_level_and_is_not_overused():
     looks = sum(a in (Action.LOOK_UP, Action.LOOK_DOWN) for a in acts)
     assert looks <= 4
     assert res[-1].reached
+
+
+def test_no_stop_behind_a_tall_wall_but_over_low_furniture():
+    k = CameraIntrinsics(16, 12, 79.0)
+    obs = Observation(
+        np.zeros((12, 16, 3), np.uint8),
+        np.zeros((12, 16), np.float32),
+        Pose(1.56, 0.0, 0.0),
+        0.0,
+        k,
+    )
+    for tall, expect_stop in ((True, False), (False, True)):
+        v = VSSM(center_xy=(0, 0))
+        r, c = v.grid.point_to_cell(2.02, 0.02)
+        cells = np.array([[r + dr, c] for dr in range(-3, 4)])
+        v.occupied[cells[:, 0], cells[:, 1]] = True
+        wr, wc = v.grid.point_to_cell(1.72, 0.02)
+        v.occupied[wr - 10 : wr + 11, wc : wc + 2] = True  # between the agent and the object
+        if tall:
+            v.tall[wr - 10 : wr + 11, wc : wc + 2] = True
+        v.explored[r - 40 : r + 40, c - 60 : c + 20] = True
+        v.refresh()
+        res = Planner().act(v, obs, ObjectGoal("tv", cells))
+        assert (res.action is Action.STOP) is expect_stop, res.reason

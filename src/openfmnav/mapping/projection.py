@@ -235,6 +235,8 @@ class FrameCells:
         (r, c) bool, cells where any valid point landed.
     obstacle_count : np.ndarray
         (r, c) int32, obstacle points per cell.
+    tall_count : np.ndarray
+        (r, c) int32, obstacle points at or above ``tall_height_m`` per cell.
     """
 
     rows: slice
@@ -242,10 +244,15 @@ class FrameCells:
     free: np.ndarray
     hit: np.ndarray
     obstacle_count: np.ndarray
+    tall_count: np.ndarray
 
 
 def rasterize(
-    grid: Grid, frame: ProjectedFrame, max_range_m: float, margin_cells: int = 2
+    grid: Grid,
+    frame: ProjectedFrame,
+    max_range_m: float,
+    margin_cells: int = 2,
+    tall_height_m: float = math.inf,
 ) -> FrameCells | None:
     """Rasterise a projected frame into a crop of ``grid`` around the camera.
 
@@ -290,6 +297,7 @@ def rasterize(
                 cv2.line(free, p0, p1, 1, 1, cv2.LINE_8, 3)
     hit = np.zeros(shape, bool)
     obstacle_count = np.zeros(shape, np.int32)
+    tall_count = np.zeros(shape, np.int32)
     v = frame.valid
     if v.any():
         rr, cc = grid.world_to_cell(frame.x_m[v], frame.y_m[v])
@@ -301,5 +309,9 @@ def rasterize(
         flat = rr[inside][obs] * shape[1] + cc[inside][obs]
         obstacle_count = np.bincount(flat, minlength=shape[0] * shape[1]).astype(np.int32)
         obstacle_count = obstacle_count.reshape(shape)
+        tall = frame.z_m[v][inside][obs] >= tall_height_m
+        if tall.any():
+            tall_count = np.bincount(flat[tall], minlength=shape[0] * shape[1])
+            tall_count = tall_count.astype(np.int32).reshape(shape)
     free_b = free.astype(bool) | hit
-    return FrameCells(slice(r0, r1), slice(c0, c1), free_b, hit, obstacle_count)
+    return FrameCells(slice(r0, r1), slice(c0, c1), free_b, hit, obstacle_count, tall_count)

@@ -105,6 +105,9 @@ class VSSM:
         (rows, cols) bool, cells marked by collisions (never cleared by depth).
     explored : np.ndarray
         (rows, cols) bool, cells the camera has seen (hits and carved free space).
+    tall : np.ndarray
+        (rows, cols) bool, obstacle cells with points at or above ``tall_height_m`` (walls,
+        tall furniture): they block the line of sight on the map.
     """
 
     def __init__(self, config: MapConfig | None = None, center_xy: tuple[float, float] = (0, 0)):
@@ -124,6 +127,7 @@ class VSSM:
         self.occupied = np.zeros(shape, bool)
         self.blocked = np.zeros(shape, bool)
         self.explored = np.zeros(shape, bool)
+        self.tall = np.zeros(shape, bool)
         self._clear_votes = np.zeros(shape, np.uint8)
         self._channels: dict[str, np.ndarray] = {}
         self._chan_box: dict[str, Box | None] = {}
@@ -264,7 +268,7 @@ class VSSM:
             asked.add(key)
         self.steps += 1
         self.last_frame = frame
-        fc = rasterize(self.grid, frame, cfg.max_depth_m)
+        fc = rasterize(self.grid, frame, cfg.max_depth_m, tall_height_m=cfg.tall_height_m)
         if fc is None:
             log.warning("observation at %s lies outside the map", observation.pose.xy)
             return None
@@ -301,6 +305,9 @@ class VSSM:
                     votes[clear] = 0
                     changed = True
         self.occupied[rs, cs] = occ | new_obs
+        tall = self.tall[rs, cs]
+        tall &= occ | new_obs
+        tall |= fc.tall_count >= 1
         if changed:
             self.obstacle_version += 1
 

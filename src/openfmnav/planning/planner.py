@@ -283,13 +283,28 @@ class Planner:
             radius = max(cell, goal.reach_m or self.config.point_reach_m) * 0.8
         if not target.any():
             return target.astype(bool), False
-        dt = cv2.distanceTransform(1 - target, cv2.DIST_L2, 5) * cell
-        region = dt <= radius
+        dt, lab = cv2.distanceTransformWithLabels(
+            1 - target, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+        )
+        region = dt * cell <= radius
         if self._bad_sources:
             xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
             for bx, by in self._bad_sources:
                 region &= (xs - bx) ** 2 + (ys - by) ** 2 > 0.6**2
         src = region & trav
+        if isinstance(goal, ObjectGoal) and src.any():
+            # Keep the places that see the object over the map's tall obstacles, so the agent
+            # does not stop behind the wall the object stands against.
+            tr, tc = np.nonzero(target)
+            rr, cc = np.nonzero(src)
+            nearest = lab[rr, cc] - 1  # labels number the zero pixels in row-major order
+            blocked = self._sight_blocked(
+                vssm.tall[r0:r1, c0:c1], target.astype(bool), rr, cc, tr[nearest], tc[nearest]
+            )
+            if (~blocked).any():
+                vis = np.zeros_like(src)
+                vis[rr[~blocked], cc[~blocked]] = True
+                return vis, False
         if src.any():
             return src, False
         return region, True
@@ -373,29 +388,70 @@ class Planner:
         d_new = f.dist[newly]
         return bool((d_new <= d_agent + 2 * f.k * grid.cell_m).any())
 
+    @staticmethod
+    def _sight_blocked(
+        tall: np.ndarray,
+        own: np.ndarray,
+        r_from: np.ndarray,
+        c_from: np.ndarray,
+        r_to: np.ndarray,
+        c_to: np.ndarray,
+        skip_end_cells: float = 2.0,
+    ) -> np.ndarray:
+        """(n,) bool: does a tall obstacle lie between cell pairs (from -> to) of one array?
+
+        ``own`` marks the object's own cells, which never block. The last ``skip_end_cells``
+        before the target are ignored (the object's surface and projection noise).
+        """
+        dr = (r_to - r_from).astype(np.float64)
+        dc = (c_to - c_from).astype(np.float64)
+        length = np.hypot(dr, dc)
+        m = int(np.ceil(length.max() * 2)) + 2 if length.size else 2
+        t = np.linspace(0.0, 1.0, m)[None, :]
+        rr = np.rint(r_from[:, None] + t * dr[:, None]).astype(np.int64)
+        cc = np.rint(c_from[:, None] + t * dc[:, None]).astype(np.int64)
+        ok = (rr >= 0) & (rr < tall.shape[0]) & (cc >= 0) & (cc < tall.shape[1])
+        rr = np.clip(rr, 0, tall.shape[0] - 1)
+        cc = np.clip(cc, 0, tall.shape[1] - 1)
+        along = t * length[:, None]
+        consider = ok & (along < length[:, None] - skip_end_cells) & ~own[rr, cc]
+        return (tall[rr, cc] & consider).any(axis=1)
+
     def _line_of_sight(self, vssm: VSSM, pose: Pose, goal: ObjectGoal) -> tuple[bool, float, int]:
-        """(clear, euclidean distance to the nearest object cell, index of that cell)."""
+        """(clear, euclidean distance to the nearest object cell, index of that cell).
+
+        Only tall obstacle cells (walls, wardrobes) block the sight: the camera looks over low
+        furniture such as the stand a TV sits on.
+        """
         grid = vssm.grid
         x, y = grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
         d = np.hypot(x - pose.x_m, y - pose.y_m)
         j = int(np.argmin(d))
         dist = float(d[j])
-        n = max(2, int(dist / (grid.cell_m * 0.5)))
-        t = np.linspace(0.0, 1.0, n)
-        px = pose.x_m + t * (x[j] - pose.x_m)
-        py = pose.y_m + t * (y[j] - pose.y_m)
-        rr, cc = grid.world_to_cell(px, py)
-        inside = grid.contains(rr, cc)
-        rr, cc = rr[inside], cc[inside]
-        obj = np.zeros(len(rr), bool)
-        cellset = {(int(a), int(b)) for a, b in goal.cells}
-        for i, (a, b) in enumerate(zip(rr, cc, strict=True)):
-            obj[i] = (int(a), int(b)) in cellset
-        # Ignore the last 0.2 m before the object (its own surface and noise).
-        along = t[inside] * dist
-        consider = (along < dist - 0.2) & ~obj
-        blocked = (vssm.occupied[rr, cc] | vssm.blocked[rr, cc]) & consider
-        return (not bool(blocked.any())), dist, j
+        ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
+        gr, gc = int(goal.cells[j, 0]), int(goal.cells[j, 1])
+        r0, r1 = max(0, min(ar, gr) - 2), min(grid.rows, max(ar, gr) + 3)
+        c0, c1 = max(0, min(ac, gc) - 2), min(grid.cols, max(ac, gc) + 3)
+        if r0 >= r1 or c0 >= c1:
+            return True, dist, j
+        tall = vssm.tall[r0:r1, c0:c1]
+        own = np.zeros(tall.shape, bool)
+        inb = (
+            (goal.cells[:, 0] >= r0)
+            & (goal.cells[:, 0] < r1)
+            & (goal.cells[:, 1] >= c0)
+            & (goal.cells[:, 1] < c1)
+        )
+        own[goal.cells[inb, 0] - r0, goal.cells[inb, 1] - c0] = True
+        blocked = self._sight_blocked(
+            tall,
+            own,
+            np.array([ar - r0]),
+            np.array([ac - c0]),
+            np.array([gr - r0]),
+            np.array([gc - c0]),
+        )
+        return (not bool(blocked[0])), dist, j
 
     def _turn_towards(self, angle: float) -> Action:
         want = Action.TURN_LEFT if angle > 0 else Action.TURN_RIGHT
