@@ -47,10 +47,17 @@ def test_geodesic_around_a_wall_is_longer_than_straight_line() -> None:
     a, b = (1.0, 1.0), (3.0, 1.0)
     straight = math.dist(a, b)
     geo = nav.geodesic_distance(a, b)
-    # Shortest way: up to the wall end (2, 3) plus clearance, then down: about 2 * hypot(1, 2.2).
-    expected = 2 * math.hypot(1.0 - 0.0, 3.0 + 0.18 - 1.0)
+    # Shortest way: a tangent from a to the circle of radius r = 0.25 (agent radius + margin)
+    # round the wall's end corner (1.95, 3), the arc over it, 0.1 m across the wall top, and the
+    # mirror image down to b.
+    r = 0.18 + 0.07
+    c = (1.95, 3.0)
+    dist_c = math.dist(a, c)
+    tangent = math.sqrt(dist_c**2 - r**2)
+    heading = math.atan2(c[1] - a[1], c[0] - a[0]) + math.asin(r / dist_c)
+    expected = 2 * (tangent + r * heading) + 0.1
     assert geo > straight + 2.0
-    assert geo == pytest.approx(expected, rel=0.08)
+    assert geo == pytest.approx(expected, rel=0.04)
     # Open room: geodesic equals the straight line (within grid error).
     open_nav = build_nav_grid(box_house())
     assert open_nav.geodesic_distance(a, b) == pytest.approx(straight, abs=0.08)
@@ -85,7 +92,8 @@ def test_generated_houses_are_navigable_everywhere(seed: int) -> None:
         r0, c0 = nav.grid.point_to_cell(x0, y0)
         r1, c1 = nav.grid.point_to_cell(x1, y1)
         assert nav.reachable[r0:r1, c0:c1].sum() > 100, r.name
-    assert nav.reachable.sum() >= 0.9 * nav.free.sum()
+    assert not (nav.reachable & ~nav.free).any()
+    assert nav.reachable.sum() >= 0.8 * nav.free.sum()
     # Most objects can be reached (have view points).
     ok = sum(nav.has_view_points(o.instance_id) for o in house.objects)
     assert ok >= 0.85 * len(house.objects)

@@ -39,8 +39,8 @@ MAX_SEED = 2**31 - 1
 WALL_THICKNESS_M = 0.1
 WALL_HEIGHT_M = 2.6
 DOOR_HEIGHT_M = 2.1
-#: Agent radius the generator keeps room interiors connected for (Habitat's 0.18 m plus margin).
-_CLEAR_RADIUS_M = 0.22
+#: Clearance the generator keeps room interiors connected for (0.18 m radius + 0.08 m margin).
+_CLEAR_RADIUS_M = 0.26
 _CELL_M = 0.05
 
 SCENE_FORMAT = "openfmnav-house-v1"

@@ -5,8 +5,9 @@ the walls (below the door lintels) and of the furniture that stands on the floor
 rectangles. A point is *free* when its distance to every obstacle rectangle exceeds the agent
 radius and it lies inside the house; this exact test is what :meth:`NavGrid.move_allowed` uses
 for collisions, and the grid of cell centres (``cell_m``, 5 cm by default) that passes it is the
-navigability grid. Its largest connected piece is the *reachable* area: episodes start there and
-view points lie there.
+navigability grid. The *reachable* area is the largest connected piece of the cells that keep a
+small margin (0.07 m) beyond the radius, so that paths along it can be followed with discrete
+0.25 m steps and 30° turns: episodes start there, view points and geodesics lie there.
 
 Geodesic distances are solutions of the eikonal equation on the reachable cells, computed with
 ``skfmm.distance`` (fast marching) from the zero level set around the goal cells; unreachable
@@ -29,6 +30,9 @@ from scipy import ndimage
 
 from openfmnav.envs.sim.house import House, SceneObject
 from openfmnav.mapping.grid import Grid
+
+#: Extra clearance of the reachable area beyond the agent radius (metres).
+DEFAULT_MARGIN_M = 0.07
 
 #: Walls whose bottom is above this height (door lintels) do not block the agent.
 OBSTACLE_MAX_BOTTOM_M = 1.5
@@ -105,7 +109,8 @@ class NavGrid:
     free : np.ndarray
         (rows, cols) bool, cell centres the agent disc fits at.
     reachable : np.ndarray
-        (rows, cols) bool, the largest connected piece of ``free`` (8-connected).
+        (rows, cols) bool, the largest connected piece (8-connected) of the cells with a
+        clearance of at least the agent radius plus a margin (0.07 m by default).
     rects : np.ndarray
         (N, 5) obstacle rectangles.
     view_point_radius_m : float
@@ -273,6 +278,7 @@ def build_nav_grid(
     agent_radius_m: float = 0.18,
     cell_m: float = 0.05,
     view_point_radius_m: float = 1.0,
+    margin_m: float = DEFAULT_MARGIN_M,
 ) -> NavGrid:
     """Compute the navigability grid of ``house`` for a disc agent.
 
@@ -285,11 +291,17 @@ def build_nav_grid(
         Grid cell side (metres).
     view_point_radius_m : float
         Radius around object footprints that counts as a view point (metres).
+    margin_m : float
+        Extra clearance (metres) the *reachable* area keeps beyond the agent radius, so that
+        geodesic paths, starts and view points leave room for the discrete 0.25 m / 30° moves.
+        ``free`` (and collisions) use the exact radius.
 
     Returns
     -------
     NavGrid
     """
+    if not (margin_m >= 0 and math.isfinite(margin_m)):
+        raise ValueError(f"margin_m must be >= 0, got {margin_m!r}")
     if not (agent_radius_m > 0 and math.isfinite(agent_radius_m)):
         raise ValueError(f"agent_radius_m must be positive, got {agent_radius_m!r}")
     cols = int(math.ceil(house.width_m / cell_m)) + 2
@@ -300,9 +312,10 @@ def build_nav_grid(
     free = (xs > 0) & (xs < house.width_m) & (ys > 0) & (ys < house.depth_m)
     rects = obstacle_rects(house)
     reach = agent_radius_m
+    comfy = free.copy()
     for rect in rects:
         cx, cy, hx, hy, _ = rect
-        ext = math.hypot(hx, hy) + reach + cell_m
+        ext = math.hypot(hx, hy) + reach + margin_m + cell_m
         r0, c0 = grid.point_to_cell(cx - ext, cy - ext)
         r1, c1 = grid.point_to_cell(cx + ext, cy + ext)
         r0, c0 = max(r0, 0), max(c0, 0)
@@ -313,7 +326,8 @@ def build_nav_grid(
         sub_y = ys[r0 : r1 + 1, c0 : c1 + 1]
         d = rect_distance(sub_x, sub_y, rect[None, :])[..., 0]
         free[r0 : r1 + 1, c0 : c1 + 1] &= d > reach
-    labels, n = ndimage.label(free, structure=np.ones((3, 3), dtype=int))
+        comfy[r0 : r1 + 1, c0 : c1 + 1] &= d > reach + margin_m
+    labels, n = ndimage.label(comfy, structure=np.ones((3, 3), dtype=int))
     if n == 0:
         reachable = np.zeros_like(free)
     else:
