@@ -410,3 +410,20 @@ def test_unreachable_object_is_set_aside_then_retried():
     for _ in range(40):
         _a, info = agent.act(obs())
     assert info.mode == "object" and info.goal_label == "bed"  # retried
+
+
+def test_trapped_agent_asks_to_unstick_after_no_path_to_two_goals():
+    def two(vssm, pose):
+        return [
+            Fr(0, (0.0, 3.0), 3.0, "This area contains a bed."),
+            Fr(1, (1.0, 0.0), 1.0, "This area contains nothing."),
+        ]
+
+    agent, roles, planner, _ = make(frontiers=two)
+    planner.unreachable_xy.update({(0.0, 3.0), (1.0, 0.0)})
+    calls = []
+    agent.nav.unstick = lambda vssm, pose: calls.append(pose) or 5
+    agent.reset("bed")
+    a, info = agent.act(obs())
+    assert a == Action.TURN_LEFT
+    assert "replan_limit" in info.fallbacks and "unstick" in info.fallbacks and len(calls) == 1

@@ -82,3 +82,21 @@ def test_closed_loop_finds_the_bed_behind_a_wall_and_stops_next_to_it():
     rec = agent.episode_record()
     assert rec["goal_changes"][-1]["reason"] == "object_found"
     assert env.collisions <= 3
+
+
+def test_clear_blocked_near_forgets_collision_marks_around_the_agent_only():
+    import numpy as np
+
+    from openfmnav.config import MapConfig
+    from openfmnav.factory import clear_blocked_near
+    from openfmnav.mapping import VSSM
+
+    v = VSSM(MapConfig(map_size_m=8.0, local_size_m=8.0), center_xy=(0.0, 0.0))
+    xs = np.array([0.3, -0.3, 2.0])
+    v.mark_blocked(xs, np.zeros(3))
+    version = v.obstacle_version
+    assert clear_blocked_near(v, Pose(0.0, 0.0, 0.0), radius_m=0.6) == 2
+    r, c = v.grid.point_to_cell(2.0, 0.0)
+    assert v.blocked[r, c] and v.blocked.sum() == 1
+    assert v.obstacle_version > version
+    assert clear_blocked_near(v, Pose(0.0, 0.0, 0.0)) == 0

@@ -131,6 +131,10 @@ class NavParts:
         space. ``None`` means "assume it is open until the planner reports it reached".
     scan_steps : int
         Turns of a full circle (360° / turn angle), for ``AgentConfig.initial_scan``.
+    unstick : callable or None
+        ``unstick(vssm, pose) -> int``: forget collision evidence around the agent when the
+        planner finds no path to any goal from where it stands (the marks of earlier bumps can
+        close a doorway on the map); returns the number of cells cleared.
     """
 
     new_map: Callable[[tuple[float, float]], Any]
@@ -140,6 +144,7 @@ class NavParts:
     object_goal: Callable[[Any], Any]
     frontier_open: Callable[[Any, Any], bool] | None = None
     scan_steps: int = 12
+    unstick: Callable[[Any, Pose], int] | None = None
 
 
 @dataclass
@@ -403,6 +408,7 @@ class OpenFMNavAgent:
             mode=goal.kind if goal else "none",
             goal_xy=goal.xy if goal else None,
             goal_label=goal.label if goal else None,
+            collision=bool(extra.get("collision", False)),
             fallbacks=fallbacks,
             extra=extra,
         )
@@ -535,6 +541,8 @@ class OpenFMNavAgent:
             self._no_frontier_steps = 0
             result = self.nav.planner.act(self.vssm, obs, self.goal.nav)
             action = Action.parse(getattr(result, "action", result))
+            if getattr(result, "collision", False):
+                extra["collision"] = True
             extra["planner"] = {
                 "reached": bool(getattr(result, "reached", False)),
                 "unreachable": bool(getattr(result, "unreachable", False)),
@@ -561,6 +569,10 @@ class OpenFMNavAgent:
                 continue
             return action
         self._fallback(fallbacks, "replan_limit")
+        # No path to two goals in a row from here: the map may have closed in on the agent.
+        if self.nav.unstick is not None and self.nav.unstick(self.vssm, pose):
+            self._fallback(fallbacks, "unstick")
+            self._blocked_xy.clear()
         return Action.TURN_LEFT
 
     def _no_goal_action(self, obs: Observation, fallbacks: list[str]) -> Action:
