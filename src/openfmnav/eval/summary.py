@@ -7,8 +7,9 @@ Conventions:
 * Success rates get Wilson score intervals; SPL, SoftSPL and distance get Student-t intervals
   of the mean.
 * Model usage is per episode: the mean over episodes of each role's calls, tokens, cost and
-  cache hits; ``reason_calls_vs_schedule`` divides the Reasoner calls by the paper's schedule
-  (one call every δ steps, ``ceil(steps / δ)``).
+  cache hits; the table's "LLM calls/ep" counts propose, discover and reason calls (perception
+  runs every step by design); ``reason_calls_vs_schedule`` divides the Reasoner calls by the
+  paper's schedule (one call every δ steps, ``ceil(steps / δ)``).
 * The summary depends only on the records (in episode-id order), not on timing, so a killed and
   resumed run has the same summary as an uninterrupted one; wall-clock figures sit apart under
   ``timing``.
@@ -107,7 +108,12 @@ def summarize(
             vals = [v for r in recs if (v := _metric(r, key)) is not None]
         else:
             vals = [_metric(r, key) or 0.0 for r in recs]
-        metrics[key] = _stat(*mean_interval(vals))
+        m, lo, hi = mean_interval(vals)
+        # All of these are non-negative (SPL and SoftSPL at most 1): clip the interval.
+        lo = max(0.0, lo) if math.isfinite(lo) else lo
+        if key != "distance_to_goal_m" and math.isfinite(hi):
+            hi = min(1.0, hi)
+        metrics[key] = _stat(m, lo, hi)
     out["metrics"] = metrics
     out["steps_mean"] = round(sum(int(r.get("steps") or 0) for r in recs) / n, 2) if n else None
 
@@ -162,6 +168,11 @@ def _model_usage(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     out["tokens_per_episode"] = round(tokens / n, 2)
     out["cost_usd_per_episode"] = round(sum(c.get("cost_usd", 0.0) for c in roles.values()) / n, 6)
     out["model_calls_per_episode"] = round(sum(c.get("calls", 0) for c in roles.values()) / n, 3)
+    # Calls of the language roles (propose, discover, reason): what costs money with an API
+    # (perception runs every step by design).
+    out["language_calls_per_episode"] = round(
+        sum(c.get("calls", 0) for role, c in roles.items() if role not in ("percept",)) / n, 3
+    )
     sched = calls.get("reason_schedule", 0)
     out["reason_calls_vs_schedule"] = round(calls.get("reason", 0) / sched, 4) if sched else None
     return out
@@ -216,7 +227,7 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
         "SPL",
         "SoftSPL",
         "DTG m",
-        "calls/ep",
+        "LLM calls/ep",
         "reason/sched",
         "failures (coll/expl/det/far/err)",
     ]
@@ -235,7 +246,7 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
                 _fmt_mean(m.get("spl", {})),
                 _fmt_mean(m.get("soft_spl", {})),
                 _fmt_mean(m.get("distance_to_goal_m", {}), 2),
-                f"{models.get('model_calls_per_episode', 0):.1f}" if models else "-",
+                f"{models.get('language_calls_per_episode', 0):.1f}" if models else "-",
                 f"{ratio:.2f}" if isinstance(ratio, (int, float)) else "-",
                 "/".join(
                     str(f.get(k, 0))
