@@ -135,3 +135,4 @@ def test_habitat_fields_round_trip() -> None:
     del d2["start_yaw_rad"]
     assert Episode.from_dict(d2).start_yaw_rad == pytest.approx(e.start_yaw_rad, abs=1e-5)
     assert Episode.from_dict(d) == e
+    assert len({e, Episode.from_dict(d)}) == 1  # hashable despite the info dict

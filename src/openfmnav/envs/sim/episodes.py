@@ -114,6 +114,9 @@ class Episode:
             )
         check_seed(self.house_seed)
 
+    def __hash__(self) -> int:  # ``info`` is a dict: hash the identity fields
+        return hash((self.episode_id, self.scene_id, self.house_seed, self.targets))
+
     @property
     def start_xy(self) -> tuple[float, float]:
         return (self.start_position[0], self.start_position[1])

@@ -167,6 +167,9 @@ class SceneObject:
     accent: str = "wood"
     support_id: int | None = None
 
+    def __hash__(self) -> int:  # ``attributes`` is a dict: hash the identity fields
+        return hash((self.instance_id, self.category, self.x_m, self.y_m))
+
     @property
     def label(self) -> ObjectLabel:
         return ObjectLabel(self.category, dict(self.attributes))
@@ -800,9 +803,11 @@ class _RoomPlanner:
         return True
 
     def _connected(self, extra: _Placed) -> bool:
-        """Whether the room floor stays one connected piece reaching every doorway."""
+        """Whether the room floor stays one connected piece reaching every doorway, with every
+        object on the floor still approachable from it (within about 0.8 m)."""
         rows, cols = self._grid_shape
         occ = np.zeros((rows, cols), dtype=bool)
+        boxes = []
         for q in [*self.placed, extra]:
             qs = SPECS[q.category]
             if not qs.obstacle or q.support is not None:
@@ -813,6 +818,7 @@ class _RoomPlanner:
             r0 = max(0, int(math.floor((y0 - self.iy0) / _CELL_M)))
             r1 = min(rows, int(math.ceil((y1 - self.iy0) / _CELL_M)))
             occ[r0:r1, c0:c1] = True
+            boxes.append((r0, r1, c0, c1))
         padded = np.pad(occ, 1, constant_values=True)
         dist = ndimage.distance_transform_edt(~padded)[1:-1, 1:-1] * _CELL_M
         free = dist > _CLEAR_RADIUS_M
@@ -821,8 +827,13 @@ class _RoomPlanner:
             return False
         sizes = np.bincount(labels.ravel())[1:]
         main = int(np.argmax(sizes)) + 1
-        if sizes.sum() - sizes[main - 1] > 0.15 * sizes.sum():
+        if sizes.sum() - sizes[main - 1] > 0.08 * sizes.sum():
             return False
+        k = int(0.8 / _CELL_M)
+        main_mask = labels == main
+        for r0, r1, c0, c1 in boxes:
+            if not main_mask[max(0, r0 - k) : r1 + k, max(0, c0 - k) : c1 + k].any():
+                return False
         for px, py in self.door_points:
             c = int(np.clip((px - self.ix0) / _CELL_M, 0, cols - 1))
             r = int(np.clip((py - self.iy0) / _CELL_M, 0, rows - 1))
