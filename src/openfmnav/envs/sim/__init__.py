@@ -1,12 +1,16 @@
 """The embedded household simulator: procedural houses rendered with MuJoCo.
 
 * :mod:`~openfmnav.envs.sim.catalog`: object categories, colours and shapes.
-* :mod:`~openfmnav.envs.sim.house`: ``generate_house(seed) -> House``.
+* :mod:`~openfmnav.envs.sim.house`: ``generate_house(seed) -> House`` (with
+  :mod:`~openfmnav.envs.sim.layout` for rooms, doors, walls and
+  :mod:`~openfmnav.envs.sim.furnish` for furniture).
 * :mod:`~openfmnav.envs.sim.navigation`: navigability, collisions, geodesics, view points.
 * :mod:`~openfmnav.envs.sim.builder` / :mod:`~openfmnav.envs.sim.render`: MuJoCo model and
   offscreen RGB-D + instance rendering.
 * :mod:`~openfmnav.envs.sim.episodes`: ``Episode``, ``load_episodes("sim-val")``.
-* :class:`SimEnv`: the Gymnasium-style environment.
+* :class:`SimEnv`: the Gymnasium-style environment;
+  :mod:`~openfmnav.envs.sim.oracle`: a privileged shortest-path follower;
+  :mod:`~openfmnav.envs.sim.make_split`: regenerates the shipped ``sim-val`` split.
 
 Importing this package does not import MuJoCo; that happens when a house is first built.
 """
