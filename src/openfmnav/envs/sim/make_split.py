@@ -12,8 +12,8 @@ Per house, episodes mix three kinds (see :mod:`openfmnav.envs.sim.episodes`):
   instances of a category while others of a different colour exist (distractors).
 
 Starts are drawn like HM3D's: on the reachable floor, at least 1 m (geodesic) from the nearest
-view point of any target, preferring 3–15 m and a room that contains no target (so the goal is
-usually not in sight at the start).
+view point of any target, preferring 3–15 m, a room that contains no target (so the goal is
+usually not in sight at the start) and open floor (0.5 m from any obstacle).
 """
 
 from __future__ import annotations
@@ -94,6 +94,9 @@ ATTRIBUTE_CATEGORIES: tuple[str, ...] = (
     "mirror",
 )
 
+#: Starts prefer points at least this far from any obstacle (metres).
+OPEN_START_CLEARANCE_M = 0.5
+
 DEFAULT_SEEDS: tuple[int, ...] = tuple(range(100, 124))  # 24 houses
 EPISODES_PER_HOUSE = 5
 
@@ -124,19 +127,21 @@ def _sample_start(
     # Subsample every 7th cell (5 cm cells are much denser than needed) for speed.
     rr, cc, d, xs, ys = rr[::7], cc[::7], d[::7], xs[::7], ys[::7]
     finite = np.isfinite(d)
+    # (cells, minimum clearance): open floor first, so that the agent can turn and move at the
+    # start as in Habitat's episodes, then tighter spots only if nothing else fits.
     tiers = [
-        finite & (d >= 3.0) & (d <= 15.0) & room_ok,
-        finite & (d >= 2.0) & room_ok,
-        finite & (d >= 1.5),
-        finite & (d >= 1.0),
+        (finite & (d >= 3.0) & (d <= 15.0) & room_ok, OPEN_START_CLEARANCE_M),
+        (finite & (d >= 2.0) & room_ok, OPEN_START_CLEARANCE_M),
+        (finite & (d >= 1.5), OPEN_START_CLEARANCE_M),
+        (finite & (d >= 1.0), 0.0),
     ]
-    for mask in tiers:
+    for mask, min_clear in tiers:
         idx = np.nonzero(mask)[0]
         rng.shuffle(idx)
-        for i in idx[:20]:
+        for i in idx[:60]:
             x, y = float(xs[i]), float(ys[i])
             x, y = round(x, 3), round(y, 3)
-            if not nav.is_free(x, y):
+            if not nav.is_free(x, y) or nav.clearance(x, y) < min_clear:
                 continue
             geo = nav.lookup(field, x, y)
             if not (math.isfinite(geo) and geo >= 1.0):
