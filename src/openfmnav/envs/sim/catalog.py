@@ -16,7 +16,6 @@ bathtub, shower, towel, painting, trashcan, stairs) use exactly these names.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -279,10 +278,6 @@ def _sink(w: float, d: float, h: float) -> list[Part]:
     ]
 
 
-def _kitchen_sink(w: float, d: float, h: float) -> list[Part]:
-    return _sink(w, d, h)
-
-
 def _bathtub(w: float, d: float, h: float) -> list[Part]:
     t = 0.07
     return [
@@ -464,23 +459,12 @@ def _counter(w: float, d: float, h: float) -> list[Part]:
 
 
 def _washing_machine(w: float, d: float, h: float) -> list[Part]:
+    # A front loader: white body, a square porthole frame with a glass window, a control strip.
     return [
         _box(0, 0, h / 2, w / 2, d / 2, h / 2),
-        _cyl(0, d / 2 + 0.01, h * 0.45, w * 0.33, 0.01, "darkmetal"),
-        _cyl(0, d / 2 + 0.022, h * 0.45, w * 0.25, 0.004, "glass"),
-        _box(0, d / 2 + 0.003, h * 0.88, w / 2 - 0.03, 0.003, 0.04, "accent"),
-    ]
-
-
-def _washing_machine_shape(w: float, d: float, h: float) -> list[Part]:
-    shape = _washing_machine(w, d, h)
-    # Rotate the door axis: cylinders are along z; a front door would need a rotation, so
-    # approximate it with a thin square porthole frame instead.
-    return [
-        shape[0],
         _box(0, d / 2 + 0.008, h * 0.45, w * 0.32, 0.008, w * 0.32, "darkmetal"),
         _box(0, d / 2 + 0.018, h * 0.45, w * 0.24, 0.004, w * 0.24, "glass"),
-        shape[3],
+        _box(0, d / 2 + 0.003, h * 0.88, w / 2 - 0.03, 0.003, 0.04, "accent"),
     ]
 
 
@@ -745,11 +729,14 @@ def _globe(w: float, d: float, h: float) -> list[Part]:
 
 
 def _oven(w: float, d: float, h: float) -> list[Part]:
-    return _microwave(w, d, h)
-
-
-def _dining_chair(w: float, d: float, h: float) -> list[Part]:
-    return _chair(w, d, h)
+    # A countertop oven: a wide glass door with a bar handle on top, knobs down the right.
+    return [
+        _box(0, 0, h / 2, w / 2, d / 2, h / 2),
+        _box(-w / 10, d / 2 + 0.003, h * 0.45, w * 0.36, 0.003, h * 0.3, "screen"),
+        _box(-w / 10, d / 2 + 0.02, h * 0.83, w * 0.3, 0.012, 0.012, "metal"),
+        _cyl(w / 2 - 0.06, d / 2 + 0.01, h * 0.7, 0.025, 0.01, "black"),
+        _cyl(w / 2 - 0.06, d / 2 + 0.01, h * 0.35, 0.025, 0.01, "black"),
+    ]
 
 
 _ALL = (
@@ -901,7 +888,7 @@ _SPECS: tuple[CategorySpec, ...] = (
         (0.62, 0.62, 0.88),
         ("white", "gray"),
         "wall",
-        _washing_machine_shape,
+        _washing_machine,
         ("darkmetal", "gray"),
     ),
     CategorySpec(
@@ -1087,9 +1074,3 @@ def color_rgb(name: str) -> tuple[float, float, float]:
     if name in FIXED:
         return FIXED[name]
     raise ValueError(f"unknown colour {name!r}")
-
-
-def _self_check() -> None:  # pragma: no cover - executed in tests
-    for s in _SPECS:
-        assert all(c in COLORS or c in FIXED for c in s.colors), s.name
-        assert math.isfinite(sum(s.size)), s.name
