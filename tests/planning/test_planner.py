@@ -127,7 +127,7 @@ def test_unreachable_goal_is_reported_not_looped_on():
     )
     env, v, res, acts = _drive(world, Pose(2.0, 3.0, math.pi), lambda v: PointGoal((6.0, 3.0)), 200)
     assert res[-1].unreachable, res[-1].reason
-    assert len(res) < 120
+    assert len(res) < 160
     # Known walls all around: reported as soon as the map shows it.
     v2 = VSSM(center_xy=(0, 0))
     ring = np.zeros(v2.grid.shape, bool)

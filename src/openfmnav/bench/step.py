@@ -108,6 +108,15 @@ def _naive_plan(vssm: VSSM, pose: Pose, goal_xy: tuple[float, float], radius_m: 
     return float(d[src.shape[0] // 2, src.shape[1] // 2])
 
 
+def _nearest(frontiers: list[Any], skip: list[tuple[float, float]]) -> PointGoal | None:
+    for f in frontiers:
+        far = f.distance_m > 0.5
+        fresh = all(np.hypot(f.goal_xy[0] - x, f.goal_xy[1] - y) > 0.75 for x, y in skip)
+        if f.reachable and far and fresh:
+            return PointGoal(f.goal_xy)
+    return None
+
+
 def _stats(values: list[float]) -> dict[str, float]:
     a = np.asarray(values, dtype=np.float64)
     return {
@@ -135,7 +144,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     obs, _ = env.reset()
     vssm = VSSM(cfg.map, center_xy=obs.pose.xy)
     planner = Planner(cfg.planner, hfov_deg=cfg.sim.hfov_deg)
-    labels = sorted({b.label for b in world.boxes if b.label})
+    # Ask for what an agent's prompt holds: the paper's prior objects plus the world's labels.
+    labels = sorted(set(cfg.agent.prior_objects) | {b.label for b in world.boxes if b.label})
     times: dict[str, list[float]] = {
         "mapping": [],
         "frontiers": [],
@@ -144,6 +154,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "naive_planning": [],
     }
     goal: PointGoal | None = None
+    skip: list[tuple[float, float]] = []
     goal_t = -(10**9)
     replans = 0
     scan = 12
@@ -155,13 +166,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         frontiers = find_frontiers(vssm, obs.pose, cfg.exploration)
         t2 = time.perf_counter()
         if goal is None or t - goal_t >= args.goal_interval:
-            reach = [f for f in frontiers if f.reachable]
-            goal = PointGoal(reach[0].goal_xy) if reach else None
+            goal = _nearest(frontiers, skip)
             goal_t = t
         res = planner.act(vssm, obs, goal)
-        if res.reached or res.unreachable:
-            reach = [f for f in frontiers if f.reachable]
-            goal = PointGoal(reach[0].goal_xy) if reach else None
+        if (res.reached or res.unreachable) and goal is not None:
+            skip.append(goal.xy)  # as an agent does: never the same spent goal again
+            goal = _nearest(frontiers, skip)
             goal_t = t
             res = planner.act(vssm, obs, goal)
         t3 = time.perf_counter()

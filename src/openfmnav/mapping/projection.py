@@ -311,7 +311,7 @@ def rasterize(
         obstacle_count = obstacle_count.reshape(shape)
         tall = frame.z_m[v][inside][obs] >= tall_height_m
         if tall.any():
-            tall_count = np.bincount(flat[tall], minlength=shape[0] * shape[1])
-            tall_count = tall_count.astype(np.int32).reshape(shape)
+            counts = np.bincount(flat[tall], minlength=shape[0] * shape[1])
+            tall_count = counts.astype(np.int32).reshape(shape)
     free_b = free.astype(bool) | hit
     return FrameCells(slice(r0, r1), slice(c0, c1), free_b, hit, obstacle_count, tall_count)

@@ -365,7 +365,11 @@ class VSSM:
             view = ch[rs, cs]
             s_map = per_label.get(key)
             if s_map is None:
-                if self._chan_box[key] is not None:
+                cb = self._chan_box[key]
+                # Only channels with scores inside this crop can fade here.
+                if cb is not None and not (
+                    cb[1] <= rs.start or cb[0] >= rs.stop or cb[3] <= cs.start or cb[2] >= cs.stop
+                ):
                     view[seen] *= np.float32(cfg.score_decay)
                 continue
             det_cells = s_map > 0

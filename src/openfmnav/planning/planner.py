@@ -146,6 +146,8 @@ class _Field:
     dist: np.ndarray  # coarse distance, metres
     sources: np.ndarray  # fine sources (crop)
     forced: bool
+    inflation_m: float = 0.0  # obstacle inflation the field was computed with
+    origin_xy: tuple[float, float] = (0.0, 0.0)  # agent position at computation
 
 
 class Planner:
@@ -255,12 +257,18 @@ class Planner:
         r, c = vssm.grid.point_to_cell(*goal.xy)
         return np.array([[r, c]], np.int64)
 
-    def _traversible(self, vssm: VSSM, box: tuple[int, int, int, int]) -> np.ndarray:
+    @property
+    def _inflation_m(self) -> float:
+        return self.config.agent_radius_m + self.config.inflation_margin_m
+
+    def _traversible(
+        self, vssm: VSSM, box: tuple[int, int, int, int], inflation_m: float | None = None
+    ) -> np.ndarray:
         r0, r1, c0, c1 = box
         cell = vssm.grid.cell_m
         obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
-        trav = ~inflate(obs, self.config.agent_radius_m + self.config.inflation_margin_m, cell)
-        return trav
+        radius = self._inflation_m if inflation_m is None else inflation_m
+        return ~inflate(obs, radius, cell)
 
     def _sources(
         self, vssm: VSSM, goal: Goal, box: tuple[int, int, int, int], trav: np.ndarray
@@ -334,35 +342,61 @@ class Planner:
     def _compute_field(
         self, vssm: VSSM, pose: Pose, goal: Goal, key: object, box: tuple[int, int, int, int]
     ) -> _Field:
+        """Distance field to the goal region; relaxes the stop distance, then the inflation.
+
+        If the agent cannot reach the goal region with the full inflation, the inflation is
+        shrunk (down to 4 cm below the agent radius) before giving up: the agent often stands
+        in an inflated zone after squeezing past furniture, and the map's obstacle cells are up
+        to a cell larger than the objects.
+        """
         k = self.config.plan_downsample
-        trav_f = self._traversible(vssm, box)
-        # The agent's own footprint is traversible (it is standing there).
         r0, r1, c0, c1 = box
         ar, ac = vssm.grid.point_to_cell(pose.x_m, pose.y_m)
-        trav_plan = trav_f.copy()
         n = int(math.ceil(self.config.agent_radius_m / vssm.grid.cell_m))
         ra, rb = max(0, ar - r0 - n), max(0, ar - r0 + n + 1)
         ca, cb = max(0, ac - c0 - n), max(0, ac - c0 + n + 1)
-        trav_plan[ra:rb, ca:cb] = True
-        # A coarse cell is traversible if any of its fine cells is: narrow passages stay open
-        # (the fine forward check keeps the body off obstacles), and inflated walls are wider
-        # than two coarse cells, so nothing leaks through them.
-        coarse = block_reduce_any(trav_plan, k)
         cr, cc = (ar - r0) // k, (ac - c0) // k
         n_levels = len(self._stop_levels(goal)) if isinstance(goal, ObjectGoal) else 1
-        while True:
-            src_f, forced = self._sources(vssm, goal, box, trav_f)
-            src_c = block_reduce_any(src_f, k)
-            dist = geodesic_distance(coarse, src_c, vssm.grid.cell_m * k)
-            self.n_replans += 1
-            inside = 0 <= cr < dist.shape[0] and 0 <= cc < dist.shape[1]
-            ok = inside and bool(
-                np.isfinite(dist[max(0, cr - 1) : cr + 2, max(0, cc - 1) : cc + 2]).any()
+        radii = [self._inflation_m, self.config.agent_radius_m, self.config.agent_radius_m - 0.04]
+        start_level = self._level
+        field: _Field | None = None
+        for radius in radii:
+            trav_f = self._traversible(vssm, box, radius)
+            # The agent's own footprint is traversible (it is standing there).
+            trav_plan = trav_f.copy()
+            trav_plan[ra:rb, ca:cb] = True
+            # A coarse cell is traversible if any of its fine cells is: narrow passages stay
+            # open (the fine forward check keeps the body off obstacles), and inflated walls
+            # are wider than two coarse cells, so nothing leaks through them.
+            coarse = block_reduce_any(trav_plan, k)
+            self._level = start_level
+            while True:
+                src_f, forced = self._sources(vssm, goal, box, trav_f)
+                src_c = block_reduce_any(src_f, k)
+                dist = geodesic_distance(coarse, src_c, vssm.grid.cell_m * k)
+                self.n_replans += 1
+                inside = 0 <= cr < dist.shape[0] and 0 <= cc < dist.shape[1]
+                ok = inside and bool(
+                    np.isfinite(dist[max(0, cr - 1) : cr + 2, max(0, cc - 1) : cc + 2]).any()
+                )
+                if (ok and not forced) or self._level + 1 >= n_levels:
+                    break
+                self._level += 1  # nothing reachable that close: relax the stop distance
+            field = _Field(
+                key,
+                box,
+                k,
+                block_reduce_any(trav_f, k),
+                dist,
+                src_f,
+                forced,
+                radius,
+                (pose.x_m, pose.y_m),
             )
-            if (ok and not forced) or self._level + 1 >= n_levels:
+            if ok:
                 break
-            self._level += 1  # nothing reachable that close: relax the stop distance
-        return _Field(key, box, k, block_reduce_any(trav_f, k), dist, src_f, forced)
+        assert field is not None
+        return field
 
     def _needs_replan(self, vssm: VSSM, pose: Pose, key: object, goal_cells: np.ndarray) -> bool:
         f = self._field
@@ -374,19 +408,70 @@ class Planner:
         m = int(round(0.5 / grid.cell_m))
         if not (r0 + m <= ar < r1 - m and c0 + m <= ac < c1 - m):
             return True
-        eb = vssm.explored_box
-        if eb is not None and (eb[0] < r0 or eb[1] > r1 or eb[2] < c0 or eb[3] > c1):
-            return True
+        # The explored area growing past the crop is not by itself a reason: the crop already
+        # holds the agent, the goal and 2 m around what was explored; if new walls cut every
+        # path inside it, the agent's distance becomes infinite and that triggers a replan.
         d_agent, _, _ = self._agent_dist(f, vssm, pose)
         if not math.isfinite(d_agent):
             return True
-        trav_now = block_reduce_any(self._traversible(vssm, f.box), f.k)
+        if (
+            f.inflation_m < self._inflation_m - 1e-9
+            and math.hypot(pose.x_m - f.origin_xy[0], pose.y_m - f.origin_xy[1]) > 0.5
+        ):
+            return True  # out of the tight spot: plan with the full clearance again
+        trav_now = block_reduce_any(self._traversible(vssm, f.box, f.inflation_m), f.k)
         newly = f.trav & ~trav_now
         if not newly.any():
             return False
         # Cells with distance above the agent's cannot be on its shortest path.
         d_new = f.dist[newly]
-        return bool((d_new <= d_agent + 2 * f.k * grid.cell_m).any())
+        if not bool((d_new <= d_agent + 2 * f.k * grid.cell_m).any()):
+            return False
+        # Nor can cells off the current path: it is still free, new obstacles only lengthen
+        # other paths, so it stays shortest. Replan only if one touches the path.
+        rr, cc = np.nonzero(newly)
+        path = self._descent_path(f, vssm, pose)
+        if not path:
+            return True
+        pr = np.array([p[0] for p in path])
+        pc = np.array([p[1] for p in path])
+        near = (np.abs(rr[:, None] - pr[None, :]) <= 1) & (np.abs(cc[:, None] - pc[None, :]) <= 1)
+        return bool(near.any())
+
+    def _descent_path(self, f: _Field, vssm: VSSM, pose: Pose) -> list[tuple[int, int]]:
+        """Coarse cells from the agent down the distance field to the goal (8-neighbour)."""
+        _, r, c = self._agent_dist(f, vssm, pose)
+        dist = f.dist
+        R, C = dist.shape
+        if not (0 <= r < R and 0 <= c < C):
+            return []
+        path = [(r, c)]
+        cur = float(dist[r, c])
+        if not math.isfinite(cur):
+            # Start from the best neighbour (the agent may stand in an inflated cell).
+            win = dist[max(0, r - 2) : r + 3, max(0, c - 2) : c + 3]
+            i, j = np.unravel_index(int(np.argmin(win)), win.shape)
+            r, c = max(0, r - 2) + int(i), max(0, c - 2) + int(j)
+            cur = float(dist[r, c])
+            if not math.isfinite(cur):
+                return []
+            path.append((r, c))
+        for _ in range(4 * (R + C)):
+            if cur <= 0.0:
+                break
+            best = (cur, r, c)
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    rr, cc = r + dr, c + dc
+                    if (dr or dc) and 0 <= rr < R and 0 <= cc < C:
+                        v = float(dist[rr, cc])
+                        if v < best[0]:
+                            best = (v, rr, cc)
+            if best[1] == r and best[2] == c:
+                break
+            cur, r, c = best
+            path.append((r, c))
+        return path
 
     @staticmethod
     def _sight_blocked(
@@ -662,7 +747,8 @@ class Planner:
         grid = vssm.grid
         cell = grid.cell_m
         reach = cfg.forward_step_m
-        r_hit = cfg.agent_radius_m + cfg.inflation_margin_m + margin_m
+        clearance = self._inflation_m if self._field is None else self._field.inflation_m
+        r_hit = min(clearance, self._inflation_m) + margin_m
         n = int(math.ceil((reach + r_hit) / cell)) + 2
         ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
         r0, r1 = max(0, ar - n), min(grid.rows, ar + n + 1)
