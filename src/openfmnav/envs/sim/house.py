@@ -47,6 +47,9 @@ _CELL_M = 0.05
 
 SCENE_FORMAT = "openfmnav-house-v1"
 
+#: Probability of 4, 5, ..., 9 rooms.
+ROOM_COUNT_P: tuple[float, ...] = (0.05, 0.10, 0.15, 0.20, 0.25, 0.25)
+
 
 def check_seed(seed: object) -> int:
     """Return ``seed`` as an int if it is a valid house seed, else raise ``ValueError``.
@@ -402,7 +405,8 @@ def generate_house(seed: int) -> House:
 
     seed = check_seed(seed)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED]))
-    n_rooms = int(rng.integers(4, 10))
+    # 4-9 rooms, larger houses more often (blind exploration should be costly in 500 steps).
+    n_rooms = int(rng.choice(np.arange(4, 10), p=ROOM_COUNT_P))
     kinds = room_kinds(rng, n_rooms)
     for _attempt in range(100):
         width, depth, rects = layout(rng, kinds)

@@ -23,15 +23,15 @@ from openfmnav.envs.sim.house import (
 )
 
 _ROOM_AREA_M2: dict[str, float] = {
-    "living room": 30.0,
-    "kitchen": 15.0,
-    "dining room": 15.0,
-    "bedroom": 15.0,
-    "bathroom": 8.0,
-    "office": 12.0,
-    "hallway": 10.0,
-    "laundry room": 7.5,
-    "gym": 14.0,
+    "living room": 36.0,
+    "kitchen": 18.0,
+    "dining room": 18.0,
+    "bedroom": 18.0,
+    "bathroom": 9.0,
+    "office": 14.0,
+    "hallway": 12.0,
+    "laundry room": 8.5,
+    "gym": 16.0,
 }
 
 _FLOORS: dict[str, tuple[str, ...]] = {

@@ -12,7 +12,7 @@ Per house, episodes mix three kinds (see :mod:`openfmnav.envs.sim.episodes`):
   instances of a category while others of a different colour exist (distractors).
 
 Starts are drawn like HM3D's: on the reachable floor, at least 1 m (geodesic) from the nearest
-view point of any target, preferring 3–15 m, a room that contains no target (so the goal is
+view point of any target, preferring 4–18 m, a room that contains no target (so the goal is
 usually not in sight at the start) and open floor (0.5 m from any obstacle).
 """
 
@@ -130,7 +130,8 @@ def _sample_start(
     # (cells, minimum clearance): open floor first, so that the agent can turn and move at the
     # start as in Habitat's episodes, then tighter spots only if nothing else fits.
     tiers = [
-        (finite & (d >= 3.0) & (d <= 15.0) & room_ok, OPEN_START_CLEARANCE_M),
+        (finite & (d >= 4.0) & (d <= 18.0) & room_ok, OPEN_START_CLEARANCE_M),
+        (finite & (d >= 3.0) & room_ok, OPEN_START_CLEARANCE_M),
         (finite & (d >= 2.0) & room_ok, OPEN_START_CLEARANCE_M),
         (finite & (d >= 1.5), OPEN_START_CLEARANCE_M),
         (finite & (d >= 1.0), 0.0),
