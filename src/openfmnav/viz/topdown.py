@@ -151,6 +151,7 @@ def draw_topdown(
         corners = o.footprint_corners()
         rgb = catalog.color_rgb(o.color)
         on_wall = catalog.SPECS[o.category].placement == "wall_mounted"
+        flat = catalog.SPECS[o.category].placement == "floor"  # rugs lie under furniture
         ax.add_patch(
             Polygon(
                 corners,
@@ -158,7 +159,7 @@ def draw_topdown(
                 facecolor=(*rgb, 0.55 if not on_wall else 0.9),
                 edgecolor="#333333",
                 linewidth=0.6 if not on_wall else 1.2,
-                zorder=6 if on_wall else (4 if o.support_id is None else 4.5),
+                zorder=6 if on_wall else (4 if o.support_id is None else 4.5) - 0.8 * flat,
             )
         )
     for o in own_label:
