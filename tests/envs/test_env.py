@@ -204,3 +204,15 @@ def test_same_episode_same_observations() -> None:
     assert np.array_equal(frames[0][0], frames[1][0])
     assert np.array_equal(frames[0][1], frames[1][1])
     assert frames[0][2] == frames[1][2]
+
+
+def test_reset_seed_draws_the_same_episode() -> None:
+    with SimEnv(SimConfig(width_px=32, height_px=24)) as env:
+        _, info_a = env.reset(seed=3)
+        _, info_b = env.reset(seed=3)
+        assert info_a["episode"] == info_b["episode"]
+        assert info_a["episode"]["episode_id"].startswith("sim-val-")
+        _, info_c = env.reset(options={"episode_id": info_a["episode"]["episode_id"]})
+        assert info_c["episode"] == info_a["episode"]
+        with pytest.raises(ValueError, match="no episode with id 'nope'"):
+            env.reset(options={"episode_id": "nope"})
