@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -72,8 +73,15 @@ class HouseRenderer:
         self._model = model
         self._data = mj.MjData(model)
         mj.mj_forward(model, self._data)
-        self._gl = mj.GLContext(self.width, self.height)
-        self._gl.make_current()
+        try:
+            self._gl = mj.GLContext(self.width, self.height)
+            self._gl.make_current()
+        except Exception as exc:  # the backend's own error types vary (EGL, OSMesa, GLFW)
+            backend = os.environ.get("MUJOCO_GL", "")
+            raise RuntimeError(
+                f"could not create an offscreen OpenGL context (MUJOCO_GL={backend!r}): {exc}. "
+                "Try MUJOCO_GL=osmesa (needs libosmesa6) or MUJOCO_GL=egl (needs libEGL)."
+            ) from exc
         self._con = mj.MjrContext(model, mj.mjtFontScale.mjFONTSCALE_100.value)
         mj.mjr_setBuffer(mj.mjtFramebuffer.mjFB_OFFSCREEN.value, self._con)
         self._con.readDepthMap = mj.mjtDepthMap.mjDEPTH_ZEROFAR
