@@ -503,7 +503,8 @@ def _run_pool(
 
 
 def load_summary(path: str | Path) -> dict[str, Any]:
-    """The summary of a run directory: its ``summary.json``, else computed from its records.
+    """The summary of a run directory, computed from its records (so that summaries written
+    by older versions show every column), else read from its ``summary.json``.
 
     Raises
     ------
@@ -513,11 +514,15 @@ def load_summary(path: str | Path) -> dict[str, Any]:
     import json
 
     rd = RunDir(path)
-    if rd.summary_file.exists():
-        return dict(json.loads(rd.summary_file.read_text(encoding="utf-8")))
     if rd.records_file.exists():
         run = json.loads(rd.run_file.read_text(encoding="utf-8")) if rd.run_file.exists() else {}
-        return summarize(rd.records(), run=run)
+        info = {k: run.get(k) for k in ("agent", "ablations", "episodes", "seed")}
+        if rd.summary_file.exists():
+            old = json.loads(rd.summary_file.read_text(encoding="utf-8"))
+            info = old.get("run") or info
+        return summarize(rd.records(), run=info)
+    if rd.summary_file.exists():
+        return dict(json.loads(rd.summary_file.read_text(encoding="utf-8")))
     raise FileNotFoundError(f"{str(path)!r} holds no summary.json or episodes.jsonl")
 
 
