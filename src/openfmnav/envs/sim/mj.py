@@ -2,7 +2,8 @@
 
 MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` when it is first imported, so the simulator
 sets it (only when the user has not) right before that import, never at package import time:
-``egl`` when an EGL library can be loaded, ``osmesa`` otherwise.
+``egl`` when an EGL library can be loaded, else ``osmesa`` when OSMesa can; an unusable backend
+gives an ``ImportError`` that says which libraries to install.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ from types import ModuleType
 log = logging.getLogger(__name__)
 
 
-def _egl_loadable() -> bool:
-    for name in ("libEGL.so.1", ctypes.util.find_library("EGL")):
+def _loadable(*names: str | None) -> bool:
+    for name in names:
         if not name:
             continue
         try:
@@ -27,6 +28,14 @@ def _egl_loadable() -> bool:
         except OSError:
             continue
     return False
+
+
+def _egl_loadable() -> bool:
+    return _loadable("libEGL.so.1", ctypes.util.find_library("EGL"))
+
+
+def _osmesa_loadable() -> bool:
+    return _loadable("libOSMesa.so.8", "libOSMesa.so", ctypes.util.find_library("OSMesa"))
 
 
 def import_mujoco() -> ModuleType:
@@ -38,13 +47,25 @@ def import_mujoco() -> ModuleType:
         If ``mujoco`` is not installed (``pip install mujoco``).
     """
     if "mujoco" not in sys.modules and not os.environ.get("MUJOCO_GL"):
-        backend = "egl" if (sys.platform.startswith("linux") and _egl_loadable()) else "osmesa"
         if not sys.platform.startswith("linux"):
             backend = "glfw"
+        elif _egl_loadable() or not _osmesa_loadable():
+            backend = "egl"
+        else:
+            backend = "osmesa"
         os.environ["MUJOCO_GL"] = backend
         if backend in ("egl", "osmesa"):
             os.environ.setdefault("PYOPENGL_PLATFORM", backend)
         log.debug("MUJOCO_GL set to %s", backend)
-    import mujoco
-
+    try:
+        import mujoco
+    except ImportError:
+        raise
+    except Exception as exc:  # a broken OpenGL backend fails inside PyOpenGL at import
+        backend = os.environ.get("MUJOCO_GL", "")
+        raise ImportError(
+            f"MuJoCo could not load its OpenGL backend (MUJOCO_GL={backend!r}): {exc!r}. "
+            "Use MUJOCO_GL=egl (needs libEGL, e.g. apt install libegl1) or MUJOCO_GL=osmesa "
+            "(needs libOSMesa, apt install libosmesa6)."
+        ) from exc
     return mujoco
