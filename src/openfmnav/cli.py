@@ -51,6 +51,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         # Bad input: say what was wrong, no traceback.
         print(f"openfmnav {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except ImportError as exc:
+        # A missing optional extra or system library: the message names what to install.
+        print(f"openfmnav {args.command}: error: {exc}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
