@@ -78,7 +78,10 @@ def test_invalid_depth_marks_nothing_and_beyond_range_carves():
     v = VSSM(center_xy=(0.0, 0.0))
     for bad in (np.zeros((480, 640), np.float32), np.full((480, 640), np.nan, np.float32)):
         v.update(_obs(bad))
-        assert not v.occupied.any() and not v.explored.any()
+        assert not v.occupied.any()
+        # Only the agent's own footprint (it stands there) is explored.
+        x, y = _cells_xy(v, v.explored)
+        assert len(x) > 0 and np.hypot(x, y).max() <= 0.2
     # Too-near readings (below min depth) are no reading either.
     v.update(_obs(np.full((480, 640), 0.2, np.float32)))
     assert not v.occupied.any()
@@ -89,10 +92,11 @@ def test_invalid_depth_marks_nothing_and_beyond_range_carves():
     assert v.explored[r, c]
     r, c = v.grid.point_to_cell(5.3, 0.0)
     assert not v.explored[r, c]
-    # With carving beyond range disabled nothing is explored from such a frame.
+    # With carving beyond range disabled nothing but the footprint is explored.
     v2 = VSSM(dataclasses.replace(MapConfig(), carve_beyond_range=False))
     v2.update(_obs(np.full((480, 640), np.inf, np.float32)))
-    assert not v2.explored.any()
+    x, y = _cells_xy(v2, v2.explored)
+    assert np.hypot(x, y).max() <= 0.2
 
 
 def test_noisy_invalid_pixels_give_no_false_obstacles():
@@ -160,3 +164,20 @@ def test_walls_are_tall_and_low_furniture_is_not():
     assert len(x) > 0 and np.allclose(x, 3.025)  # only the wall
     x, _ = _cells_xy(v, v.occupied & ~v.tall)
     assert ((x > 1.5) & (x < 1.95)).any()  # the low box is an obstacle, not tall
+
+
+def test_low_obstacle_under_the_rays_near_the_camera_is_kept():
+    # A 0.5 m box, seen from afar, then right in front of the camera where every ray passes
+    # above it (the camera cannot see lower than 31.8 deg): carving must not erase it.
+    world = BoxWorld(-6.0, 4.02, -6.0, 6.0, boxes=[Box(0.52, 0.9, -0.3, 0.3, 0.0, 0.5)])
+    v = VSSM(center_xy=(0.0, 0.0))
+    far = Pose(-1.5, 0.0, 0.0)
+    depth, _ = world.render(far, 0.0, K)
+    v.update(_obs(depth, far))
+    r, c = v.grid.point_to_cell(0.54, 0.0)
+    assert v.occupied[r, c]
+    near = Pose(0.2, 0.0, 0.0)
+    depth, _ = world.render(near, 0.0, K)
+    for _ in range(5):
+        v.update(_obs(depth, near))
+    assert v.occupied[r, c]

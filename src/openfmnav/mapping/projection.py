@@ -46,6 +46,10 @@ class ProjectedFrame:
         carved in that column).
     camera_xy : tuple of float
         Camera position on the floor plane, world frame.
+    blind_m : float
+        Horizontal distance within which the lowest image row passes above the obstacle band's
+        bottom: closer than this, low obstacles can sit under every ray, so carving there
+        must not clear obstacles seen before (``inf`` if the camera looks up).
     """
 
     rows_px: np.ndarray
@@ -58,6 +62,7 @@ class ProjectedFrame:
     end_x_m: np.ndarray
     end_y_m: np.ndarray
     camera_xy: tuple[float, float]
+    blind_m: float = 0.0
 
 
 def check_pose(pose: Pose) -> None:
@@ -197,7 +202,18 @@ def project_depth(
         end_x_m=end_x,
         end_y_m=end_y,
         camera_xy=(pose.x_m, pose.y_m),
+        blind_m=_blind_distance(intrinsics, tilt_rad, camera_height_m, obstacle_min_height_m),
     )
+
+
+def _blind_distance(
+    intrinsics: CameraIntrinsics, tilt_rad: float, camera_height_m: float, band_lo_m: float
+) -> float:
+    """Where the lowest ray of the image reaches the obstacle band's bottom (metres)."""
+    lowest = tilt_rad - math.radians(intrinsics.vfov_deg) / 2.0
+    if lowest >= -1e-6 or camera_height_m <= band_lo_m:
+        return math.inf if camera_height_m > band_lo_m else 0.0
+    return (camera_height_m - band_lo_m) / math.tan(-lowest)
 
 
 def pixels_to_world(

@@ -272,9 +272,23 @@ class VSSM:
         if fc is None:
             log.warning("observation at %s lies outside the map", observation.pose.xy)
             return None
+        self._mark_footprint(observation)
         self._fuse_geometry(fc)
         self._fuse_detections(observation, detections, asked, fc)
         return fc
+
+    def _mark_footprint(self, observation: Observation, radius_m: float = 0.18) -> None:
+        """The agent stands here: its footprint is explored (seen) floor."""
+        r, c = self.grid.point_to_cell(*observation.pose.xy)
+        n = int(math.ceil(radius_m / self.grid.cell_m))
+        r0, r1 = max(0, r - n), min(self.grid.rows, r + n + 1)
+        c0, c1 = max(0, c - n), min(self.grid.cols, c + n + 1)
+        if r0 >= r1 or c0 >= c1:
+            return
+        rr, cc = np.mgrid[r0:r1, c0:c1]
+        disc = (rr - r) ** 2 + (cc - c) ** 2 <= (radius_m / self.grid.cell_m) ** 2
+        self.explored[r0:r1, c0:c1] |= disc
+        self._explored_box = _union(self._explored_box, (r0, r1, c0, c1))
 
     def _fuse_geometry(self, fc: FrameCells) -> None:
         cfg = self.config
@@ -295,6 +309,17 @@ class VSSM:
             # there was seen through.
             k = np.ones((3, 3), np.uint8)
             interior = cv2.erode(fc.free.astype(np.uint8), k, iterations=2).astype(bool)
+            # Only where the rays covered the whole band down to its bottom: near the camera a
+            # low obstacle (a toilet, a stool) may sit under every ray.
+            blind = self.last_frame.blind_m if self.last_frame is not None else math.inf
+            if math.isfinite(blind):
+                xs, ys = self.grid.cell_to_world(
+                    np.arange(rs.start, rs.stop)[:, None], np.arange(cs.start, cs.stop)[None, :]
+                )
+                cx, cy = self.last_frame.camera_xy  # type: ignore[union-attr]
+                interior &= (xs - cx) ** 2 + (ys - cy) ** 2 > (blind + self.grid.cell_m) ** 2
+            else:
+                interior[:] = False
             near_obs = cv2.dilate(new_obs.astype(np.uint8), k, iterations=2).astype(bool)
             seen_through = interior & ~near_obs & occ
             if seen_through.any():

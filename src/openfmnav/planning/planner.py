@@ -174,6 +174,12 @@ class Planner:
         self._last_turn: Action | None = None
         self._current: object = None
         self._level = 0
+        # Poses from which a forward step succeeded (for backtracking), newest last.
+        self._trail: list[Pose] = []
+        self._recent: list[tuple[float, float, bool]] = []  # (x, y, collided) per step
+        self._backtrack = 0  # forward steps still to retrace
+        self._avoid: list[tuple[float, float, float]] = []  # (x, y, radius) for this goal
+        self.n_backtracks = 0
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources: list[tuple[float, float]] = []
@@ -268,7 +274,12 @@ class Planner:
         cell = vssm.grid.cell_m
         obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
         radius = self._inflation_m if inflation_m is None else inflation_m
-        return ~inflate(obs, radius, cell)
+        trav = ~inflate(obs, radius, cell)
+        if self._avoid:
+            xs, ys = vssm.grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+            for ax, ay, rad in self._avoid:
+                trav &= (xs - ax) ** 2 + (ys - ay) ** 2 > rad**2
+        return trav
 
     def _sources(
         self, vssm: VSSM, goal: Goal, box: tuple[int, int, int, int], trav: np.ndarray
@@ -600,9 +611,20 @@ class Planner:
         if collision:
             self._collisions += 1
             self._consecutive_collisions += 1
+            self._backtrack = 0  # retracing should never collide; if it does, stop retracing
         elif self._last_action is Action.MOVE_FORWARD:
             self._consecutive_collisions = 0
-        res = self._decide(vssm, observation, goal, hfov)
+            if self._last_pose is not None and self._backtrack == 0:
+                self._extend_trail(self._last_pose)
+        self._recent.append((pose.x_m, pose.y_m, collision))
+        del self._recent[:-16]
+        res = None
+        if goal is not None and not (
+            isinstance(goal, ObjectGoal) and self._near_object(vssm, pose, goal)
+        ):
+            res = self._maybe_backtrack(pose)
+        if res is None:
+            res = self._decide(vssm, observation, goal, hfov)
         res.collision = collision
         self._step += 1
         self._last_pose = pose
@@ -774,6 +796,60 @@ class Planner:
                     break
         return out
 
+    def _near_object(self, vssm: VSSM, pose: Pose, goal: ObjectGoal) -> bool:
+        x, y = vssm.grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
+        return bool(np.hypot(x - pose.x_m, y - pose.y_m).min() <= self.config.max_stop_distance_m)
+
+    def _extend_trail(self, pose: Pose) -> None:
+        """Append a breadcrumb, erasing loops (coming back near an older one cuts the trail
+        there), so that retracing never goes back and forth."""
+        for i, old in enumerate(self._trail):
+            if math.hypot(old.x_m - pose.x_m, old.y_m - pose.y_m) < 0.1:
+                del self._trail[i:]
+                break
+        self._trail.append(pose)
+        del self._trail[:-30]
+
+    def _maybe_backtrack(self, pose: Pose) -> PlanResult | None:
+        """Retrace the last forward steps when stuck in a tight spot.
+
+        Stuck: two collisions within the last 16 steps while not getting out of a 0.4 m disc.
+        Reversing a step that succeeded is always free (the same segment backwards), so this
+        escapes squeezes that the map cannot explain (an unseen low obstacle, a gap barely
+        wider than the body). The spot is then avoided while the goal lasts.
+        """
+        if self._backtrack == 0:
+            recent = self._recent
+            if len(recent) < 8 or not self._trail:
+                return None
+            xs = np.array([r[0] for r in recent])
+            ys = np.array([r[1] for r in recent])
+            hits = sum(r[2] for r in recent)
+            spread = float(np.hypot(xs - xs.mean(), ys - ys.mean()).max())
+            if hits < 2 or spread > 0.4:
+                return None
+            self._backtrack = min(4, len(self._trail))
+            self.n_backtracks += 1
+            self._avoid.append((pose.x_m, pose.y_m, 0.3))
+            self._field = None
+            self._recent.clear()
+            log.debug("backtracking %d steps from %s", self._backtrack, pose.xy)
+        target = self._trail[-1]
+        dx, dy = target.x_m - pose.x_m, target.y_m - pose.y_m
+        if math.hypot(dx, dy) < 0.05:  # arrived at this breadcrumb: on to the previous one
+            self._trail.pop()
+            self._backtrack -= 1
+            if self._backtrack == 0 or not self._trail:
+                self._backtrack = 0
+                return None
+            target = self._trail[-1]
+            dx, dy = target.x_m - pose.x_m, target.y_m - pose.y_m
+        angle = _wrap(math.atan2(dy, dx) - pose.yaw_rad)
+        if abs(angle) <= math.radians(self.config.turn_deg) / 2:
+            return PlanResult(Action.MOVE_FORWARD, waypoint_xy=target.xy, reason="backtrack")
+        action = Action.TURN_LEFT if angle > 0 else Action.TURN_RIGHT
+        return PlanResult(action, waypoint_xy=target.xy, reason="backtrack")
+
     def _choose_motion(
         self, vssm: VSSM, pose: Pose, f: _Field, d_agent: float, replanned: bool
     ) -> PlanResult:
@@ -796,6 +872,13 @@ class Planner:
         cost = value + 0.15 * cfg.forward_step_m * np.abs(offsets)
         cost = np.where(blocked, np.inf, cost)
         i = int(np.argmin(cost))
+        if not math.isfinite(cost[i]):
+            # Hemmed in at full clearance (often between an unseen obstacle's collision marks
+            # and furniture): accept 6 cm less clearance rather than freeze; a collision, if
+            # any, marks the real obstacle.
+            tight = self._moves_blocked(vssm, pose, yaws, margin_m=-0.06)
+            cost = np.where(tight, np.inf, value + 0.15 * cfg.forward_step_m * np.abs(offsets))
+            i = int(np.argmin(cost))
         if not math.isfinite(cost[i]):
             return PlanResult(
                 self._turn_towards(1.0),
@@ -835,6 +918,7 @@ class Planner:
     def _new_goal(self, ident: object) -> None:
         self._current = ident
         self._level = 0
+        self._avoid = []
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources = []
