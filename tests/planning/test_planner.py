@@ -210,3 +210,32 @@ def test_no_stop_behind_a_tall_wall_but_over_low_furniture():
         v.refresh()
         res = Planner().act(v, obs, ObjectGoal("tv", cells))
         assert (res.action is Action.STOP) is expect_stop, res.reason
+
+
+def test_backtracks_along_its_own_trail_when_stuck():
+    # Free map, but every forward step past x = 0.75 is blocked by something the map cannot
+    # show: after repeated collisions in one spot the planner retraces its successful steps.
+    k = CameraIntrinsics(16, 12, 79.0)
+    empty = np.zeros((12, 16), np.float32)
+    v = VSSM(center_xy=(0, 0))
+    planner = Planner()
+    goal = PointGoal((5.0, 0.0))
+    pose = Pose(0.0, 0.0, 0.0)
+    reasons = []
+    for _ in range(60):
+        obs = Observation(np.zeros((12, 16, 3), np.uint8), empty, pose, 0.0, k)
+        res = planner.act(v, obs, goal)
+        reasons.append(res.reason)
+        if res.action is Action.MOVE_FORWARD:
+            nx = pose.x_m + 0.25 * math.cos(pose.yaw_rad)
+            ny = pose.y_m + 0.25 * math.sin(pose.yaw_rad)
+            if nx <= 0.76 or res.reason == "backtrack":
+                pose = Pose(nx, ny, pose.yaw_rad)
+        elif res.action is Action.TURN_LEFT:
+            pose = Pose(pose.x_m, pose.y_m, pose.yaw_rad + math.radians(30))
+        elif res.action is Action.TURN_RIGHT:
+            pose = Pose(pose.x_m, pose.y_m, pose.yaw_rad - math.radians(30))
+        if "backtrack" in reasons and pose.x_m < 0.3:
+            break
+    assert planner.n_backtracks >= 1
+    assert pose.x_m < 0.3 and abs(pose.y_m) < 1e-6  # went back along the way it came
