@@ -125,3 +125,21 @@ def test_collision_blocked_cells_and_local_window():
     assert (rs.stop - rs.start, cs.stop - cs.start) == (480, 480)
     rs, cs = v.local_window((23.0, 23.0))  # near the corner: clipped, still 480 cells
     assert rs.stop == v.grid.rows and rs.stop - rs.start == 480
+
+
+def test_object_out_of_the_vertical_view_does_not_fade():
+    clock = Box(4.9, 5.0, -0.2, 0.2, 1.7, 2.1, "clock")  # high on the wall x = 5
+    world = _room(clock)
+    v = VSSM(center_xy=(0, 0))
+    far, ids = _obs(world, Pose(1.5, 0.0, 0.0))
+    assert (ids == 0).sum() > 3
+    v.update(far, [Detection("clock", 0.9, ids == 0)])
+    assert v.instances("clock")
+    near, ids = _obs(world, Pose(4.3, 0.0, 0.0))  # 0.6 m from the wall: clock above the view
+    assert (ids == 0).sum() == 0
+    for _ in range(3):
+        v.update(near, [], labels=["clock"])
+    assert v.instances("clock") and v.instances("clock")[0].score == pytest.approx(0.9)
+    for _ in range(2):  # back where it was visible, and nothing detected: it fades
+        v.update(far, [], labels=["clock"])
+    assert v.instances("clock") == []

@@ -128,6 +128,10 @@ class VSSM:
         self.blocked = np.zeros(shape, bool)
         self.explored = np.zeros(shape, bool)
         self.tall = np.zeros(shape, bool)
+        # Height range (metres) of the detection points that landed in each cell (NaN: none),
+        # to tell whether a later frame could have seen the object there at all.
+        self._det_zmin = np.full(shape, np.nan, np.float32)
+        self._det_zmax = np.full(shape, np.nan, np.float32)
         self._clear_votes = np.zeros(shape, np.uint8)
         self._channels: dict[str, np.ndarray] = {}
         self._chan_box: dict[str, Box | None] = {}
@@ -364,7 +368,7 @@ class VSSM:
                 ok = (d >= cfg.min_depth_m) & (d <= cfg.max_depth_m) & (d > 0)
             if not ok.any():
                 continue
-            x, y, _ = pixels_to_world(
+            x, y, z = pixels_to_world(
                 pr[ok],
                 pc[ok],
                 d[ok],
@@ -384,7 +388,10 @@ class VSSM:
             if s_map is None:
                 s_map = per_label[key] = np.zeros(shape, np.float32)
             np.maximum.at(s_map, (rr[inside], cc[inside]), np.float32(det.score))
-        seen = fc.free
+            zr, zc, zz = rr[inside] + rs.start, cc[inside] + cs.start, z[inside].astype(np.float32)
+            np.fmin.at(self._det_zmin, (zr, zc), zz)
+            np.fmax.at(self._det_zmax, (zr, zc), zz)
+        seen = fc.free & self._could_see_objects(observation, fc)
         for key in asked:
             ch = self._channels[key]
             view = ch[rs, cs]
@@ -408,6 +415,31 @@ class VSSM:
             cc = np.flatnonzero(det_cells.any(axis=0))
             box = (rs.start + rr[0], rs.start + rr[-1] + 1, cs.start + cc[0], cs.start + cc[-1] + 1)
             self._chan_box[key] = _union(self._chan_box[key], box)
+
+    def _could_see_objects(self, observation: Observation, fc: FrameCells) -> np.ndarray:
+        """(r, c) bool over the frame's crop: would the camera have seen an object detected
+        there before? False where its recorded height lies outside the vertical field of view
+        at that distance (a clock high on the wall seen from close by), so it does not fade
+        merely because it was out of the picture."""
+        rs, cs = fc.rows, fc.cols
+        zmin = self._det_zmin[rs, cs]
+        zmax = self._det_zmax[rs, cs]
+        known = np.isfinite(zmin)
+        out = np.ones(zmin.shape, bool)
+        if not known.any():
+            return out
+        xs, ys = self.grid.cell_to_world(
+            np.arange(rs.start, rs.stop)[:, None], np.arange(cs.start, cs.stop)[None, :]
+        )
+        pose = observation.pose
+        r = np.hypot(xs - pose.x_m, ys - pose.y_m)
+        half = math.radians(observation.intrinsics.vfov_deg) / 2.0
+        h = observation.camera_height_m
+        lo = h + r * math.tan(observation.tilt_rad - half)
+        hi = h + r * math.tan(observation.tilt_rad + half)
+        mid = np.where(known, 0.5 * (zmin + zmax), 0.0)
+        out[known] = (mid[known] >= lo[known]) & (mid[known] <= hi[known])
+        return out
 
     # ------------------------------------------------------------------ collisions
     def mark_blocked(self, x_m: np.ndarray, y_m: np.ndarray) -> int:
