@@ -112,6 +112,17 @@ def test_reasoner_ranks_related_areas_first(reasoner, goal, best, worse_than_unk
     assert by[best] > by["unknown"] > by[worse_than_unknown], by
 
 
+def test_reasoner_separates_rooms_of_objects_with_similar_uses(reasoner):
+    # A couch and a bed both serve lying down, but they are found in different rooms.
+    living, bedroom = (
+        "This area contains tv and coffee table.",
+        "This area contains wardrobe and nightstand.",
+    )
+    couch = reasoner.score("couch", "", [living, bedroom]).values
+    bed = reasoner.score("bed", "", [living, bedroom]).values
+    assert couch[0] - couch[1] > 0.3 and bed[1] - bed[0] > 0.2
+
+
 def test_reasoner_toilet_margin_is_clear(reasoner):
     s = reasoner.score(
         "toilet",

@@ -49,6 +49,10 @@ _OBJECT_COS_LO = 0.5
 _OBJECT_COS_HI = 0.85
 # Objects mentioned only in the thought count a little less than the goal's own objects.
 _THOUGHT_WEIGHT = 0.9
+# Weight of room co-occurrence (from the vocabulary's "rooms") against embedding similarity.
+# Embeddings of object sentences also reward objects with similar uses (a couch and a bed both
+# serve lying down); where an object is usually found is what tells where to explore.
+_ROOM_WEIGHT = 0.5
 # A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
 _MIN_PROPOSAL_SCORE = 0.35
 
@@ -343,7 +347,9 @@ class EmbeddingReasoner:
     The goal objects are read from ``goal`` (an object prompt, a label or an instruction); when
     ``goal`` is a need that names no object, the proposer's ranking supplies them. Objects the
     thought names count too, weighted ``0.9``. For each description, the score is the best
-    object-to-goal similarity mapped into [0, 1] (an exact category match scores 1); a
+    object-to-goal relatedness in [0, 1]: the embedding similarity of the two objects' sentences
+    (mapped from cosine into [0, 1]) averaged with the overlap (Jaccard) of the rooms where the
+    two are usually found (both from the vocabulary); an exact category match scores 1; a
     description with no objects (``"This area contains nothing."``) gets
     ``config.unknown_area_score``, between related and unrelated areas.
     """
@@ -384,6 +390,22 @@ class EmbeddingReasoner:
                 out.setdefault(o.category, _THOUGHT_WEIGHT)
         return list(out.items())
 
+    def _room_overlap(self, objects: Sequence[str], targets: Sequence[str]) -> np.ndarray:
+        """(objects, targets): Jaccard overlap of the usual rooms of object and target;
+        NaN where either is not in the vocabulary."""
+        out = np.full((len(objects), len(targets)), np.nan)
+        for j, t in enumerate(targets):
+            et = self.vocab.get(t)
+            if et is None or not et.rooms:
+                continue
+            rt = set(et.rooms)
+            for i, o in enumerate(objects):
+                eo = self.vocab.get(o)
+                if eo is not None and eo.rooms:
+                    ro = set(eo.rooms)
+                    out[i, j] = len(rt & ro) / len(rt | ro)
+        return out
+
     def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores:
         """One score in [0, 1] per description, in order (see the class docstring)."""
         self.usage.calls += 1
@@ -412,6 +434,10 @@ class EmbeddingReasoner:
             a_vec = self.encoder.encode([self.vocab.sentence(c) for c in canon])
             cos = a_vec @ t_vec.T  # (areas objects, targets)
             mapped = np.clip((cos - _OBJECT_COS_LO) / (_OBJECT_COS_HI - _OBJECT_COS_LO), 0, 1)
+            rooms = self._room_overlap(canon, t_names)
+            mapped = np.where(
+                np.isnan(rooms), mapped, (1 - _ROOM_WEIGHT) * mapped + _ROOM_WEIGHT * rooms
+            )
             exact = np.asarray([[c == t for t in t_names] for c in canon])
             mapped = np.where(exact, 1.0, mapped) * t_weight[None, :]
             values.append(float(np.clip(mapped.max(), 0.0, 1.0)))
