@@ -58,8 +58,12 @@ def test_refuses_non_empty_dir_without_resume_and_other_run_with_resume(tmp_path
         evaluate(spec(agent="fbe"), eps, out, episodes_source="toy3", progress=False, resume=True)
     with pytest.raises(RunDirError, match="another run .*config"):
         evaluate(
-            spec(config={"agent": {"seed": 1}}), eps, out, episodes_source="toy3",
-            progress=False, resume=True,
+            spec(config={"agent": {"seed": 1}}),
+            eps,
+            out,
+            episodes_source="toy3",
+            progress=False,
+            resume=True,
         )
     other = tmp_path / "other"
     other.mkdir()
@@ -93,8 +97,7 @@ def test_bad_arguments(tmp_path):
     with pytest.raises(ValueError, match="no episodes"):
         evaluate(spec(), [], tmp_path / "c", episodes_source="x")
     with pytest.raises(ValueError, match="module:function"):
-        evaluate(spec(builder="nocolon"), eps, tmp_path / "d", episodes_source="x",
-                 progress=False)
+        evaluate(spec(builder="nocolon"), eps, tmp_path / "d", episodes_source="x", progress=False)
 
 
 def test_torn_last_line_is_ignored_and_rewritten_on_resume(tmp_path):
@@ -124,8 +127,11 @@ def test_corrupt_record_in_the_middle_is_an_error(tmp_path):
 def test_killed_subprocess_then_resume_gives_the_uninterrupted_summary(tmp_path):
     eps_n = 8
     reference = evaluate(
-        spec(options={"max_steps": 12, "step_sleep_s": 0.02}), toy_episodes(eps_n),
-        tmp_path / "ref", episodes_source="toy8", progress=False,
+        spec(options={"max_steps": 12, "step_sleep_s": 0.02}),
+        toy_episodes(eps_n),
+        tmp_path / "ref",
+        episodes_source="toy8",
+        progress=False,
     ).summary
     out = tmp_path / "killed"
     code = (
@@ -148,8 +154,12 @@ def test_killed_subprocess_then_resume_gives_the_uninterrupted_summary(tmp_path)
     n_done = len(read_records(f))
     assert 3 <= n_done < eps_n, "the run should have been killed mid-way"
     res = evaluate(
-        spec(options={"max_steps": 12, "step_sleep_s": 0.02}), toy_episodes(eps_n), out,
-        episodes_source="toy8", progress=False, resume=True,
+        spec(options={"max_steps": 12, "step_sleep_s": 0.02}),
+        toy_episodes(eps_n),
+        out,
+        episodes_source="toy8",
+        progress=False,
+        resume=True,
     )
     assert res.skipped == n_done and res.ran == eps_n - n_done
     assert strip_timing(res.summary) == strip_timing(reference)
@@ -159,13 +169,17 @@ def test_killed_subprocess_then_resume_gives_the_uninterrupted_summary(tmp_path)
 def test_process_pool_survives_a_dying_worker(tmp_path):
     eps = toy_episodes(4)
     eps.insert(1, ToyEpisode("toy-die", "die", goal_x_m=1.0))
-    res = evaluate(spec(), eps, tmp_path / "run", episodes_source="x", workers=2,
-                   progress=False)
+    res = evaluate(spec(), eps, tmp_path / "run", episodes_source="x", workers=2, progress=False)
     recs = {r["episode_id"]: r for r in read_records(Path(tmp_path / "run/episodes.jsonl"))}
     assert set(recs) == {e.episode_id for e in eps}
     assert recs["toy-die"]["status"] == "error"
     assert "died" in recs["toy-die"]["error"]
     assert all(recs[e.episode_id]["status"] == "ok" for e in eps if e.episode_id != "toy-die")
-    ref = evaluate(spec(), [e for e in eps if e.episode_id != "toy-die"], tmp_path / "ref",
-                   episodes_source="x", progress=False)
+    ref = evaluate(
+        spec(),
+        [e for e in eps if e.episode_id != "toy-die"],
+        tmp_path / "ref",
+        episodes_source="x",
+        progress=False,
+    )
     assert res.summary["failures"]["success"] == ref.summary["failures"]["success"]
