@@ -98,7 +98,7 @@ def load_builder(path: str) -> Callable[[RunSpec], tuple[Any, Any]]:
     fn = getattr(module, fn_name, None)
     if not callable(fn):
         raise ValueError(f"builder {path!r} names no function")
-    return fn  # type: ignore[no-any-return]
+    return fn
 
 
 def episode_seed(run_seed: int, episode_id: str) -> int:

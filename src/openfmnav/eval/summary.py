@@ -139,23 +139,23 @@ def _model_usage(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     n = len(recs)
     if n == 0:
         return {}
-    roles: dict[str, Counter[str]] = {}
-    calls = Counter[str]()
-    fallbacks = Counter[str]()
+    roles: dict[str, dict[str, float]] = {}
+    calls: dict[str, float] = {}
+    fallbacks: dict[str, int] = {}
     for r in recs:
         agent = r.get("agent") or {}
         for role, usage in (agent.get("usage") or {}).items():
             if role == "total":  # the roles' own sum; recomputed below
                 continue
-            c = roles.setdefault(role, Counter())
+            c = roles.setdefault(role, {})
             for k, v in (usage or {}).items():
                 if isinstance(v, (int, float)) and not isinstance(v, bool):
-                    c[k] += v
+                    c[k] = c.get(k, 0.0) + v
         for k, v in (agent.get("calls") or {}).items():
             if isinstance(v, (int, float)):
-                calls[k] += v
+                calls[k] = calls.get(k, 0.0) + v
         for k, v in (agent.get("fallbacks") or {}).items():
-            fallbacks[k] += int(v)
+            fallbacks[k] = fallbacks.get(k, 0) + int(v)
     out: dict[str, Any] = {
         "per_episode": {
             role: {k: round(v / n, 4) for k, v in sorted(c.items())}

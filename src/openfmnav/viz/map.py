@@ -170,7 +170,7 @@ def render_map(
         box = view_box(vssm, pts)
     r0, r1, c0, c1 = box
     h, w = r1 - r0, c1 - c0
-    img = np.empty((h, w, 3), np.uint8)
+    img: np.ndarray = np.empty((h, w, 3), np.uint8)
     img[:] = UNEXPLORED
     explored = np.asarray(vssm.explored[r0:r1, c0:c1]).astype(bool)
     img[explored] = FREE
@@ -212,9 +212,10 @@ def render_map(
 
     fs = max(0.35, min(0.6, scale * 0.18))
     for f in frontiers:
-        gx, gy = getattr(f, "goal_xy", (None, None))
-        if gx is not None:
-            cv2.circle(img, to_px(gx, gy), max(2, scale), FRONTIER, -1, cv2.LINE_AA)
+        goal = getattr(f, "goal_xy", None)
+        if goal is not None:
+            px = to_px(float(goal[0]), float(goal[1]))
+            cv2.circle(img, px, max(2, scale), FRONTIER, -1, cv2.LINE_AA)
     if labels_on_map:
         for _i, label in present:
             for inst in list(vssm.instances(label, threshold))[:4]:

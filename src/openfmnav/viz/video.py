@@ -11,6 +11,7 @@ import logging
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -82,8 +83,8 @@ class EpisodeVideo:
         self.fps = float(fps)
         self.n_frames = 0
         self._shape: tuple[int, ...] | None = None
-        self._writer: object | None = None
-        self._gif: list[np.ndarray] | None = None
+        self._writer: Any = None
+        self._gif: list[Any] | None = None
         self.first_frame: np.ndarray | None = None
 
     def _open(self) -> None:
@@ -123,7 +124,7 @@ class EpisodeVideo:
         if self._gif is not None:
             self._gif.append(frame[::2, ::2].copy())
         else:
-            self._writer.append_data(frame)  # type: ignore[attr-defined]
+            self._writer.append_data(frame)
 
     def close(self) -> Path:
         """Finish the file and return its path.
@@ -138,7 +139,7 @@ class EpisodeVideo:
         if self.n_frames == 0:
             raise ValueError(f"no frames to write to {str(self.path)!r}")
         if self._writer is not None:
-            self._writer.close()  # type: ignore[attr-defined]
+            self._writer.close()
             self._writer = None
         if self._gif is not None:
             imageio.mimsave(self.path, self._gif, duration=1.0 / self.fps, loop=0)
