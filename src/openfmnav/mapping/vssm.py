@@ -14,7 +14,15 @@ Score fusion per label channel (scores in [0, 1]):
   detections reinforce;
 * a cell the camera sees again (a depth point landed there or a ray passed through it) while the
   label was asked for and not detected there is multiplied by ``score_decay``, so a moved or
-  wrongly detected object fades below the 0.55 threshold.
+  wrongly detected object fades below the 0.55 threshold. "Sees" also requires the height at
+  which the object was detected to lie inside the vertical field of view at that distance, so
+  a clock high on a wall does not fade while the agent stands below it.
+
+Geometry channels: ``occupied`` (obstacle points 0.25 m above the floor up to camera height +
+0.5 m), ``tall`` (obstacle points above ``tall_height_m``: walls and tall furniture, which block
+the line of sight), ``blocked`` (collision evidence written by the planner), ``explored``
+(free-space carving, hits and the agent's footprint). A stale obstacle is cleared after being
+seen through ``obstacle_clear_views`` times, never within the camera's blind zone near its feet.
 """
 
 from __future__ import annotations

@@ -4,22 +4,30 @@ Each call to :meth:`Planner.act` does:
 
 1. **Collision check**: if the last action was MOVE_FORWARD and the pose moved less than
    ``collision_move_m``, the cells just ahead of the agent are marked blocked in the VSSM (they
-   stay obstacles for every later plan).
+   stay obstacles for every later plan): a narrow strip if the map already showed an obstacle
+   touching the step, the body's full width if not (an unseen obstacle).
 2. **Distance field**: fast marching (scikit-fmm) from the goal region over the traversible
-   map (obstacles inflated by the agent radius plus one cell, unexplored space counted as free)
-   on cells ``plan_downsample`` times coarser than the map, inside a crop around the explored
-   area, agent and goal. The field is **reused** while the goal and crop stay the same and no
-   newly blocked cell has a distance below the agent's own: such cells cannot lie on any
-   shortest path from the agent, so the reused field is exact where it matters.
-3. **Waypoint and action**: the lowest-distance cell within ``waypoint_radius_m``; turn towards
-   it or step forward. A forward step whose swept footprint touches a known obstacle or blocked
-   cell is never commanded.
-4. **Goal handling**: a point goal is reached within ``point_reach_m``; an object goal is reached
-   (STOP) when the agent is within ``stop_distance_m`` of the object's nearest cell, with a free
-   line of sight and the object inside the field of view (the planner turns to face it first).
-   A goal with no path, or with no progress for ``stuck_steps`` steps, is reported unreachable.
-5. **Camera tilt**: LOOK_DOWN when the floor ahead is unexplored (at most once per
-   ``look_cooldown_steps``), LOOK_UP back to level afterwards.
+   map (obstacles inflated by ``agent_radius_m + inflation_margin_m``, unexplored space counted
+   as free) on cells ``plan_downsample`` times coarser than the map (a coarse cell is free if
+   any fine cell is, so narrow passages stay open), inside a crop around the explored area,
+   agent and goal. The field is **reused** while the goal and crop stay the same and no newly
+   blocked cell touches the current descent path from the agent: such cells cannot lie on any
+   shortest path from the agent, so the reused field is exact where it matters. If the agent
+   cannot reach the goal region, the inflation is shrunk in steps before "no path" is reported.
+3. **Action**: a forward step is evaluated at each of the 12 headings (field value at the end
+   of the step plus a small price per turn needed); the agent turns towards the best heading or
+   steps along it. A step whose body would overlap a known obstacle or blocked cell is never
+   commanded. Stuck in one spot with repeated collisions, the agent retraces its own last
+   successful steps (a loop-erased trail) and avoids that spot for the current goal.
+4. **Goal handling**: a point goal is reached within ``point_reach_m``. An object goal is
+   reached (STOP) when the agent is within ``stop_distance_m`` of the object's nearest cell,
+   with a line of sight over the map's tall obstacles and the object inside the field of view
+   (the planner turns to face it first); the approach region keeps only places that see the
+   object, and the stop distance is relaxed in steps up to ``max_stop_distance_m`` when nothing
+   closer is reachable or the approach stalls. A goal with no path, or with no progress for
+   ``stuck_steps`` steps, is reported unreachable.
+5. **Camera tilt**: LOOK_DOWN (once per ``look_cooldown_steps``) just before stepping onto
+   floor the map has never seen, LOOK_UP back to level on the next step.
 """
 
 from __future__ import annotations
