@@ -1,10 +1,15 @@
 """``openfmnav eval``: run an agent on an episode set, resumable, in parallel; print a table.
 
-Example::
+The sim-val table (Table 1/2 shape) comes from::
 
-    openfmnav eval --episodes sim-val --limit 50 --agent openfmnav --workers 2 --out runs/ofn
+    openfmnav eval --episodes sim-val --limit 50 --agent openfmnav --workers 2 --out runs/openfmnav
     openfmnav eval --episodes sim-val --limit 50 --agent fbe --workers 2 --out runs/fbe
-    openfmnav compare runs/ofn runs/fbe
+    openfmnav eval --episodes sim-val --limit 50 --agent random --workers 2 --out runs/random
+    openfmnav eval --episodes sim-val --limit 50 --agent openfmnav --ablate discovery \
+        --workers 2 --out runs/wo_discovery          # likewise --ablate scoring, --ablate cot
+    openfmnav compare runs/openfmnav runs/fbe runs/random runs/wo_discovery ...
+
+FBE is given the episodes' target categories; OpenFMNav only the instruction.
 
 Writes ``OUT/run.json`` (what was run), ``OUT/episodes.jsonl`` (one record per finished
 episode, appended durably; a killed run loses only the episodes in flight) and
