@@ -1,8 +1,10 @@
 """``openfmnav bench episode``: a full 500-step OpenFMNav episode, simulator included.
 
-Runs the offline defaults (embedding Propose/Reason, oracle Percept/Discover) on one ``sim-val``
-episode at 640×480 and at 320×240. So that every run is a full ``max_steps`` episode whatever
-the agent finds, a STOP from the agent is replaced by TURN_LEFT (counted as
+Runs the offline defaults (embedding Propose/Reason, oracle Percept/Discover) in the house and
+from the start of one ``sim-val`` episode at 640×480 and at 320×240. By default the agent is
+asked for an object the house does not have (``--instruction episode`` keeps the episode's
+own), so it explores for all 500 steps, with frontiers and Reasoner calls, as in the worst case
+of a real search. A STOP from the agent is still replaced by TURN_LEFT (counted as
 ``stops_overridden``); everything else is the real loop. Times: ``setup_s`` (house generation,
 MuJoCo model, renderer, first reset), ``models_s`` (loading the offline text model, once per
 process), ``loop_s`` (the 500 steps: agent and simulator), ``episode_s = setup_s + loop_s``
@@ -26,11 +28,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episode", default="sim-val-0003", help="sim-val episode id")
     parser.add_argument("--steps", type=int, default=500, help="steps per episode (500)")
     parser.add_argument(
+        "--instruction",
+        default="absent",
+        help="'absent' (default: an object the house lacks), 'episode', or any text",
+    )
+    parser.add_argument(
         "--resolution", action="append", metavar="WxH", help="only these (default both)"
     )
 
 
-def _one(episode: Any, width: int, height: int, steps: int) -> dict[str, Any]:
+def _absent_instruction(episode: Any) -> str:
+    """'Find the X.' for the first catalog category that the episode's house does not have."""
+    from openfmnav.envs.sim.catalog import CATEGORIES
+    from openfmnav.envs.sim.house import generate_house
+
+    present = {o.category for o in generate_house(episode.house_seed).objects}
+    for category in CATEGORIES:
+        if category not in present and category != "stairs":
+            return f"Find the {category}."
+    raise ValueError(f"house {episode.house_seed} has every catalog category")
+
+
+def _one(episode: Any, instruction: str, width: int, height: int, steps: int) -> dict[str, Any]:
     from openfmnav.config import Config, with_overrides
     from openfmnav.factory import make_agent, make_env
     from openfmnav.types import Action
@@ -41,12 +60,12 @@ def _one(episode: Any, width: int, height: int, steps: int) -> dict[str, Any]:
     t0 = time.perf_counter()
     agent = make_agent("openfmnav", cfg)
     # Load the offline text model now so it is timed apart (once per process in an eval).
-    agent.roles.proposer.propose(episode.instruction)
+    agent.roles.proposer.propose(instruction)
     models_s = time.perf_counter() - t0
     t1 = time.perf_counter()
     env = make_env(cfg)
     obs, _ = env.reset(seed=0, options={"episode": episode})
-    agent.reset(episode.instruction, seed=0)
+    agent.reset(instruction, seed=0)
     setup_s = time.perf_counter() - t1
     agent_ms: list[float] = []
     sim_ms: list[float] = []
@@ -103,11 +122,17 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         sizes.append((int(w), int(h)))
     import os
 
+    if args.instruction == "absent":
+        instruction = _absent_instruction(eps[0])
+    elif args.instruction == "episode":
+        instruction = eps[0].instruction
+    else:
+        instruction = args.instruction
     return {
         "episode": args.episode,
-        "instruction": eps[0].instruction,
+        "instruction": instruction,
         "cpus": os.cpu_count(),
-        "runs": [_one(eps[0], w, h, args.steps) for w, h in sizes],
+        "runs": [_one(eps[0], instruction, w, h, args.steps) for w, h in sizes],
     }
 
 
@@ -116,13 +141,15 @@ def format(result: dict[str, Any]) -> str:  # noqa: A001 - the bench module cont
         f"episode {result['episode']} ({result['instruction']!r}), offline defaults, "
         f"{result['cpus']} CPUs",
         f"{'resolution':>10} {'steps':>5} {'episode s':>9} {'target s':>8} {'setup s':>7} "
-        f"{'loop s':>7} {'agent ms med/p90':>16} {'sim ms med/p90':>15} {'models s':>8}",
+        f"{'loop s':>7} {'agent ms med/p90':>16} {'sim ms med/p90':>15} {'models s':>8} "
+        f"{'reason calls':>12}",
     ]
     for r in result["runs"]:
         lines.append(
             f"{r['resolution']:>10} {r['steps']:>5} {r['episode_s']:>9.1f} "
             f"{(r['target_s'] or 0):>8.0f} {r['setup_s']:>7.1f} {r['loop_s']:>7.1f} "
             f"{r['agent_ms_median']:>7.1f}/{r['agent_ms_p90']:<8.1f} "
-            f"{r['sim_ms_median']:>6.1f}/{r['sim_ms_p90']:<8.1f} {r['models_s']:>8.1f}"
+            f"{r['sim_ms_median']:>6.1f}/{r['sim_ms_p90']:<8.1f} {r['models_s']:>8.1f} "
+            f"{r['reason_calls']:>12}"
         )
     return "\n".join(lines)
