@@ -22,6 +22,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from openfmnav.commands.common import add_agent_arguments, load_cli_config
+
 
 def register(sub: Any) -> None:
     p = sub.add_parser(
@@ -31,27 +33,12 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--episodes", default="sim-val", help="split name or episode JSON file")
     p.add_argument("--limit", type=int, help="only the first N episodes")
-    p.add_argument("--agent", default="openfmnav", help="openfmnav (default), fbe or random")
-    p.add_argument(
-        "--ablate",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help="ablation of openfmnav: discovery, scoring or cot (repeatable)",
-    )
+    add_agent_arguments(p)
     p.add_argument("--workers", type=int, help="parallel workers (default eval.workers)")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--resume", action="store_true", help="continue the run in OUT")
     p.add_argument("--executor", choices=("process", "ray"), help="default eval.executor")
     p.add_argument("--address", help="Ray cluster address (with --executor ray)")
-    p.add_argument("--config", help="YAML config file (default: offline defaults)")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a config value, e.g. sim.width_px=320 (repeatable)",
-    )
     p.add_argument("--seed", type=int, default=0, help="run seed (episode seeds derive from it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=main)
@@ -81,7 +68,6 @@ def load_episode_list(source: str, limit: int | None) -> list[Any]:
 
 
 def main(args: argparse.Namespace) -> int:
-    from openfmnav.commands.run import load_cli_config
     from openfmnav.config import config_to_dict
     from openfmnav.eval.runner import RunSpec, evaluate
     from openfmnav.eval.summary import format_table, run_name

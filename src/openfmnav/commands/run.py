@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from openfmnav.commands.common import add_agent_arguments, load_cli_config
+
 log = logging.getLogger(__name__)
 
 
@@ -45,43 +47,12 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--seed", type=int, default=7, help="picks the house/episode (default 7)")
     p.add_argument("--out", default="runs/run", help="output directory (default runs/run)")
-    p.add_argument("--agent", default="openfmnav", help="openfmnav (default), fbe or random")
-    p.add_argument(
-        "--ablate",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help="ablation of openfmnav: discovery, scoring or cot (repeatable)",
-    )
-    p.add_argument("--config", help="YAML config file (default: offline defaults)")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a config value, e.g. sim.width_px=320 (repeatable)",
-    )
+    add_agent_arguments(p)
     p.add_argument("--episode", help="run this episode id of --episodes instead")
     p.add_argument("--episodes", default="sim-val", help="episode split or file to match")
     p.add_argument("--no-video", action="store_true", help="skip the video")
     p.add_argument("--video", default="episode.mp4", help="video file name (.mp4 or .gif)")
     p.set_defaults(func=main)
-
-
-def load_cli_config(path: str | None, sets: list[str]) -> Any:
-    """Config from ``--config`` and ``--set key=value`` (values parsed as YAML scalars)."""
-    import yaml
-
-    from openfmnav.config import load_config, with_overrides
-
-    cfg = load_config(path)
-    overrides: dict[str, Any] = {}
-    for item in sets:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key.strip()] = yaml.safe_load(value)
-    return with_overrides(cfg, overrides) if overrides else cfg
 
 
 def _norm_instruction(text: str) -> str:
