@@ -255,12 +255,8 @@ def _ask(
         return None, f"{first}; after one repair: {exc}"
 
 
-class OpenAIProposer:
-    """ProposeLLM on an OpenAI-compatible server.
-
-    Fallback, when the reply cannot be used after one repair: the objects the instruction names
-    itself, read from the household vocabulary (possibly none), with ``fallback`` set.
-    """
+class _OpenAIRole:
+    """What the OpenAI-compatible roles share: their config, usage counter and chat client."""
 
     def __init__(
         self,
@@ -275,6 +271,14 @@ class OpenAIProposer:
         self.usage = usage if usage is not None else Usage()
         self.client = ChatClient(config, self.usage, cache, sleep=sleep)
         self.max_instruction_chars = max_instruction_chars
+
+
+class OpenAIProposer(_OpenAIRole):
+    """ProposeLLM on an OpenAI-compatible server.
+
+    Fallback, when the reply cannot be used after one repair: the objects the instruction names
+    itself, read from the household vocabulary (possibly none), with ``fallback`` set.
+    """
 
     def propose(self, instruction: str) -> Proposal:
         text = clean_instruction(instruction, self.max_instruction_chars)
@@ -296,24 +300,12 @@ class OpenAIProposer:
         )
 
 
-class OpenAIReasoner:
+class OpenAIReasoner(_OpenAIRole):
     """ReasonLLM on an OpenAI-compatible server.
 
     Fallback: every area scores :data:`FALLBACK_SCORE` (the agent then takes the nearest
     frontier), with ``fallback`` set.
     """
-
-    def __init__(
-        self,
-        config: RoleConfig,
-        usage: Usage | None = None,
-        *,
-        cache: ResponseCache | None = None,
-        sleep: Callable[[float], None] = time.sleep,
-    ) -> None:
-        self.config = config
-        self.usage = usage if usage is not None else Usage()
-        self.client = ChatClient(config, self.usage, cache, sleep=sleep)
 
     def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores:
         if not descriptions:
@@ -342,25 +334,11 @@ class OpenAIReasoner:
         )
 
 
-class OpenAIDiscoverer:
+class OpenAIDiscoverer(_OpenAIRole):
     """DiscoverVLM on an OpenAI-compatible server with image input (base64 PNG).
 
     Fallback: an empty discovery with ``fallback`` set.
     """
-
-    def __init__(
-        self,
-        config: RoleConfig,
-        usage: Usage | None = None,
-        *,
-        cache: ResponseCache | None = None,
-        max_instruction_chars: int = 2000,
-        sleep: Callable[[float], None] = time.sleep,
-    ) -> None:
-        self.config = config
-        self.usage = usage if usage is not None else Usage()
-        self.client = ChatClient(config, self.usage, cache, sleep=sleep)
-        self.max_instruction_chars = max_instruction_chars
 
     def discover(
         self, observation: Observation, instruction: str, known: Sequence[str]
