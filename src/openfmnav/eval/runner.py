@@ -476,7 +476,16 @@ def _run_pool(
                     ):
                         break
                     ep = queue.pop(0)
-                    in_flight[pool.submit(_worker_run, ep)] = ep
+                    try:
+                        fut = pool.submit(_worker_run, ep)
+                    except cf.process.BrokenProcessPool:
+                        # A worker died while we were submitting: this one never started.
+                        queue.insert(0, ep)
+                        broken = True
+                        break
+                    in_flight[fut] = ep
+                if broken:
+                    break
                 done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
                 for fut in done:
                     ep = in_flight.pop(fut)
@@ -489,6 +498,11 @@ def _run_pool(
                     except Exception as exc:  # noqa: BLE001 - e.g. the builder raised
                         finish(error_record(ep, seed, exc, traceback.format_exc()))
             if broken:
+                # Episodes that finished before the pool broke keep their results.
+                for fut in list(in_flight):
+                    if fut.done() and not fut.cancelled() and fut.exception() is None:
+                        finish(fut.result())
+                        del in_flight[fut]
                 suspects = list(in_flight.values())
                 if len(suspects) == 1:
                     ep = suspects[0]
