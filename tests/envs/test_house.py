@@ -18,9 +18,20 @@ def test_same_seed_gives_byte_identical_json() -> None:
 
 
 def test_json_round_trip() -> None:
-    h = generate_house(3)
-    back = House.from_dict(json.loads(h.to_json()))
-    assert back.to_json() == h.to_json()
+    for h in (generate_house(3), generate_house(3, "large")):
+        back = House.from_dict(json.loads(h.to_json()))
+        assert back.to_json() == h.to_json() and back.size == h.size
+
+
+def test_large_houses_are_their_own_stream_and_bad_sizes_are_named() -> None:
+    std, big = generate_house(7), generate_house(7, "large")
+    assert big.to_json() == generate_house(7, "large").to_json()
+    assert (std.scene_id, big.scene_id) == ("house-00007", "house-large-00007")
+    assert "size" not in std.to_dict() and big.to_dict()["size"] == "large"
+    areas = [generate_house(s, "large").width_m * generate_house(s, "large").depth_m for s in SEEDS]
+    assert min(areas) > 150.0
+    with pytest.raises(ValueError, match="unknown house size 'huge'.*standard, large"):
+        generate_house(7, "huge")
 
 
 @pytest.mark.parametrize("bad", [-1, MAX_SEED + 1, 1.5, "7", None, True])
@@ -38,10 +49,11 @@ def test_malformed_house_record() -> None:
         House.from_dict(d)
 
 
+@pytest.mark.parametrize("size", ["standard", "large"])
 @pytest.mark.parametrize("seed", SEEDS)
-def test_rooms_doors_connect_everything(seed: int) -> None:
-    h = generate_house(seed)
-    assert 4 <= len(h.rooms) <= 9
+def test_rooms_doors_connect_everything(seed: int, size: str) -> None:
+    h = generate_house(seed, size)
+    assert (4 <= len(h.rooms) <= 9) if size == "standard" else (10 <= len(h.rooms) <= 14)
     kinds = [r.kind for r in h.rooms]
     for needed in ("living room", "kitchen", "bathroom", "bedroom"):
         assert needed in kinds

@@ -42,7 +42,7 @@ def _absent_instruction(episode: Any) -> str:
     from openfmnav.envs.sim.catalog import CATEGORIES
     from openfmnav.envs.sim.house import generate_house
 
-    present = {o.category for o in generate_house(episode.house_seed).objects}
+    present = {o.category for o in generate_house(episode.house_seed, episode.house_size).objects}
     for category in CATEGORIES:
         if category not in present and category != "stairs":
             return f"Find the {category}."

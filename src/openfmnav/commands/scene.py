@@ -1,4 +1,4 @@
-"""``openfmnav scene --seed 7 --out DIR``: look at a generated house.
+"""``openfmnav scene --seed 7 [--size large] --out DIR``: look at a generated house.
 
 Writes ``DIR/scene.json`` (the house record, byte-identical for the same seed),
 ``DIR/topdown.png`` (plan with rooms, labelled furniture and view points), and a few egocentric
@@ -18,6 +18,11 @@ from typing import Any
 def register(sub: Any) -> None:
     p = sub.add_parser("scene", help="generate a house and write its plan, frames and JSON")
     p.add_argument("--seed", type=int, default=7, help="house seed (0 .. 2^31-1)")
+    p.add_argument(
+        "--size",
+        default="standard",
+        help="house size: standard (4-9 rooms, sim-val v1) or large (10-14 rooms, sim-val v2)",
+    )
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--views", type=int, default=4, help="number of egocentric views")
     p.add_argument("--width", type=int, default=640, help="frame width in pixels")
@@ -31,17 +36,18 @@ def run(args: argparse.Namespace) -> int:
 
     from openfmnav.config import SimConfig
     from openfmnav.envs.sim.env import SimEnv
-    from openfmnav.envs.sim.house import check_seed
+    from openfmnav.envs.sim.house import check_seed, check_size
     from openfmnav.viz.topdown import draw_topdown
 
     seed = check_seed(args.seed)
+    size = check_size(args.size)
     if args.views < 0:
         raise ValueError(f"--views must be >= 0, got {args.views}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = SimConfig(width_px=args.width, height_px=args.height)
     with SimEnv(cfg) as env:
-        house = env.load_house(seed)
+        house = env.load_house(seed, size)
         nav = env.nav
         assert nav is not None
         (out / "scene.json").write_text(house.to_json(), encoding="utf-8")

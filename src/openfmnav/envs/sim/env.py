@@ -86,7 +86,7 @@ class SimEnv:
         self._built: BuiltHouse | None = None
         self._renderer: HouseRenderer | None = None
         self._labels: dict[int, ObjectLabel] = {}
-        self._generated_seed: int | None = None
+        self._generated_seed: tuple[int, str] | None = None
         self.np_random = np.random.default_rng()
         self.intrinsics = CameraIntrinsics(
             self.config.width_px, self.config.height_px, self.config.hfov_deg
@@ -125,8 +125,8 @@ class SimEnv:
                 raise ValueError("no episodes to draw from")
         return self._episode_list
 
-    def load_house(self, seed_or_house: int | House) -> House:
-        """Make current the house of a seed (generated) or a given :class:`House`.
+    def load_house(self, seed_or_house: int | House, size: str = "standard") -> House:
+        """Make current the house of a seed (generated, of ``size``) or a given :class:`House`.
 
         The compiled model is kept while the house stays the same.
         """
@@ -136,10 +136,10 @@ class SimEnv:
                 return house
         else:
             seed = seed_or_house
-            if self._renderer is not None and self._generated_seed == seed:
+            if self._renderer is not None and self._generated_seed == (seed, size):
                 assert self.house is not None
                 return self.house
-            house = generate_house(seed)
+            house = generate_house(seed, size)
         nav = build_nav_grid(
             house,
             agent_radius_m=self.config.agent_radius_m,
@@ -154,7 +154,9 @@ class SimEnv:
             self._renderer.close()
         self._renderer = HouseRenderer(built, self.config.width_px, self.config.height_px)
         self.house, self.nav, self._built = house, nav, built
-        self._generated_seed = None if isinstance(seed_or_house, House) else house.seed
+        self._generated_seed = (
+            None if isinstance(seed_or_house, House) else (house.seed, house.size)
+        )
         self._labels = house.labels
         log.debug(
             "loaded %s: %d rooms, %d objects, %d geoms",
@@ -219,7 +221,11 @@ class SimEnv:
         given = options.get("house")
         if given is not None and not isinstance(given, House):
             raise ValueError(f"options['house'] must be a House, got {type(given).__name__}")
-        house = self.load_house(given if given is not None else ep.house_seed)
+        house = (
+            self.load_house(given)
+            if given is not None
+            else self.load_house(ep.house_seed, ep.house_size)
+        )
         assert self.nav is not None
         ids = {o.instance_id for o in house.objects}
         missing = [t for t in ep.targets if t not in ids]

@@ -5,7 +5,8 @@ any machine (all randomness comes from one ``numpy.random.Generator`` seeded wit
 stored coordinates are rounded to millimetres).
 
 Layout: the house is a rectangle ``[0, width_m] × [0, depth_m]`` (world frame: x right, y
-forward, z up) split by a squarified treemap into 4–9 rooms whose areas follow their kind
+forward, z up) split by a squarified treemap into 4–9 rooms (``size="standard"``) or 10–14
+rooms (``size="large"``, closer to the scale of an HM3D house) whose areas follow their kind
 (a living room is larger than a bathroom). Walls run along room boundaries; doorways connect
 rooms along a spanning tree of the adjacency graph (plus sometimes one extra door), preferring
 doors through the living room and hallway and avoiding doors from a bathroom into the kitchen or
@@ -49,6 +50,21 @@ SCENE_FORMAT = "openfmnav-house-v1"
 
 #: Probability of 4, 5, ..., 9 rooms.
 ROOM_COUNT_P: tuple[float, ...] = (0.05, 0.10, 0.15, 0.20, 0.25, 0.25)
+
+#: House sizes: name → (room counts, their probabilities). "standard" is the original
+#: generator (sim-val v1); "large" houses have 10-14 rooms, about twice the floor area, so that
+#: exhaustive exploration no longer fits in a 500-step episode (as in HM3D).
+HOUSE_SIZES: dict[str, tuple[tuple[int, ...], tuple[float, ...]]] = {
+    "standard": (tuple(range(4, 10)), ROOM_COUNT_P),
+    "large": (tuple(range(10, 15)), (0.15, 0.25, 0.25, 0.20, 0.15)),
+}
+
+
+def check_size(size: object) -> str:
+    """Validate a house size name; ``ValueError`` listing the known ones."""
+    if not isinstance(size, str) or size not in HOUSE_SIZES:
+        raise ValueError(f"unknown house size {size!r} (expected one of {', '.join(HOUSE_SIZES)})")
+    return size
 
 
 def check_seed(seed: object) -> int:
@@ -215,10 +231,11 @@ class House:
     objects: tuple[SceneObject, ...]
     wall_color: str = "white"
     wall_height_m: float = WALL_HEIGHT_M
+    size: str = "standard"
 
     @property
     def scene_id(self) -> str:
-        return scene_id_for_seed(self.seed)
+        return scene_id_for_seed(self.seed, self.size)
 
     @property
     def labels(self) -> dict[int, ObjectLabel]:
@@ -256,6 +273,7 @@ class House:
             "format": SCENE_FORMAT,
             "scene_id": self.scene_id,
             "seed": self.seed,
+            **({"size": self.size} if self.size != "standard" else {}),
             "width_m": _r(self.width_m),
             "depth_m": _r(self.depth_m),
             "wall_color": self.wall_color,
@@ -361,14 +379,18 @@ class House:
                 objects=objects,
                 wall_color=str(data["wall_color"]),
                 wall_height_m=float(data["wall_height_m"]),
+                size=check_size(data.get("size", "standard")),
             )
         except (KeyError, TypeError, IndexError) as exc:
             raise ValueError(f"malformed house record: missing or bad field {exc}") from exc
 
 
-def scene_id_for_seed(seed: int) -> str:
-    """Scene id of the house generated from ``seed``: ``"house-00007"``."""
-    return f"house-{int(seed):05d}"
+def scene_id_for_seed(seed: int, size: str = "standard") -> str:
+    """Scene id of the house generated from ``seed``: ``"house-00007"``, ``"house-large-00007"``."""
+    check_size(size)
+    if size == "standard":
+        return f"house-{int(seed):05d}"
+    return f"house-{size}-{int(seed):05d}"
 
 
 def _r(v: float) -> float:
@@ -383,13 +405,17 @@ def _get(data: Any, key: str) -> Any:
 # The generator
 
 
-def generate_house(seed: int) -> House:
+def generate_house(seed: int, size: str = "standard") -> House:
     """Generate the house of ``seed`` (an integer in ``[0, MAX_SEED]``).
 
     Parameters
     ----------
     seed : int
         House seed; the same seed gives the same house (byte-identical :meth:`House.to_json`).
+    size : str
+        ``"standard"`` (4-9 rooms) or ``"large"`` (10-14 rooms); see :data:`HOUSE_SIZES`.
+        The two sizes draw from independent random streams: ``(7, "large")`` is not an
+        enlarged ``(7, "standard")``.
 
     Returns
     -------
@@ -398,15 +424,21 @@ def generate_house(seed: int) -> House:
     Raises
     ------
     ValueError
-        If ``seed`` is not an integer in range.
+        If ``seed`` is not an integer in range or ``size`` is unknown.
     """
     from openfmnav.envs.sim.furnish import furnish
     from openfmnav.envs.sim.layout import doors_for, layout, name_rooms, room_kinds, walls_for
 
     seed = check_seed(seed)
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED]))
-    # 4-9 rooms, larger houses more often (blind exploration should be costly in 500 steps).
-    n_rooms = int(rng.choice(np.arange(4, 10), p=ROOM_COUNT_P))
+    size = check_size(size)
+    # The standard stream is the original one (sim-val v1 regenerates byte-identically).
+    entropy = [seed, 0x5EED]
+    if size != "standard":
+        entropy.append(1 + list(HOUSE_SIZES).index(size))
+    rng = np.random.default_rng(np.random.SeedSequence(entropy))
+    # Larger houses more often (blind exploration should be costly in 500 steps).
+    counts, probs = HOUSE_SIZES[size]
+    n_rooms = int(rng.choice(np.asarray(counts), p=probs))
     kinds = room_kinds(rng, n_rooms)
     for _attempt in range(100):
         width, depth, rects = layout(rng, kinds)
@@ -429,6 +461,7 @@ def generate_house(seed: int) -> House:
         doors=tuple(doors),
         objects=tuple(objects),
         wall_color=wall_color,
+        size=size,
     )
 
 
@@ -440,6 +473,8 @@ __all__ = [
     "SceneObject",
     "generate_house",
     "check_seed",
+    "check_size",
+    "HOUSE_SIZES",
     "scene_id_for_seed",
     "MAX_SEED",
 ]

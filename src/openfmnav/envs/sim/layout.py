@@ -68,6 +68,8 @@ def room_kinds(rng: np.random.Generator, n: int) -> list[str]:
         "laundry room": 1,
         "gym": 1,
     }
+    if n > 9:  # large houses: more bedrooms and bathrooms, hallways between the wings
+        limit.update({"bedroom": 5, "bathroom": 3, "office": 2, "hallway": 3})
     while len(kinds) < n:
         names = [k for k, _ in _EXTRA_KINDS if kinds.count(k) < limit[k]]
         weights = np.array([w for k, w in _EXTRA_KINDS if k in names])
