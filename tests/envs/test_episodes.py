@@ -14,12 +14,13 @@ from openfmnav.envs.sim.episodes import (
     split_path,
 )
 from openfmnav.envs.sim.house import generate_house
-from openfmnav.envs.sim.make_split import house_episodes, make_split
+from openfmnav.envs.sim.make_split import house_episodes, split_version
 from openfmnav.envs.sim.navigation import build_nav_grid
 
 
-def test_sim_val_split_shape() -> None:
-    eps = load_episodes("sim-val")
+@pytest.mark.parametrize("split", ["sim-val-v1", "sim-val-v2"])
+def test_sim_val_split_shape(split: str) -> None:
+    eps = load_episodes(split)
     assert len(eps) >= 100
     assert len({e.house_seed for e in eps}) >= 20
     kinds = Counter(e.kind for e in eps)
@@ -35,13 +36,14 @@ def test_sim_val_split_shape() -> None:
             assert e.object_category is None and e.target_categories
 
 
-def test_every_sim_val_episode_is_reachable_and_consistent() -> None:
-    eps = load_episodes("sim-val")
+@pytest.mark.parametrize("split", ["sim-val-v1", "sim-val-v2"])
+def test_every_sim_val_episode_is_reachable_and_consistent(split: str) -> None:
+    eps = load_episodes(split)
     by_seed: dict[int, list[Episode]] = {}
     for e in eps:
         by_seed.setdefault(e.house_seed, []).append(e)
     for seed, group in by_seed.items():
-        house = generate_house(seed)
+        house = generate_house(seed, group[0].house_size)
         nav = build_nav_grid(house)
         for e in group:
             assert e.scene_id == house.scene_id
@@ -78,9 +80,23 @@ def test_episodes_are_deterministic(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_shipped_split_regenerates_byte_identical() -> None:
-    text = episodes_json(make_split(), name="sim-val", version=1)
-    assert text == split_path("sim-val").read_text(encoding="utf-8")
+@pytest.mark.parametrize("version", [1, 2])
+def test_shipped_split_regenerates_byte_identical(version: int) -> None:
+    text = episodes_json(split_version(version), name="sim-val", version=version)
+    assert text == split_path(f"sim-val-v{version}").read_text(encoding="utf-8")
+
+
+def test_sim_val_names_the_newest_version_and_v2_houses_are_large() -> None:
+    assert split_path("sim-val") == split_path("sim-val-v2")
+    v1, v2 = load_episodes("sim-val-v1"), load_episodes("sim-val-v2")
+    assert {e.house_size for e in v1} == {"standard"}
+    assert {e.house_size for e in v2} == {"large"}
+    assert all(e.scene_id.startswith("house-large-") for e in v2)
+    assert not {e.episode_id for e in v1} & {e.episode_id for e in v2}
+    # v2 houses have 10-14 rooms and more floor than any v1 house on average.
+    rooms1 = [len(generate_house(s).rooms) for s in sorted({e.house_seed for e in v1})[:4]]
+    rooms2 = [len(generate_house(s, "large").rooms) for s in sorted({e.house_seed for e in v2})[:4]]
+    assert max(rooms1) <= 9 and min(rooms2) >= 10
 
 
 def _write(tmp_path: Path, doc: object) -> Path:

@@ -45,13 +45,18 @@ from pathlib import Path
 from typing import Any
 
 from openfmnav.envs.sim import catalog
-from openfmnav.envs.sim.house import check_seed
+from openfmnav.envs.sim.house import check_seed, check_size
 
 EPISODES_FORMAT = "openfmnav-episodes-v1"
 EPISODE_KINDS = ("objectnav", "demand", "attribute")
 
 #: Shipped splits: name → file in ``openfmnav/envs/sim/data``.
-SPLITS: dict[str, str] = {"sim-val": "sim-val-v1.json"}
+#: ``sim-val`` is the newest version; ``sim-val-v1`` and ``sim-val-v2`` name each version.
+SPLITS: dict[str, str] = {
+    "sim-val": "sim-val-v2.json",
+    "sim-val-v1": "sim-val-v1.json",
+    "sim-val-v2": "sim-val-v2.json",
+}
 
 
 @dataclass(frozen=True)
@@ -83,6 +88,9 @@ class Episode:
     info : Mapping
         ``{"geodesic_distance": float, "euclidean_distance": float}`` (metres, start to the
         nearest view point of any target).
+    house_size : str
+        Size argument of :func:`~openfmnav.envs.sim.house.generate_house` (``"standard"`` or
+        ``"large"``); with ``house_seed`` it names the house.
     """
 
     episode_id: str
@@ -96,6 +104,7 @@ class Episode:
     target_categories: tuple[str, ...]
     kind: str = "objectnav"
     info: Mapping[str, float] = field(default_factory=dict)
+    house_size: str = "standard"
 
     def __post_init__(self) -> None:
         if self.kind not in EPISODE_KINDS:
@@ -120,6 +129,7 @@ class Episode:
                 f"got {self.start_yaw_rad!r}"
             )
         check_seed(self.house_seed)
+        check_size(self.house_size)
 
     def __hash__(self) -> int:  # ``info`` is a dict: hash the identity fields
         return hash((self.episode_id, self.scene_id, self.house_seed, self.targets))
@@ -144,6 +154,8 @@ class Episode:
             "episode_id": self.episode_id,
             "scene_id": self.scene_id,
             "house_seed": self.house_seed,
+            # Written only for non-standard houses, so that v1 files stay byte-identical.
+            **({"house_size": self.house_size} if self.house_size != "standard" else {}),
             "start_position": [round(float(v), 3) + 0.0 for v in self.start_position],
             "start_rotation": list(self.start_rotation),
             "start_yaw_rad": round(float(self.start_yaw_rad), 6),
@@ -192,6 +204,7 @@ class Episode:
                 target_categories=tuple(str(c) for c in cats),
                 kind=str(data.get("kind", "objectnav")),
                 info={str(k): float(v) for k, v in dict(data.get("info") or {}).items()},
+                house_size=str(data.get("house_size", "standard")),
             )
         except KeyError as exc:
             raise ValueError(f"episode {eid!r}: missing field {exc.args[0]!r}") from None

@@ -1,7 +1,8 @@
 """Generate the fixed benchmark split ``sim-val`` (and others like it) from house seeds.
 
-Run ``python -m openfmnav.envs.sim.make_split --out src/openfmnav/envs/sim/data/sim-val-v1.json``
-to regenerate the shipped file; the same code and seeds give a byte-identical file.
+Run ``python -m openfmnav.envs.sim.make_split --version 2 --out
+src/openfmnav/envs/sim/data/sim-val-v2.json`` (or ``--version 1 ... sim-val-v1.json``) to
+regenerate a shipped file; the same code and seeds give a byte-identical file.
 
 Per house, episodes mix three kinds (see :mod:`openfmnav.envs.sim.episodes`):
 
@@ -22,12 +23,13 @@ import argparse
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from openfmnav.envs.sim.catalog import HM3D_CATEGORIES
 from openfmnav.envs.sim.episodes import Episode, episodes_json
-from openfmnav.envs.sim.house import House, generate_house
+from openfmnav.envs.sim.house import HOUSE_SIZES, House, generate_house
 from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid
 
 #: Demand-style instructions and the categories that satisfy each.
@@ -110,7 +112,11 @@ def _valid_targets(house: House, nav: NavGrid, categories: Sequence[str]) -> lis
 
 
 def _sample_start(
-    rng: np.random.Generator, house: House, nav: NavGrid, targets: Sequence[int]
+    rng: np.random.Generator,
+    house: House,
+    nav: NavGrid,
+    targets: Sequence[int],
+    max_start_m: float = 18.0,
 ) -> tuple[float, float, float, float] | None:
     """(x, y, yaw, geodesic) of a start for ``targets``, or None if none fits."""
     field = nav.target_field(targets)
@@ -130,7 +136,7 @@ def _sample_start(
     # (cells, minimum clearance): open floor first, so that the agent can turn and move at the
     # start as in Habitat's episodes, then tighter spots only if nothing else fits.
     tiers = [
-        (finite & (d >= 4.0) & (d <= 18.0) & room_ok, OPEN_START_CLEARANCE_M),
+        (finite & (d >= 4.0) & (d <= max_start_m) & room_ok, OPEN_START_CLEARANCE_M),
         (finite & (d >= 3.0) & room_ok, OPEN_START_CLEARANCE_M),
         (finite & (d >= 2.0) & room_ok, OPEN_START_CLEARANCE_M),
         (finite & (d >= 1.5), OPEN_START_CLEARANCE_M),
@@ -153,10 +159,16 @@ def _sample_start(
 
 
 def house_episodes(
-    seed: int, n: int, rng: np.random.Generator, prefix: str, start_index: int
+    seed: int,
+    n: int,
+    rng: np.random.Generator,
+    prefix: str,
+    start_index: int,
+    house_size: str = "standard",
 ) -> list[Episode]:
     """Up to ``n`` episodes in the house of ``seed``: about 3 ObjectNav, 1 demand, 1 attribute."""
-    house = generate_house(seed)
+    house = generate_house(seed, house_size)
+    max_start_m = 18.0 if house_size == "standard" else 25.0
     nav = build_nav_grid(house)
     out: list[Episode] = []
 
@@ -167,7 +179,7 @@ def house_episodes(
         targets: list[int],
         cats: tuple[str, ...],
     ) -> bool:
-        start = _sample_start(rng, house, nav, targets)
+        start = _sample_start(rng, house, nav, targets, max_start_m)
         if start is None:
             return False
         x, y, yaw, geo = start
@@ -187,6 +199,7 @@ def house_episodes(
                 target_categories=cats,
                 kind=kind,
                 info={"geodesic_distance": round(geo, 3), "euclidean_distance": round(euclid, 3)},
+                house_size=house_size,
             )
         )
         return True
@@ -238,22 +251,43 @@ def make_split(
     per_house: int = EPISODES_PER_HOUSE,
     prefix: str = "sim-val",
     split_seed: int = 2024,
+    house_size: str = "standard",
 ) -> list[Episode]:
     """Episodes over the houses of ``seeds`` (deterministic in all arguments)."""
-    rng = np.random.default_rng(np.random.SeedSequence([split_seed, len(seeds), per_house]))
+    entropy = [split_seed, len(seeds), per_house]
+    if house_size != "standard":  # v1 keeps its original stream
+        entropy.append(1 + list(HOUSE_SIZES).index(house_size))
+    rng = np.random.default_rng(np.random.SeedSequence(entropy))
     episodes: list[Episode] = []
     for s in seeds:
-        episodes += house_episodes(int(s), per_house, rng, prefix, len(episodes))
+        episodes += house_episodes(int(s), per_house, rng, prefix, len(episodes), house_size)
     return episodes
+
+
+#: Versions of the shipped ``sim-val`` split: house seeds, house size and episode id prefix.
+#: v1: 24 standard houses (4-9 rooms). v2: 24 large houses (10-14 rooms, about 200 m²), where
+#: exhaustive exploration does not fit in 500 steps and the choice of frontier matters.
+VERSIONS: dict[int, dict[str, Any]] = {
+    1: {"seeds": DEFAULT_SEEDS, "house_size": "standard", "prefix": "sim-val"},
+    2: {"seeds": tuple(range(200, 224)), "house_size": "large", "prefix": "sim-val-v2"},
+}
+
+
+def split_version(version: int) -> list[Episode]:
+    """The episodes of ``sim-val`` version ``version`` (see :data:`VERSIONS`)."""
+    if version not in VERSIONS:
+        raise ValueError(f"unknown sim-val version {version!r} (known: {sorted(VERSIONS)})")
+    v = VERSIONS[version]
+    return make_split(v["seeds"], prefix=v["prefix"], house_size=v["house_size"])
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", required=True, help="output JSON path")
     p.add_argument("--name", default="sim-val")
-    p.add_argument("--version", type=int, default=1)
+    p.add_argument("--version", type=int, default=2, choices=sorted(VERSIONS))
     args = p.parse_args(argv)
-    eps = make_split(prefix=args.name)
+    eps = split_version(args.version)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(
         episodes_json(eps, name=args.name, version=args.version), encoding="utf-8"
