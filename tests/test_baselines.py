@@ -81,7 +81,7 @@ def test_fbe_without_the_target_explores_both_rooms():
     assert v.explored[right].mean() > 0.85
     # It ends by giving up (no frontier left) rather than wandering to the step limit.
     assert infos[-1].action is Action.STOP
-    assert agent.episode_record()["stop_reason"] in ("no_frontier", "step_limit")
+    assert agent.episode_record()["stop_reason"] == "no_frontier"
 
 
 def test_fbe_ignores_a_false_detection_that_fades():

@@ -42,7 +42,8 @@ class FBEAgent:
         Detector asked only for the target categories each step (None: no detection, pure
         exploration).
     config : Config, optional
-        ``map``, ``exploration``, ``planner`` and ``sim.max_steps`` are used.
+        ``map``, ``exploration`` and ``planner`` are used (the environment ends the episode at
+        its step limit; the agent does not STOP there).
     threshold : float, optional
         Score for "on the map" (default ``config.agent.detection_threshold``, 0.55).
     initial_scan : bool
@@ -165,10 +166,9 @@ class FBEAgent:
         action, mode, result = self._decide(obs, fallbacks)
         if result is not None and result.collision:
             self._collisions += 1
-        if self._t + 1 >= self.config.sim.max_steps and action is not Action.STOP:
-            action, mode = Action.STOP, "step_limit"
-            self._stop_reason = "step_limit"
-        elif action is Action.STOP and not self._stop_reason:
+        # No STOP at the step limit: the environment ends the episode there, and a STOP the
+        # agent did not decide on could count as a success where it happens to stand.
+        if action is Action.STOP and not self._stop_reason:
             self._stop_reason = mode
         goal_xy = None
         goal_label = None
