@@ -49,10 +49,11 @@ _OBJECT_COS_LO = 0.5
 _OBJECT_COS_HI = 0.85
 # Objects mentioned only in the thought count a little less than the goal's own objects.
 _THOUGHT_WEIGHT = 0.9
-# Weight of room co-occurrence (from the vocabulary's "rooms") against embedding similarity.
-# Embeddings of object sentences also reward objects with similar uses (a couch and a bed both
-# serve lying down); where an object is usually found is what tells where to explore.
-_ROOM_WEIGHT = 0.5
+# Weight of the room an area is (inferred from the vocabulary's "rooms" of its objects) against
+# embedding similarity. Embeddings of object sentences also reward objects with similar uses (a
+# couch and a bed both serve lying down); where an object is usually found is what tells where
+# to explore.
+_ROOM_WEIGHT = 0.7
 # A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
 _MIN_PROPOSAL_SCORE = 0.35
 
@@ -346,12 +347,22 @@ class EmbeddingReasoner:
 
     The goal objects are read from ``goal`` (an object prompt, a label or an instruction); when
     ``goal`` is a need that names no object, the proposer's ranking supplies them. Objects the
-    thought names count too, weighted ``0.9``. For each description, the score is the best
-    object-to-goal relatedness in [0, 1]: the embedding similarity of the two objects' sentences
-    (mapped from cosine into [0, 1]) averaged with the overlap (Jaccard) of the rooms where the
-    two are usually found (both from the vocabulary); an exact category match scores 1; a
-    description with no objects (``"This area contains nothing."``) gets
-    ``config.unknown_area_score``, between related and unrelated areas.
+    thought names count too, weighted ``0.9``. For each description and goal object, the score
+    in [0, 1] mixes two readings of the area, as a language model reasons ("a bed and a
+    painting: this is a bedroom, so a couch is unlikely here"):
+
+    * the room the area is: each listed object votes for the rooms it is usually found in
+      (the vocabulary's ``rooms``, a vote split evenly among them), giving a distribution over
+      rooms; the room term is the probability that the area is a room where the goal object
+      is found. One object seen in many rooms (a painting) moves it little.
+    * object relatedness: the best embedding similarity of a listed object's sentence to the
+      goal's (cosine mapped into [0, 1]); this is all there is for objects the vocabulary
+      lacks (open-set discoveries).
+
+    The room term weighs ``0.7`` where the vocabulary knows the rooms of the goal and of at
+    least one listed object. An exact category match scores 1; a description with no objects
+    (``"This area contains nothing."``) gets ``config.unknown_area_score``, between related and
+    unrelated areas.
     """
 
     def __init__(
@@ -390,20 +401,24 @@ class EmbeddingReasoner:
                 out.setdefault(o.category, _THOUGHT_WEIGHT)
         return list(out.items())
 
-    def _room_overlap(self, objects: Sequence[str], targets: Sequence[str]) -> np.ndarray:
-        """(objects, targets): Jaccard overlap of the usual rooms of object and target;
-        NaN where either is not in the vocabulary."""
-        out = np.full((len(objects), len(targets)), np.nan)
+    def _room_match(self, objects: Sequence[str], targets: Sequence[str]) -> np.ndarray:
+        """(targets,): probability that an area holding ``objects`` is a room where each
+        target is usually found; NaN where the vocabulary lacks the target's rooms or every
+        object's rooms."""
+        votes: dict[str, float] = {}
+        for o in objects:
+            eo = self.vocab.get(o)
+            if eo is not None and eo.rooms:
+                for r in eo.rooms:
+                    votes[r] = votes.get(r, 0.0) + 1.0 / len(eo.rooms)
+        out = np.full(len(targets), np.nan)
+        total = sum(votes.values())
+        if total <= 0:
+            return out
         for j, t in enumerate(targets):
             et = self.vocab.get(t)
-            if et is None or not et.rooms:
-                continue
-            rt = set(et.rooms)
-            for i, o in enumerate(objects):
-                eo = self.vocab.get(o)
-                if eo is not None and eo.rooms:
-                    ro = set(eo.rooms)
-                    out[i, j] = len(rt & ro) / len(rt | ro)
+            if et is not None and et.rooms:
+                out[j] = sum(votes.get(r, 0.0) for r in set(et.rooms)) / total
         return out
 
     def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores:
@@ -434,13 +449,14 @@ class EmbeddingReasoner:
             a_vec = self.encoder.encode([self.vocab.sentence(c) for c in canon])
             cos = a_vec @ t_vec.T  # (areas objects, targets)
             mapped = np.clip((cos - _OBJECT_COS_LO) / (_OBJECT_COS_HI - _OBJECT_COS_LO), 0, 1)
-            rooms = self._room_overlap(canon, t_names)
-            mapped = np.where(
-                np.isnan(rooms), mapped, (1 - _ROOM_WEIGHT) * mapped + _ROOM_WEIGHT * rooms
+            related = mapped.max(axis=0)  # (targets,)
+            room = self._room_match(canon, t_names)
+            per_target = np.where(
+                np.isnan(room), related, (1 - _ROOM_WEIGHT) * related + _ROOM_WEIGHT * room
             )
-            exact = np.asarray([[c == t for t in t_names] for c in canon])
-            mapped = np.where(exact, 1.0, mapped) * t_weight[None, :]
-            values.append(float(np.clip(mapped.max(), 0.0, 1.0)))
+            exact = np.asarray([any(c == t for c in canon) for t in t_names])
+            per_target = np.where(exact, 1.0, per_target) * t_weight
+            values.append(float(np.clip(per_target.max(), 0.0, 1.0)))
         thought = ""
         if self.config.chain_of_thought:
             best = int(np.argmax(values))
