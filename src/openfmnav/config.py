@@ -228,9 +228,12 @@ class AgentConfig:
     # Turn a full circle (360° / turn) before the first frontier choice, as the FBE baseline
     # does, so the first Reasoner call sees the whole surroundings (not in Algorithm 1).
     initial_scan: bool = True
-    # Frontier choice maximises score - frontier_distance_weight * distance_m (per metre);
-    # 0 is the paper's argmax of the Reasoner scores (ties go to the nearest frontier).
-    frontier_distance_weight: float = field(default=0.0, metadata=bounds(0.0, 10.0))
+    # Frontier choice maximises score - frontier_distance_weight * distance_m (per metre).
+    # 0 is the paper's argmax of the Reasoner scores (ties go to the nearest frontier); the
+    # default 0.03 lets a frontier 10 m farther win only if it scores 0.3 higher, which keeps
+    # the agent from crossing the house for a slightly better score (measured on houses outside
+    # the benchmark splits: 84% -> 92% success on 25 large-house episodes; README).
+    frontier_distance_weight: float = field(default=0.03, metadata=bounds(0.0, 10.0))
     # With no frontier and no object goal the agent turns in place; it calls STOP after this
     # many such steps.
     no_frontier_stop_steps: int = field(default=24, metadata=bounds(1, 100000))
