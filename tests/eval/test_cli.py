@@ -77,3 +77,37 @@ def test_compare_prints_one_table_of_several_runs(tmp_path, capsys):
     assert "66.7" in lines[2] and "66.7" in lines[3]
     code, _, err = run_cli(["compare", str(tmp_path / "missing")], capsys)
     assert code == 2 and "no such run directory" in err
+
+
+def test_run_targets_must_be_catalog_categories(tmp_path, capsys):
+    code, _, err = run_cli(
+        ["run", "I need to lie down", "--targets", "bed,unicorn", "--out", str(tmp_path)], capsys
+    )
+    assert code == 2 and "unknown category 'unicorn'" in err
+    code, _, err = run_cli(["run", "bed", "--size", "huge", "--out", str(tmp_path)], capsys)
+    assert code == 2 and "unknown house size 'huge'" in err
+    assert not (tmp_path / "episode.json").exists()
+
+
+def test_run_picks_ground_truth_targets_given_by_the_user():
+    from openfmnav.commands.run import parse_targets, pick_episode
+    from openfmnav.config import SimConfig
+    from openfmnav.envs.sim.env import SimEnv
+
+    class NoAgent:  # --targets must not consult the agent
+        def reset(self, instruction):
+            raise AssertionError("the agent was asked for targets")
+
+    with SimEnv(SimConfig(width_px=64, height_px=48)) as env:
+        ep, how = pick_episode(
+            "I'm exhausted, I need to lie down",
+            7,
+            env,
+            NoAgent(),
+            targets=parse_targets(" Bed, couch ,bed"),
+        )
+        house = env.house
+        want = {o.instance_id for o in house.objects if o.category in ("bed", "couch")}
+        assert set(ep.targets) == want and "given with --targets" in how
+        assert set(ep.target_categories) <= {"bed", "couch"}
+        assert ep.geodesic_distance_m >= 2.0 and env.nav.is_free(*ep.start_xy)

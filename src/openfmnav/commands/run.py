@@ -12,10 +12,12 @@ Which house, start and targets (a free-form instruction has no ground truth by i
    punctuation ignored), the seed picks one of them (the one in house ``seed`` if any, else
    ``matches[seed % len(matches)]``): its house, start and targets are used, so the metrics
    are the benchmark's.
-2. Otherwise house ``seed`` is generated, the start is a navigable point drawn with the seed,
-   and the targets are the house's objects whose category is one the proposer proposed for the
-   instruction. The metrics then measure whether the agent reached something *it* judged to
-   satisfy the instruction (said in the summary as "targets from the proposals").
+2. Otherwise house ``seed`` (of ``--size``) is generated and the start is a navigable point
+   drawn with the seed. The targets are the house's objects of the categories given with
+   ``--targets bed,couch`` (ground truth chosen by the user, independent of the agent); without
+   ``--targets``, of the categories the proposer proposed for the instruction. The metrics then
+   measure only whether the agent reached something *it* judged to satisfy the instruction
+   (said in the summary as "targets from the proposals").
 """
 
 from __future__ import annotations
@@ -48,6 +50,14 @@ def register(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=7, help="picks the house/episode (default 7)")
     p.add_argument("--out", default="runs/run", help="output directory (default runs/run)")
     add_agent_arguments(p)
+    p.add_argument(
+        "--targets",
+        help="ground-truth target categories for an instruction not in the split, comma "
+        "separated (e.g. bed,couch); default: the categories the agent proposes",
+    )
+    p.add_argument(
+        "--size", default="standard", help="house size for a generated house: standard, large"
+    )
     p.add_argument("--episode", help="run this episode id of --episodes instead")
     p.add_argument("--episodes", default="sim-val", help="episode split or file to match")
     p.add_argument("--no-video", action="store_true", help="skip the video")
@@ -59,8 +69,29 @@ def _norm_instruction(text: str) -> str:
     return " ".join(text.lower().replace("’", "'").split()).rstrip(" .!?")
 
 
+def parse_targets(text: str | None) -> list[str] | None:
+    """``"bed, couch"`` → ``["bed", "couch"]`` (catalog categories); None for None."""
+    if text is None:
+        return None
+    from openfmnav.envs.sim import catalog
+
+    names = [t.strip().lower() for t in text.split(",") if t.strip()]
+    if not names:
+        raise ValueError("--targets is empty (give categories such as bed,couch)")
+    for n in names:
+        catalog.check_category(n)
+    return list(dict.fromkeys(names))
+
+
 def pick_episode(
-    instruction: str, seed: int, env: Any, agent: Any, episodes_source: str = "sim-val"
+    instruction: str,
+    seed: int,
+    env: Any,
+    agent: Any,
+    episodes_source: str = "sim-val",
+    *,
+    targets: list[str] | None = None,
+    size: str = "standard",
 ) -> tuple[Any, str]:
     """The episode to run for ``instruction`` (see the module docstring) and how it was chosen."""
     import numpy as np
@@ -71,22 +102,26 @@ def pick_episode(
     matches = [
         e for e in load_episodes(episodes_source) if _norm_instruction(e.instruction) == want
     ]
-    if matches:
+    if matches and targets is None:
         same_house = [e for e in matches if e.house_seed == seed]
         ep = same_house[0] if same_house else matches[seed % len(matches)]
         return ep, f"{episodes_source} episode {ep.episode_id} (same instruction)"
-    house = env.load_house(seed)
-    agent.reset(instruction)
-    proposed = {p.category for p in getattr(agent, "proposals", [])}
-    targets = [o for o in house.objects if o.category in proposed]
-    if not targets:
+    house = env.load_house(seed, size)
+    if targets is not None:
+        wanted, source = set(targets), "given with --targets"
+    else:
+        agent.reset(instruction)
+        wanted = {p.category for p in getattr(agent, "proposals", [])}
+        source = "from the proposals"
+    objs = [o for o in house.objects if o.category in wanted]
+    if not objs:
         raise ValueError(
-            f"house {seed} has no object of the proposed categories "
-            f"({', '.join(sorted(proposed)) or 'none'}); try another --seed"
+            f"{house.scene_id} has no object of the categories {source} "
+            f"({', '.join(sorted(wanted)) or 'none'}); try another --seed"
         )
     rng = np.random.default_rng(seed)
     points = np.asarray(env.nav.reachable_points())
-    field = env.nav.target_field([o.instance_id for o in targets])
+    field = env.nav.target_field([o.instance_id for o in objs])
     order = rng.permutation(len(points))
     start = None
     for i in order[:2000]:
@@ -96,21 +131,22 @@ def pick_episode(
             start = (x, y, d)
             break
     if start is None:
-        raise ValueError(f"no start at least 2 m from a target in house {seed}")
+        raise ValueError(f"no start at least 2 m from a target in {house.scene_id}")
     ep = Episode(
         episode_id=f"run-{seed}",
         scene_id=house.scene_id,
         house_seed=seed,
+        house_size=house.size,
         start_position=(start[0], start[1], 0.0),
         start_yaw_rad=float(rng.uniform(-math.pi, math.pi)),
         object_category=None,
         instruction=instruction,
-        targets=tuple(o.instance_id for o in targets),
-        target_categories=tuple(sorted({o.category for o in targets})),
+        targets=tuple(o.instance_id for o in objs),
+        target_categories=tuple(sorted({o.category for o in objs})),
         kind="demand",
         info={"geodesic_distance": start[2]},
     )
-    return ep, f"house {seed}, targets from the proposals ({', '.join(sorted(proposed))})"
+    return ep, f"{house.scene_id}, targets {source} ({', '.join(sorted(wanted))})"
 
 
 class _Recorder:
@@ -213,6 +249,9 @@ def main(args: argparse.Namespace) -> int:
     if not args.instruction.strip() and not args.episode:
         raise ValueError("the instruction is empty (give one, or --episode ID)")
     check_agent(args.agent, args.ablate)
+    from openfmnav.envs.sim.house import check_size
+
+    targets, size = parse_targets(args.targets), check_size(args.size)  # fail before loading
     cfg = load_cli_config(args.config, args.set)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -227,7 +266,9 @@ def main(args: argparse.Namespace) -> int:
             raise ValueError(f"no episode {args.episode!r} in {args.episodes!r}")
         episode, how = eps[0], f"{args.episodes} episode {args.episode}"
     else:
-        episode, how = pick_episode(args.instruction, args.seed, env, agent, args.episodes)
+        episode, how = pick_episode(
+            args.instruction, args.seed, env, agent, args.episodes, targets=targets, size=size
+        )
     if args.episode:
         episode = _with_instruction(episode, args.instruction)
     args.instruction = episode.instruction
