@@ -157,3 +157,19 @@ def test_judge_accepts_only_objects_that_serve_the_need(encoder):
     assert "sink" in got and "bed" not in got and "tv" not in got
     got = {o.category for o in j.judge("find the red chair", ["chair", "couch"])}
     assert got == {"chair"}
+
+
+def test_reasoner_reads_the_room_from_all_objects_not_the_vaguest_one(reasoner):
+    # A painting hangs in many rooms; with a bed beside it the area is a bedroom, so a couch
+    # is less likely there than in an unexplored area, and a bed is certain.
+    areas = [
+        "This area contains bed and painting.",
+        "This area contains nothing.",
+        "This area contains chair and tv.",
+        "This area contains sink, clock, dishwasher and counter.",
+    ]
+    couch = reasoner.score("couch", "", areas).values
+    assert couch[0] < couch[1] < couch[2], couch
+    assert couch[3] < 0.2, couch
+    stove = reasoner.score("stove", "", areas).values
+    assert max(range(4), key=lambda i: stove[i]) == 3 and stove[0] < 0.1, stove
