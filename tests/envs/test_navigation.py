@@ -97,3 +97,32 @@ def test_generated_houses_are_navigable_everywhere(seed: int) -> None:
     # Most objects can be reached (have view points).
     ok = sum(nav.has_view_points(o.instance_id) for o in house.objects)
     assert ok >= 0.85 * len(house.objects)
+
+
+def test_agent_distance_counts_free_points_outside_the_reachable_margin() -> None:
+    # The agent may stand where the reachable area (radius + margin) does not reach, e.g.
+    # squeezed past a couch: near a target that is a view point (Habitat: navigable within
+    # 1 m), elsewhere it is the nearest reachable cell plus the step to it, never inf.
+    house = generate_house(211, "large")
+    nav = build_nav_grid(house)
+    (couch,) = [o for o in house.objects if o.category == "couch"]
+    field = nav.target_field([couch.instance_id])
+    x, y = 7.831, 9.678  # where an agent stopped beside this couch in sim-val-v2-0056
+    assert nav.is_free(x, y) and not nav.reachable[nav.cell_of(x, y)]
+    assert math.isinf(nav.lookup(field, x, y))
+    assert nav.agent_distance(field, x, y, [couch.instance_id]) == 0.0
+    # Away from any target: free, not reachable, finite and no less than the reachable value.
+    from scipy import ndimage
+
+    near_reach = ndimage.binary_dilation(nav.reachable, iterations=4)
+    free_only = nav.free & ~nav.reachable & near_reach
+    rr, cc = np.nonzero(free_only)
+    xs, ys = nav.grid.cell_to_world(rr, cc)
+    d = rect_distance(xs, ys, np.array([[couch.x_m, couch.y_m, 0.01, 0.01, 0.0]]))[..., 0]
+    i = int(np.argmax(d))
+    v = nav.agent_distance(field, float(xs[i]), float(ys[i]), [couch.instance_id])
+    assert 0.0 < v < math.inf
+    # On reachable cells it is the plain lookup.
+    r, c = np.argwhere(nav.reachable)[0]
+    px, py = nav.grid.cell_to_world(r, c)
+    assert nav.agent_distance(field, px, py, [couch.instance_id]) == nav.lookup(field, px, py)

@@ -340,7 +340,8 @@ class SimEnv:
 
     def _distance(self) -> float:
         assert self.nav is not None and self._field is not None
-        return self.nav.lookup(self._field, self._x, self._y)
+        assert self.episode is not None
+        return self.nav.agent_distance(self._field, self._x, self._y, self.episode.targets)
 
     def distance_to_goal(self) -> float:
         """Geodesic distance (metres) from the agent to the nearest view point of any target."""

@@ -256,6 +256,47 @@ class NavGrid:
                     best = min(best, v)
         return best
 
+    def agent_distance(
+        self, dist_field: np.ndarray, x_m: float, y_m: float, targets: Iterable[int] = ()
+    ) -> float:
+        """DistanceToGoal of an agent at a point: like :meth:`lookup`, for any free point.
+
+        The agent can stand where the reachable area (which keeps a margin beyond the radius)
+        does not reach: squeezed between a couch and a table. A free point within the view
+        radius of a target's footprint, in the target's room, is a view point itself (Habitat's
+        definition: a navigable point within 1 m) and gets 0. Other points take the nearest
+        reachable cell within 0.5 m plus the straight distance to it (``inf`` beyond).
+        """
+        d = self.lookup(dist_field, x_m, y_m)
+        if math.isfinite(d) and self.reachable[self.cell_of(x_m, y_m)]:
+            return d
+        if self.is_free(x_m, y_m):
+            for t in targets:
+                o = self.house.object(int(t))
+                if self.house.room(o.room_id).contains(x_m, y_m):
+                    near = rect_distance(
+                        np.array([x_m]), np.array([y_m]), np.array([object_rect(o)])
+                    )
+                    if float(near.ravel()[0]) <= self.view_point_radius_m:
+                        return 0.0
+        if math.isfinite(d):
+            return d
+        r, c = self.cell_of(x_m, y_m)
+        n = int(round(0.5 / self.grid.cell_m))
+        r0, r1 = max(0, r - n), min(self.grid.rows, r + n + 1)
+        c0, c1 = max(0, c - n), min(self.grid.cols, c + n + 1)
+        win = self.reachable[r0:r1, c0:c1] & np.isfinite(dist_field[r0:r1, c0:c1])
+        if not win.any():
+            return math.inf
+        rr, cc = np.nonzero(win)
+        rr, cc = rr + r0, cc + c0
+        cx, cy = self.grid.cell_to_world(rr, cc)
+        step = np.hypot(cx - x_m, cy - y_m)
+        ok = step <= 0.5 + 1e-9
+        if not ok.any():
+            return math.inf
+        return float((dist_field[rr[ok], cc[ok]] + step[ok]).min())
+
     def geodesic_distance(self, a_xy: tuple[float, float], b_xy: tuple[float, float]) -> float:
         """Geodesic distance (metres) between two points; ``inf`` if not connected."""
         goal = np.zeros(self.grid.shape, dtype=bool)
