@@ -134,6 +134,11 @@ class PlannerConfig:
     # max_stop_distance_m.
     stop_distance_m: float = field(default=0.5, metadata=bounds(0.0, 10.0))
     max_stop_distance_m: float = field(default=0.9, metadata=bounds(0.0, 10.0))
+    # When the path to the nearest stop is longer than detour_check_m, the farther stops are
+    # tried too and the nearest one whose path is within detour_slack_m of the shortest wins
+    # (a TV on its stand: the 0.5 m stop may be reachable only round the stand).
+    detour_check_m: float = field(default=2.0, metadata=bounds(0.0, 1000.0))
+    detour_slack_m: float = field(default=1.0, metadata=bounds(0.0, 1000.0))
     # A point goal (frontier) counts as reached within this distance.
     point_reach_m: float = field(default=0.5, metadata=bounds(0.0, 10.0))
     agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))

@@ -239,3 +239,67 @@ def test_backtracks_along_its_own_trail_when_stuck():
             break
     assert planner.n_backtracks >= 1
     assert pose.x_m < 0.3 and abs(pose.y_m) < 1e-6  # went back along the way it came
+
+
+def _approach_tv_on_stand(config):
+    """A TV on a low stand: its 0.5 m stop lies only behind it, in a pocket entered far round."""
+    from openfmnav.types import Detection
+
+    tv = Box(5.0, 5.08, 2.6, 3.4, 0.6, 1.2, "tv")
+    stand = Box(4.55, 5.0, 2.3, 3.7, 0.0, 0.55)
+    pocket = [Box(5.7, 5.8, 0.9, 6.0), Box(5.0, 5.1, 3.7, 6.0), Box(5.0, 5.1, 0.9, 2.3)]
+    world = BoxWorld(0, 8, 0, 6, boxes=[tv, stand, *pocket])
+    env = BoxWorldEnv(world, Pose(2.5, 3.0, 0.0), K)
+    obs, _ = env.reset()
+    v = VSSM(center_xy=(2.5, 3.0))
+    planner = Planner(config)
+    path = 0.0
+    for _ in range(200):
+        ids = obs.semantic.instance_ids
+        dets = [Detection("tv", 0.9, ids == 0)] if (ids == 0).sum() > 3 else []
+        v.update(obs, dets)
+        inst = v.instances("tv")
+        goal = ObjectGoal.from_instance(inst[0]) if inst else PointGoal((4.0, 3.0))
+        res = planner.act(v, obs, goal)
+        if res.action is Action.STOP:
+            break
+        before = env.pose
+        obs, *_ = env.step(res.action)
+        path += math.hypot(env.pose.x_m - before.x_m, env.pose.y_m - before.y_m)
+    return res.action, path, env.pose
+
+
+def test_a_farther_stop_beats_a_long_way_round_to_the_nearest():
+    from openfmnav.config import PlannerConfig
+
+    action, path, pose = _approach_tv_on_stand(PlannerConfig())
+    assert action is Action.STOP and pose.x_m < 4.8 and path <= 4.5  # in front of the stand
+    # Without the detour check the agent walks round into the pocket behind the TV.
+    action, path_round, pose = _approach_tv_on_stand(PlannerConfig(detour_check_m=1000.0))
+    assert pose.x_m > 5.1 and path_round > path + 1.0
+
+
+def test_no_stop_on_the_far_side_of_the_wall_a_painting_hangs_on():
+    # The painting's cells lie on the wall's surface; from the other room the line of sight
+    # crosses the wall just before reaching them (mapped one cell thick here, as a 10 cm wall
+    # often is after projection).
+    k = CameraIntrinsics(16, 12, 79.0)
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(2.0, 0.0)
+    painting = np.array([[r + dr, c] for dr in range(-4, 5)])
+    v.occupied[painting[:, 0], painting[:, 1]] = True
+    v.occupied[r - 30 : r + 31, c + 1] = True
+    v.tall[r - 30 : r + 31, c + 1] = True
+    v.explored[r - 40 : r + 40, c - 40 : c + 40] = True
+    v.refresh()
+    goal = ObjectGoal("painting", painting)
+    for x, yaw, expect_stop in ((2.45, math.pi, False), (1.6, 0.0, True)):
+        obs = Observation(
+            np.zeros((12, 16, 3), np.uint8),
+            np.zeros((12, 16), np.float32),
+            Pose(x, 0.0, yaw),
+            0.0,
+            k,
+        )
+        res = Planner().act(v, obs, goal)
+        assert (res.action is Action.STOP) is expect_stop, (x, res.reason)

@@ -389,18 +389,40 @@ class Planner:
             # are wider than two coarse cells, so nothing leaks through them.
             coarse = block_reduce_any(trav_plan, k)
             self._level = start_level
+            # (level, sources, forced, dist, agent distance) of each stop distance tried.
+            tried: list[tuple[int, np.ndarray, bool, np.ndarray, float]] = []
             while True:
                 src_f, forced = self._sources(vssm, goal, box, trav_f)
                 src_c = block_reduce_any(src_f, k)
                 dist = geodesic_distance(coarse, src_c, vssm.grid.cell_m * k)
                 self.n_replans += 1
                 inside = 0 <= cr < dist.shape[0] and 0 <= cc < dist.shape[1]
-                ok = inside and bool(
-                    np.isfinite(dist[max(0, cr - 1) : cr + 2, max(0, cc - 1) : cc + 2]).any()
+                near = (
+                    dist[max(0, cr - 1) : cr + 2, max(0, cc - 1) : cc + 2]
+                    if inside
+                    else np.full(1, np.inf)
                 )
-                if (ok and not forced) or self._level + 1 >= n_levels:
+                ok = bool(np.isfinite(near).any())
+                d_here = float(near.min()) if ok else math.inf
+                tried.append((self._level, src_f, forced, dist, d_here if not forced else math.inf))
+                if self._level + 1 >= n_levels:
                     break
-                self._level += 1  # nothing reachable that close: relax the stop distance
+                if (
+                    ok
+                    and not forced
+                    and not (isinstance(goal, ObjectGoal) and d_here > self.config.detour_check_m)
+                ):
+                    break
+                self._level += 1  # nothing reachable that close (or far round): relax the stop
+            if len(tried) > 1:
+                # A nearer stop that is reached only by a long way round (the object stands
+                # behind furniture: a TV on its stand) loses to a farther stop reached much
+                # sooner: take the nearest stop whose path is within detour_slack_m of the best.
+                best = min(t[4] for t in tried)
+                if math.isfinite(best):
+                    pick = next(t for t in tried if t[4] <= best + self.config.detour_slack_m)
+                    self._level, src_f, forced, dist = pick[0], pick[1], pick[2], pick[3]
+                    ok = True
             field = _Field(
                 key,
                 box,
@@ -500,12 +522,14 @@ class Planner:
         c_from: np.ndarray,
         r_to: np.ndarray,
         c_to: np.ndarray,
-        skip_end_cells: float = 2.0,
+        skip_end_cells: float = 1.0,
     ) -> np.ndarray:
         """(n,) bool: does a tall obstacle lie between cell pairs (from -> to) of one array?
 
         ``own`` marks the object's own cells, which never block. The last ``skip_end_cells``
-        before the target are ignored (the object's surface and projection noise).
+        before the target are ignored (projection noise at the object's surface). One cell,
+        not more: a painting's cells lie on its wall, and from the far side of that wall the
+        line crosses it right before reaching them.
         """
         dr = (r_to - r_from).astype(np.float64)
         dc = (c_to - c_from).astype(np.float64)
