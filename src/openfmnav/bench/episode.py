@@ -25,7 +25,7 @@ TARGETS_S: dict[str, float] = {"640x480": 60.0, "320x240": 30.0}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--episode", default="sim-val-0003", help="sim-val episode id")
+    parser.add_argument("--episode", default="sim-val-v2-0003", help="sim-val episode id")
     parser.add_argument("--steps", type=int, default=500, help="steps per episode (500)")
     parser.add_argument(
         "--instruction",

@@ -30,16 +30,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="house seed (default: the house of sim-val with most objects)",
     )
+    parser.add_argument(
+        "--size", default=None, help="house size of --seed: standard or large (default large)"
+    )
     parser.add_argument("--steps", type=int, default=100, help="steps per resolution")
     parser.add_argument("--renders", type=int, default=30, help="renders per measurement")
 
 
-def _largest_split_house() -> int:
+def _largest_split_house() -> tuple[int, str]:
+    """(seed, size) of the sim-val house with most objects."""
     from openfmnav.envs.sim.episodes import load_episodes
     from openfmnav.envs.sim.house import generate_house
 
-    seeds = sorted({e.house_seed for e in load_episodes("sim-val")})
-    return max(seeds, key=lambda s: (len(generate_house(s).objects), -s))
+    houses = sorted({(e.house_seed, e.house_size) for e in load_episodes("sim-val")})
+    return max(houses, key=lambda h: (len(generate_house(*h).objects), -h[0]))
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
@@ -48,14 +52,18 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from openfmnav.config import SimConfig
     from openfmnav.envs.sim.env import SimEnv
     from openfmnav.envs.sim.episodes import Episode
-    from openfmnav.envs.sim.house import check_seed
+    from openfmnav.envs.sim.house import check_seed, check_size
     from openfmnav.types import Action
 
     if args.steps < 1 or args.renders < 1:
         raise ValueError(f"--steps and --renders must be >= 1, got {args.steps}, {args.renders}")
-    seed = check_seed(args.seed) if args.seed is not None else _largest_split_house()
+    if args.seed is not None:
+        seed, size = check_seed(args.seed), check_size(args.size or "large")
+    else:
+        seed, size = _largest_split_house()
     result: dict[str, Any] = {
         "house_seed": seed,
+        "house_size": size,
         "machine": platform.machine(),
         "python": platform.python_version(),
         "resolutions": {},
@@ -63,7 +71,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     for w, h in _RESOLUTIONS:
         t0 = time.perf_counter()
         env = SimEnv(SimConfig(width_px=w, height_px=h))
-        house = env.load_house(seed)
+        house = env.load_house(seed, size)
         build_s = time.perf_counter() - t0
         assert env.nav is not None and env._built is not None
         pts = env.nav.reachable_points()
@@ -139,7 +147,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
 def format(result: dict[str, Any]) -> str:  # noqa: A001 - the bench protocol's name
     lines = [
-        f"simulator benchmark, house seed {result['house_seed']}",
+        f"simulator benchmark, house seed {result['house_seed']} "
+        f"({result.get('house_size', 'standard')})",
         f"{'resolution':>10} {'build s':>8} {'geoms':>6} {'RGB-D ms':>9} {'+inst ms':>9} "
         f"{'step ms':>8} {'steps/s':>8} {'target':>7}",
     ]
