@@ -35,8 +35,9 @@ def test_follower_goes_around_a_wall() -> None:
 
 
 @pytest.mark.slow
-def test_every_sim_val_episode_can_be_finished_with_discrete_actions() -> None:
-    eps = load_episodes("sim-val")
+@pytest.mark.parametrize("split", ["sim-val-v1", "sim-val-v2"])
+def test_every_sim_val_episode_can_be_finished_with_discrete_actions(split: str) -> None:
+    eps = load_episodes(split)
     with SimEnv(TINY) as env:
         for e in eps:
             m = run_oracle_episode(env, e)
