@@ -24,3 +24,10 @@ def test_bench_step_reports_parts_and_the_naive_ratio(capsys):
     for part in ("mapping", "frontiers", "planning", "step", "naive_step"):
         assert r["parts"][part]["median_ms"] > 0
     assert r["speedup_step_median"] > 0
+
+
+def test_bench_sim_runs_in_the_largest_split_house(capsys):
+    r = _bench(capsys, "sim", "--steps", "3", "--renders", "2")
+    assert r["house_size"] == "large"
+    for res in r["resolutions"].values():
+        assert res["steps_per_s"] > 0 and res["geoms"] > 0

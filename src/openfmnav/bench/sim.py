@@ -105,6 +105,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             (target,),
             (house.object(target).category,),
             "demand",
+            house_size=size,
         )
         env.reset(options={"episode": ep})
         cycle = [Action.MOVE_FORWARD] * 4 + [
