@@ -18,6 +18,10 @@ Categories, checked in this order:
     Stopped at (or was heading to) something that is not a target, or a target was in view and
     the agent never went to it (a false or a missed detection).
 
+A STOP on the last allowed step (``steps >= max_steps`` when the record has ``max_steps``)
+is the agent running out of time, not a decision: it is categorized as if the agent had not
+stopped (the random baseline stops there by construction).
+
 "In view" is ground truth from the simulator (``target_first_seen_step`` in the record: the
 first step at which target pixels covered at least a small share of the frame).
 """
@@ -71,6 +75,9 @@ def categorize(
     if not math.isfinite(dtg):
         dtg = math.inf
     called_stop = bool(record.get("called_stop"))
+    max_steps = record.get("max_steps")
+    if called_stop and max_steps and steps >= int(max_steps):
+        called_stop = False  # stopped because time was up
     seen = record.get("target_first_seen_step") is not None
     if called_stop:
         return "stop_too_far" if dtg <= near_m else "detection"

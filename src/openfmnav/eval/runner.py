@@ -248,6 +248,7 @@ def run_episode(
         "error": None,
         "metrics": metrics,
         "steps": t,
+        "max_steps": getattr(getattr(env, "config", None), "max_steps", None),
         "called_stop": called_stop,
         "target_first_seen_step": first_seen,
         "trajectory": trajectory,
