@@ -171,9 +171,15 @@ class NavGrid:
             self._vp_cache[instance_id] = self._compute_view_points(o)
         return self._vp_cache[instance_id]
 
+    def _in_view_radius(self, o: SceneObject, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Bool per point: inside the object's room and within the view radius of it."""
+        x0, y0, x1, y1 = self.house.room(o.room_id).interior()
+        inside = (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
+        d = rect_distance(xs, ys, np.array([object_rect(o)]))[..., 0]
+        return inside & (d <= self.view_point_radius_m)
+
     def _compute_view_points(self, o: SceneObject) -> np.ndarray:
-        room = self.house.room(o.room_id)
-        x0, y0, x1, y1 = room.interior()
+        x0, y0, x1, y1 = self.house.room(o.room_id).interior()
         r_lo, c_lo = self.grid.point_to_cell(x0, y0)
         r_hi, c_hi = self.grid.point_to_cell(x1, y1)
         r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
@@ -182,9 +188,7 @@ class NavGrid:
         cols = np.arange(c_lo, c_hi + 1)
         rr, cc = np.meshgrid(rows, cols, indexing="ij")
         xs, ys = self.grid.cell_to_world(rr, cc)
-        inside = (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
-        d = rect_distance(xs, ys, np.array([object_rect(o)]))[..., 0]
-        ok = inside & (d <= self.view_point_radius_m) & self.reachable[rr, cc]
+        ok = self._in_view_radius(o, xs, ys) & self.reachable[rr, cc]
         return np.stack([rr[ok], cc[ok]], axis=1).astype(np.int64)
 
     def view_point_mask(self, targets: Iterable[int]) -> np.ndarray:
@@ -246,15 +250,24 @@ class NavGrid:
         r, c = self.cell_of(x_m, y_m)
         if self.reachable[r, c]:
             return float(dist_field[r, c])
-        best = math.inf
-        for dr in range(-2, 3):
-            for dc in range(-2, 3):
-                rr, cc = r + dr, c + dc
-                if 0 <= rr < self.grid.rows and 0 <= cc < self.grid.cols and self.reachable[rr, cc]:
-                    cx, cy = self.grid.cell_to_world(rr, cc)
-                    v = float(dist_field[rr, cc]) + math.hypot(float(cx) - x_m, float(cy) - y_m)
-                    best = min(best, v)
-        return best
+        return self._via_nearby_cell(dist_field, x_m, y_m, 2, math.inf)
+
+    def _via_nearby_cell(
+        self, dist_field: np.ndarray, x_m: float, y_m: float, n: int, max_step_m: float
+    ) -> float:
+        """Best field value plus straight step over the reachable cells of the (2n+1)² window
+        around the point's cell, steps up to ``max_step_m``; ``inf`` if there are none."""
+        r, c = self.cell_of(x_m, y_m)
+        r0, r1 = max(0, r - n), min(self.grid.rows, r + n + 1)
+        c0, c1 = max(0, c - n), min(self.grid.cols, c + n + 1)
+        rr, cc = np.nonzero(self.reachable[r0:r1, c0:c1])
+        if rr.size == 0:
+            return math.inf
+        rr, cc = rr + r0, cc + c0
+        cx, cy = self.grid.cell_to_world(rr, cc)
+        step = np.hypot(cx - x_m, cy - y_m)
+        vals = np.where(step <= max_step_m, dist_field[rr, cc] + step, np.inf)
+        return float(vals.min())
 
     def agent_distance(
         self, dist_field: np.ndarray, x_m: float, y_m: float, targets: Iterable[int] = ()
@@ -267,35 +280,18 @@ class NavGrid:
         definition: a navigable point within 1 m) and gets 0. Other points take the nearest
         reachable cell within 0.5 m plus the straight distance to it (``inf`` beyond).
         """
-        d = self.lookup(dist_field, x_m, y_m)
-        if math.isfinite(d) and self.reachable[self.cell_of(x_m, y_m)]:
-            return d
+        if self.reachable[self.cell_of(x_m, y_m)]:
+            return self.lookup(dist_field, x_m, y_m)
         if self.is_free(x_m, y_m):
+            px, py = np.array([x_m]), np.array([y_m])
             for t in targets:
-                o = self.house.object(int(t))
-                if self.house.room(o.room_id).contains(x_m, y_m):
-                    near = rect_distance(
-                        np.array([x_m]), np.array([y_m]), np.array([object_rect(o)])
-                    )
-                    if float(near.ravel()[0]) <= self.view_point_radius_m:
-                        return 0.0
+                if self._in_view_radius(self.house.object(int(t)), px, py)[0]:
+                    return 0.0
+        d = self.lookup(dist_field, x_m, y_m)
         if math.isfinite(d):
             return d
-        r, c = self.cell_of(x_m, y_m)
         n = int(round(0.5 / self.grid.cell_m))
-        r0, r1 = max(0, r - n), min(self.grid.rows, r + n + 1)
-        c0, c1 = max(0, c - n), min(self.grid.cols, c + n + 1)
-        win = self.reachable[r0:r1, c0:c1] & np.isfinite(dist_field[r0:r1, c0:c1])
-        if not win.any():
-            return math.inf
-        rr, cc = np.nonzero(win)
-        rr, cc = rr + r0, cc + c0
-        cx, cy = self.grid.cell_to_world(rr, cc)
-        step = np.hypot(cx - x_m, cy - y_m)
-        ok = step <= 0.5 + 1e-9
-        if not ok.any():
-            return math.inf
-        return float((dist_field[rr[ok], cc[ok]] + step[ok]).min())
+        return self._via_nearby_cell(dist_field, x_m, y_m, n, 0.5 + 1e-9)
 
     def geodesic_distance(self, a_xy: tuple[float, float], b_xy: tuple[float, float]) -> float:
         """Geodesic distance (metres) between two points; ``inf`` if not connected."""
