@@ -52,8 +52,8 @@ SCENE_FORMAT = "openfmnav-house-v1"
 ROOM_COUNT_P: tuple[float, ...] = (0.05, 0.10, 0.15, 0.20, 0.25, 0.25)
 
 #: House sizes: name → (room counts, their probabilities). "standard" is the original
-#: generator (sim-val v1); "large" houses have 10-14 rooms, about twice the floor area, so that
-#: exhaustive exploration no longer fits in a 500-step episode (as in HM3D).
+#: generator (sim-val v1); "large" houses have 10-14 rooms, about 1.6 times the floor area
+#: (closer to an HM3D house; with perfect detection FBE still finds most targets in 500 steps).
 HOUSE_SIZES: dict[str, tuple[tuple[int, ...], tuple[float, ...]]] = {
     "standard": (tuple(range(4, 10)), ROOM_COUNT_P),
     "large": (tuple(range(10, 15)), (0.15, 0.25, 0.25, 0.20, 0.15)),
@@ -65,6 +65,12 @@ def check_size(size: object) -> str:
     if not isinstance(size, str) or size not in HOUSE_SIZES:
         raise ValueError(f"unknown house size {size!r} (expected one of {', '.join(HOUSE_SIZES)})")
     return size
+
+
+def size_entropy(size: str) -> list[int]:
+    """Extra seed-sequence entropy of a house size: none for "standard" (the original random
+    streams, so v1 houses and episodes regenerate byte-identically), one word otherwise."""
+    return [] if check_size(size) == "standard" else [1 + list(HOUSE_SIZES).index(size)]
 
 
 def check_seed(seed: object) -> int:
@@ -431,11 +437,7 @@ def generate_house(seed: int, size: str = "standard") -> House:
 
     seed = check_seed(seed)
     size = check_size(size)
-    # The standard stream is the original one (sim-val v1 regenerates byte-identically).
-    entropy = [seed, 0x5EED]
-    if size != "standard":
-        entropy.append(1 + list(HOUSE_SIZES).index(size))
-    rng = np.random.default_rng(np.random.SeedSequence(entropy))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, *size_entropy(size)]))
     # Larger houses more often (blind exploration should be costly in 500 steps).
     counts, probs = HOUSE_SIZES[size]
     n_rooms = int(rng.choice(np.asarray(counts), p=probs))
@@ -474,6 +476,7 @@ __all__ = [
     "generate_house",
     "check_seed",
     "check_size",
+    "size_entropy",
     "HOUSE_SIZES",
     "scene_id_for_seed",
     "MAX_SEED",

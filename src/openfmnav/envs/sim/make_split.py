@@ -29,7 +29,7 @@ import numpy as np
 
 from openfmnav.envs.sim.catalog import HM3D_CATEGORIES
 from openfmnav.envs.sim.episodes import Episode, episodes_json
-from openfmnav.envs.sim.house import HOUSE_SIZES, House, generate_house
+from openfmnav.envs.sim.house import House, generate_house, size_entropy
 from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid
 
 #: Demand-style instructions and the categories that satisfy each.
@@ -254,9 +254,7 @@ def make_split(
     house_size: str = "standard",
 ) -> list[Episode]:
     """Episodes over the houses of ``seeds`` (deterministic in all arguments)."""
-    entropy = [split_seed, len(seeds), per_house]
-    if house_size != "standard":  # v1 keeps its original stream
-        entropy.append(1 + list(HOUSE_SIZES).index(house_size))
+    entropy = [split_seed, len(seeds), per_house, *size_entropy(house_size)]
     rng = np.random.default_rng(np.random.SeedSequence(entropy))
     episodes: list[Episode] = []
     for s in seeds:
@@ -265,8 +263,8 @@ def make_split(
 
 
 #: Versions of the shipped ``sim-val`` split: house seeds, house size and episode id prefix.
-#: v1: 24 standard houses (4-9 rooms). v2: 24 large houses (10-14 rooms, about 200 m²), where
-#: exhaustive exploration does not fit in 500 steps and the choice of frontier matters.
+#: v1: 24 standard houses (4-9 rooms). v2: 24 large houses (10-14 rooms, about 200 m²), with
+#: farther starts (up to 25 m geodesic) and more rooms for the search to choose among.
 VERSIONS: dict[int, dict[str, Any]] = {
     1: {"seeds": DEFAULT_SEEDS, "house_size": "standard", "prefix": "sim-val"},
     2: {"seeds": tuple(range(200, 224)), "house_size": "large", "prefix": "sim-val-v2"},
