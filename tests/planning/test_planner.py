@@ -148,27 +148,36 @@ def test_unreachable_goal_is_reported_not_looped_on():
     assert out.unreachable and out.reason == "no path"
 
 
+def _drive_to_object(world, start, label, search_xy, config=None, steps=200):
+    """Closed loop with a perfect detector for box 0 (``label``): search ``search_xy`` until
+    the object is on the map, then go to it. Returns (last result, env, path length m)."""
+    from openfmnav.types import Detection
+
+    env = BoxWorldEnv(world, start, K)
+    obs, _ = env.reset()
+    v = VSSM(center_xy=start.xy)
+    planner = Planner(config)
+    path = 0.0
+    for _ in range(steps):
+        ids = obs.semantic.instance_ids
+        dets = [Detection(label, 0.9, ids == 0)] if (ids == 0).sum() > 3 else []
+        v.update(obs, dets)
+        inst = v.instances(label)
+        goal = ObjectGoal.from_instance(inst[0]) if inst else PointGoal(search_xy)
+        res = planner.act(v, obs, goal)
+        if res.action is Action.STOP:
+            break
+        before = env.pose
+        obs, *_ = env.step(res.action)
+        path += math.hypot(env.pose.x_m - before.x_m, env.pose.y_m - before.y_m)
+    return res, env, path
+
+
 def test_stops_next_to_an_object_in_sight():
     chair = Box(5.0, 5.5, 3.0, 3.5, 0.0, 0.9, "chair")
     world = BoxWorld(0, 8, 0, 6, boxes=[chair])
-    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.5), K)
-    obs, _ = env.reset()
-    v = VSSM(center_xy=(1.0, 1.0))
-    planner = Planner()
-    from openfmnav.types import Detection
-
-    stopped = False
-    for _ in range(150):
-        ids = obs.semantic.instance_ids
-        dets = [Detection("chair", 0.9, ids == 0)] if (ids == 0).sum() > 3 else []
-        v.update(obs, dets)
-        inst = v.instances("chair")
-        goal = ObjectGoal.from_instance(inst[0]) if inst else PointGoal((5.2, 3.2))
-        res = planner.act(v, obs, goal)
-        if res.action is Action.STOP:
-            stopped = True
-            break
-        obs, *_ = env.step(res.action)
+    res, env, _ = _drive_to_object(world, Pose(1.0, 1.0, 0.5), "chair", (5.2, 3.2), steps=150)
+    stopped = res.action is Action.STOP
     assert stopped
     d = env.distance_to_box(0)
     assert 0.25 <= d <= 0.9  # within Habitat's 1.0 m view-point radius, not touching
@@ -243,29 +252,11 @@ def test_backtracks_along_its_own_trail_when_stuck():
 
 def _approach_tv_on_stand(config):
     """A TV on a low stand: its 0.5 m stop lies only behind it, in a pocket entered far round."""
-    from openfmnav.types import Detection
-
     tv = Box(5.0, 5.08, 2.6, 3.4, 0.6, 1.2, "tv")
     stand = Box(4.55, 5.0, 2.3, 3.7, 0.0, 0.55)
     pocket = [Box(5.7, 5.8, 0.9, 6.0), Box(5.0, 5.1, 3.7, 6.0), Box(5.0, 5.1, 0.9, 2.3)]
     world = BoxWorld(0, 8, 0, 6, boxes=[tv, stand, *pocket])
-    env = BoxWorldEnv(world, Pose(2.5, 3.0, 0.0), K)
-    obs, _ = env.reset()
-    v = VSSM(center_xy=(2.5, 3.0))
-    planner = Planner(config)
-    path = 0.0
-    for _ in range(200):
-        ids = obs.semantic.instance_ids
-        dets = [Detection("tv", 0.9, ids == 0)] if (ids == 0).sum() > 3 else []
-        v.update(obs, dets)
-        inst = v.instances("tv")
-        goal = ObjectGoal.from_instance(inst[0]) if inst else PointGoal((4.0, 3.0))
-        res = planner.act(v, obs, goal)
-        if res.action is Action.STOP:
-            break
-        before = env.pose
-        obs, *_ = env.step(res.action)
-        path += math.hypot(env.pose.x_m - before.x_m, env.pose.y_m - before.y_m)
+    res, env, path = _drive_to_object(world, Pose(2.5, 3.0, 0.0), "tv", (4.0, 3.0), config)
     return res.action, path, env.pose
 
 
