@@ -59,6 +59,13 @@ class VocabEntry:
     synonyms: tuple[str, ...] = ()
     rooms: tuple[str, ...] = ()
     uses: str = ""
+    plurals: tuple[str, ...] = ()
+    # What sort of thing it is: "small" (hand-held), "appliance", "container", "furniture",
+    # "fixture" (built in: sink, toilet, shower) or "structure" (stairs, door, window).
+    kind: str = ""
+    # Vocabulary names of the places this object is usually kept or found, most likely first
+    # ("knife" -> drawer, kitchen counter): where to look for a thing too small to map.
+    kept_in: tuple[str, ...] = ()
 
     @property
     def sentence(self) -> str:
@@ -79,7 +86,7 @@ class Vocabulary:
         for e in self.entries:
             index.setdefault(normalize(e.name), e.name)
         for e in self.entries:
-            for s in e.synonyms:
+            for s in (*e.synonyms, *e.plurals):
                 index.setdefault(normalize(s), e.name)
         object.__setattr__(self, "_index", index)
 
@@ -152,6 +159,9 @@ def load_vocabulary() -> Vocabulary:
             synonyms=tuple(o.get("synonyms", ())),
             rooms=tuple(o.get("rooms", ())),
             uses=o.get("uses", ""),
+            plurals=tuple(o.get("plurals", ())),
+            kind=o.get("kind", ""),
+            kept_in=tuple(o.get("kept_in", ())),
         )
         for o in data["objects"]
     )
