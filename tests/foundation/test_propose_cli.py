@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import pytest
 
@@ -45,6 +46,7 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
 
 
 def test_openai_backend_through_the_cli(fake_server, capsys, monkeypatch):
+    pytest.importorskip("openai", reason='needs the openai extra: pip install -e ".[openai]"')
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     fake_server.script = [("reply", 'Thought: toilets are in bathrooms.\n{"objects": ["toilet"]}')]
     args = ["propose", "I need to pee", "--backend", "openai", "--model", "m", "--json"]
@@ -62,3 +64,13 @@ def test_help_lists_options(flag, capsys):
     with pytest.raises(SystemExit):
         main(["propose", "--help"])
     assert flag in capsys.readouterr().out
+
+
+def test_missing_openai_extra_names_the_install(capsys, monkeypatch):
+    # As on a machine with only the README's install line: importing openai fails.
+    monkeypatch.setitem(sys.modules, "openai", None)
+    args = ["propose", "I need to pee", "--backend", "openai", "--model", "m"]
+    assert main([*args, "--base-url", "http://127.0.0.1:9/v1"]) == 3
+    err = capsys.readouterr().err
+    assert 'pip install "openfmnav[openai]"' in err
+    assert "Traceback" not in err

@@ -62,6 +62,16 @@ def encode_png(rgb: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
+def import_openai() -> Any:
+    """The ``openai`` module, or an ImportError that names the extra to install."""
+    try:
+        import openai
+    except ImportError as exc:
+        raise ImportError(
+            'the openai backend needs the openai package: pip install "openfmnav[openai]"'
+        ) from exc
+    return openai
+
 class ChatClient:
     """One role's connection settings, retries, cache and usage accounting.
 
@@ -105,12 +115,7 @@ class ChatClient:
         )
 
     def _new_client(self) -> Any:
-        try:
-            import openai
-        except ImportError as exc:  # pragma: no cover - depends on the install
-            raise ImportError(
-                'the openai backend needs the openai package: pip install "openfmnav[openai]"'
-            ) from exc
+        openai = import_openai()
         return openai.OpenAI(
             api_key=self._api_key(),
             base_url=self.config.base_url or None,
@@ -178,7 +183,7 @@ class ChatClient:
         return text
 
     def _send(self, api_messages: list[dict[str, Any]]) -> Any:
-        import openai
+        openai = import_openai()
 
         attempts = 1 + self.config.max_retries
         last: str = ""
