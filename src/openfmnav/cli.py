@@ -3,6 +3,12 @@
 Each command lives in ``openfmnav.commands.<name>`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
 dependencies inside ``func`` so that ``openfmnav --help`` stays fast.
+
+Exit status of every command: 0 done; 1 a model backend failed (server unreachable, refused,
+timed out after its retries); 2 bad input (instruction, config, episode file, output
+directory); 3 a missing extra or system library; 4 (``eval``) one or more episodes errored;
+130 interrupted. Expected errors are one line on stderr, never a traceback (``-v`` logs more);
+secrets in them are masked and control characters escaped.
 """
 
 from __future__ import annotations
@@ -14,6 +20,8 @@ import sys
 from collections.abc import Sequence
 
 from openfmnav import __version__
+from openfmnav.foundation.errors import FoundationError
+from openfmnav.redact import RedactingFilter, redact_text, terminal_safe
 
 COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "propose", "bench")
 
@@ -42,19 +50,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     level = logging.WARNING - 10 * min(int(args.verbose), 2)
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    for handler in logging.getLogger().handlers:
+        handler.addFilter(RedactingFilter())
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+
+    def error(exc: BaseException, code: int) -> int:
+        text = terminal_safe(redact_text(str(exc)))
+        print(f"openfmnav {args.command}: error: {text}", file=sys.stderr)
+        return code
+
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError) as exc:
-        # Bad input: say what was wrong, no traceback.
-        print(f"openfmnav {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    except FoundationError as exc:
+        # A model server that cannot be reached or refuses: what, where, and no traceback.
+        return error(exc, 1)
+    except (ValueError, FileNotFoundError, FileExistsError, PermissionError) as exc:
+        # Bad input or an unusable output path: say what was wrong, no traceback.
+        return error(exc, 2)
     except ImportError as exc:
         # A missing optional extra or system library: the message names what to install.
-        print(f"openfmnav {args.command}: error: {exc}", file=sys.stderr)
-        return 3
+        return error(exc, 3)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

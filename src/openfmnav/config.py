@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -50,6 +51,14 @@ class ConfigError(ValueError):
 def choices(*allowed: str) -> dict[str, Any]:
     """Field metadata restricting a string field to ``allowed``."""
     return {"choices": tuple(allowed)}
+
+
+def env_var_name() -> dict[str, Any]:
+    """Field metadata: the string must be empty or an environment variable's name."""
+    return {"env_var_name": True}
+
+
+_ENV_VAR_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def bounds(lo: float | None = None, hi: float | None = None) -> dict[str, Any]:
@@ -172,7 +181,8 @@ class RoleConfig:
     backend: str = field(default="embedding", metadata=choices(*ROLE_BACKENDS))
     model: str = ""
     base_url: str = ""
-    api_key_env: str = "OPENAI_API_KEY"
+    # The NAME of the environment variable that holds the key (never the key itself).
+    api_key_env: str = field(default="OPENAI_API_KEY", metadata=env_var_name())
     temperature: float = field(default=0.0, metadata=bounds(0.0, 2.0))
     timeout_s: float = field(default=60.0, metadata=bounds(0.1, 3600.0))
     max_retries: int = field(default=3, metadata=bounds(0, 20))
@@ -309,6 +319,12 @@ def _convert(value: Any, tp: Any, key: str, meta: Mapping[str, Any]) -> Any:
         out = value
     else:  # pragma: no cover - only the types above are used in the tree
         raise ConfigError(f"{key}: unsupported type {_type_name(tp)}")
+    if meta.get("env_var_name") and out and not _ENV_VAR_NAME.fullmatch(out):
+        # Never echo the value: it is most likely the key itself.
+        raise ConfigError(
+            f"{key}: must be the name of an environment variable (letters, digits and _, "
+            f"e.g. OPENAI_API_KEY), not the key itself; got a {len(out)}-character value"
+        )
     allowed = meta.get("choices")
     if allowed is not None and out not in allowed:
         raise ConfigError(f"{key}: {out!r} is not one of {', '.join(map(repr, allowed))}")

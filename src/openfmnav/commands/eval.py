@@ -13,8 +13,13 @@ FBE is given the episodes' target categories; OpenFMNav only the instruction.
 
 Writes ``OUT/run.json`` (what was run), ``OUT/episodes.jsonl`` (one record per finished
 episode, appended durably; a killed run loses only the episodes in flight) and
-``OUT/summary.json``. ``--resume`` continues a killed run (refused if ``OUT`` holds another
-agent's or config's records); without it a non-empty ``OUT`` is refused.
+``OUT/summary.json``. ``--resume`` continues a killed run and runs errored episodes again (refused
+if ``OUT`` holds another agent's, config's or episode file's records); without it a non-empty
+``OUT`` is refused.
+
+Exit status: 0 every episode has a result; 2 bad input (config, episode file, output directory);
+3 a missing extra or system library; 4 one or more episodes errored (their records say why;
+``--resume`` runs them again); 130 interrupted (finished episodes are kept).
 """
 
 from __future__ import annotations
@@ -37,6 +42,12 @@ def register(sub: Any) -> None:
     p.add_argument("--workers", type=int, help="parallel workers (default eval.workers)")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--resume", action="store_true", help="continue the run in OUT")
+    p.add_argument(
+        "--retry-errors",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="with --resume, run errored episodes again (default: yes)",
+    )
     p.add_argument("--executor", choices=("process", "ray"), help="default eval.executor")
     p.add_argument("--address", help="Ray cluster address (with --executor ray)")
     p.add_argument("--seed", type=int, default=0, help="run seed (episode seeds derive from it)")
@@ -94,6 +105,7 @@ def main(args: argparse.Namespace) -> int:
         episodes_source=source,
         workers=workers,
         resume=args.resume,
+        retry_errors=args.retry_errors,
         executor=executor,
         address=args.address,
         progress=not args.no_progress,
@@ -102,8 +114,20 @@ def main(args: argparse.Namespace) -> int:
     print(format_table([(run_name(s), s)]))
     t = s.get("timing", {})
     print(
-        f"{res.ran} episodes run, {res.skipped} already done; {s['n_errors']} errors; "
-        f"{t.get('this_run_wall_s', 0):.0f} s with {workers} worker(s). "
+        f"{res.ran} episodes run, {res.skipped} already done; "
+        f"wall time {t.get('this_run_wall_s', 0):.0f} s with {workers} worker(s). "
         f"Records: {res.out_dir}/episodes.jsonl, summary: {res.out_dir}/summary.json"
     )
+    n_errors = int(s.get("n_errors") or 0)
+    if n_errors:
+        print(
+            f"{n_errors} of {len(episodes)} episodes errored (see 'error' in their records); "
+            f"'openfmnav eval ... --out {res.out_dir} --resume' runs them again"
+        )
+        return EXIT_EPISODE_ERRORS
+    print(f"all {len(episodes)} episodes have a result")
     return 0
+
+
+# Exit status when the run finished but some episodes errored (see the module docstring).
+EXIT_EPISODE_ERRORS = 4

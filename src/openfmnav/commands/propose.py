@@ -74,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     from openfmnav.config import load_config
     from openfmnav.foundation import build_roles
     from openfmnav.foundation.errors import FoundationError
+    from openfmnav.redact import terminal_safe
 
     cfg = load_config(args.config) if args.config else load_config()
     propose = cfg.foundation.propose
@@ -102,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
             except ValueError as exc:
                 if args.file is None:
                     raise
-                print(f"openfmnav propose: skipped {text[:40]!r}: {exc}", file=sys.stderr)
+                shown = terminal_safe(text[:40])
+                print(f"openfmnav propose: skipped {shown!r}: {exc}", file=sys.stderr)
                 status = 2
                 continue
             rec = record(text, proposal)
@@ -112,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
                 objs = ", ".join(
                     o.text + (f" ({o.reason})" if o.reason else "") for o in proposal.objects
                 )
-                print(f"{text}\n  objects: {objs or '(none)'}")
+                print(f"{terminal_safe(text)}\n  objects: {terminal_safe(objs) or '(none)'}")
                 if proposal.thought:
                     print(f"  thought: {proposal.thought}")
                 if proposal.fallback:

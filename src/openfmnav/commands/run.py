@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from openfmnav.commands.common import add_agent_arguments, load_cli_config
+from openfmnav.redact import terminal_safe
 
 log = logging.getLogger(__name__)
 
@@ -240,6 +241,42 @@ def final_map(agent: Any, env: Any, record: dict[str, Any], title: str) -> Any:
     return img
 
 
+# What an earlier ``run`` leaves in its directory; a directory holding anything else is refused.
+RUN_OUTPUTS: frozenset[str] = frozenset({"episode.json", "map.png", "episode.mp4", "episode.gif"})
+
+
+def prepare_out_dir(out: Path) -> Path:
+    """Create ``out`` (or reuse an earlier run's directory) and check that it is writable.
+
+    Raises
+    ------
+    FileExistsError
+        ``out`` is a file, or a non-empty directory that is not an earlier run's output.
+    PermissionError
+        ``out`` cannot be created or written to (read-only, a file in its path, ...).
+    """
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"--out {str(out)!r} exists and is not a directory")
+    if out.is_dir():
+        entries = sorted(p.name for p in out.iterdir())
+        if entries and "episode.json" not in entries:
+            shown = ", ".join(entries[:3]) + (", ..." if len(entries) > 3 else "")
+            raise FileExistsError(
+                f"--out {str(out)!r} is not empty and holds no earlier run ({shown}); "
+                "choose another directory"
+            )
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".openfmnav-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise PermissionError(
+            f"--out {str(out)!r} cannot be written ({exc.strerror or type(exc).__name__})"
+        ) from exc
+    return out
+
+
 def main(args: argparse.Namespace) -> int:
     from openfmnav.eval.records import write_json
     from openfmnav.eval.runner import run_episode
@@ -253,8 +290,7 @@ def main(args: argparse.Namespace) -> int:
 
     targets, size = parse_targets(args.targets), check_size(args.size)  # fail before loading
     cfg = load_cli_config(args.config, args.set)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_out_dir(Path(args.out))  # before any work: nothing simulated is lost
     t0 = time.perf_counter()
     env = make_env(cfg)
     agent = make_agent(args.agent, cfg, ablations=args.ablate)
@@ -299,7 +335,7 @@ def main(args: argparse.Namespace) -> int:
     a = record["agent"]
     props = ", ".join(p["text"] for p in a.get("proposals", [])) or "-"
     calls = a.get("calls", {})
-    print(f"instruction : {args.instruction}")
+    print(f"instruction : {terminal_safe(args.instruction)}")
     print(f"episode     : {how}; targets {', '.join(episode.target_categories)}")
     print(f"proposals   : {props}")
     print(

@@ -71,7 +71,8 @@ def categorize(
     if metrics.get("success"):
         return "success"
     steps = int(record.get("steps") or 0)
-    dtg = float(metrics.get("distance_to_goal_m", math.inf))
+    raw = metrics.get("distance_to_goal_m")  # null in a record: no path (was inf)
+    dtg = math.inf if raw is None else float(raw)
     if not math.isfinite(dtg):
         dtg = math.inf
     called_stop = bool(record.get("called_stop"))

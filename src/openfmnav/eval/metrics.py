@@ -190,6 +190,6 @@ def aggregate(records: Sequence[Mapping[str, Any]]) -> dict[str, float]:
     )
     out: dict[str, float] = {"episodes": float(len(records))}
     for k in keys:
-        vals = [float(r[k]) for r in records if k in r and math.isfinite(float(r[k]))]
+        vals = [float(r[k]) for r in records if r.get(k) is not None and math.isfinite(float(r[k]))]
         out[k] = sum(vals) / len(vals) if vals else math.nan
     return out

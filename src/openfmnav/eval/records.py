@@ -2,9 +2,11 @@
 
 Layout of ``DIR``::
 
-    run.json         what was run (agent, ablations, config, episode source, seed); checked on
-                     --resume so a run is never continued with another agent or config
+    run.json         what was run (agent, ablations, config, episode source and a content hash
+                     of every episode, seed); checked on --resume so a run is never continued
+                     with another agent, config or edited episode file
     episodes.jsonl   one JSON object per finished episode, appended, flushed and fsync'ed
+    errors.jsonl     records of errored episodes that a resume took out to run again (history)
     summary.json     aggregate metrics (rewritten at the end of each run)
 
 A killed run loses only the episodes in flight: every finished episode is on disk before the
@@ -16,19 +18,32 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
+from openfmnav.redact import redact
+
 log = logging.getLogger(__name__)
 
 RUN_FILE = "run.json"
 RECORDS_FILE = "episodes.jsonl"
+ERRORS_FILE = "errors.jsonl"
 SUMMARY_FILE = "summary.json"
 
-# Keys of run.json that must match for --resume (the rest is informational).
-IDENTITY_KEYS: tuple[str, ...] = ("agent", "ablations", "config", "episodes", "seed", "builder")
+# Keys of run.json that must match for --resume (the rest is informational). A run.json written
+# before episode hashes existed has no "episode_sha256"; it is then not compared.
+IDENTITY_KEYS: tuple[str, ...] = (
+    "agent",
+    "ablations",
+    "config",
+    "episodes",
+    "episode_sha256",
+    "seed",
+    "builder",
+)
 
 
 class RunDirError(ValueError):
@@ -52,16 +67,49 @@ def _json_default(value: Any) -> Any:
     raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
 
 
+def finite(obj: Any) -> Any:
+    """``obj`` with every non-finite float (NaN, inf) replaced by None, recursively.
+
+    Records are standard JSON: a distance that is infinite (no path) or undefined is ``null``.
+    """
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, Mapping):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite(v) for v in obj]
+    try:
+        import numpy as np
+
+        if isinstance(obj, np.floating):
+            return finite(float(obj))
+        if isinstance(obj, np.ndarray):
+            return finite(obj.tolist())
+    except ImportError:  # pragma: no cover
+        pass
+    return obj
+
+
 def dumps(obj: Any) -> str:
-    """Compact JSON of ``obj`` (numpy scalars and arrays become numbers and lists)."""
-    return json.dumps(obj, default=_json_default, separators=(",", ":"), allow_nan=True)
+    """Compact standard JSON of ``obj``: numpy values become numbers and lists, NaN/inf null,
+    and anything that looks like a secret is redacted (:func:`openfmnav.redact.redact`)."""
+    return json.dumps(
+        redact(finite(obj)), default=_json_default, separators=(",", ":"), allow_nan=False
+    )
 
 
 def write_json(path: Path, obj: Any) -> None:
-    """Write ``obj`` as indented JSON atomically (temp file, fsync, rename)."""
+    """Write ``obj`` as indented standard JSON atomically (temp file, fsync, rename)."""
     tmp = path.with_suffix(path.suffix + ".tmp")
     with open(tmp, "w", encoding="utf-8") as fh:
-        json.dump(obj, fh, default=_json_default, indent=2, sort_keys=True)
+        json.dump(
+            redact(finite(obj)),
+            fh,
+            default=_json_default,
+            indent=2,
+            sort_keys=True,
+            allow_nan=False,
+        )
         fh.write("\n")
         fh.flush()
         os.fsync(fh.fileno())
@@ -121,7 +169,13 @@ class RunDir:
     def summary_file(self) -> Path:
         return self.path / SUMMARY_FILE
 
-    def open(self, identity: Mapping[str, Any], *, resume: bool) -> list[dict[str, Any]]:
+    @property
+    def errors_file(self) -> Path:
+        return self.path / ERRORS_FILE
+
+    def open(
+        self, identity: Mapping[str, Any], *, resume: bool, retry_errors: bool = True
+    ) -> list[dict[str, Any]]:
         """Prepare the directory for writing; return the records already there.
 
         Parameters
@@ -130,6 +184,9 @@ class RunDir:
             What is being run (``run.json``); must be JSON-able.
         resume : bool
             Continue a run in a non-empty directory. Without it a non-empty directory is refused.
+        retry_errors : bool
+            With ``resume``: take the records of errored episodes out of ``episodes.jsonl`` (they
+            are appended to ``errors.jsonl``, nothing is lost) so that those episodes run again.
 
         Raises
         ------
@@ -159,17 +216,42 @@ class RunDir:
             except json.JSONDecodeError as exc:
                 raise RunDirError(f"{self.run_file}: not JSON: {exc.msg}") from exc
             for key in IDENTITY_KEYS:
+                if key == "episode_sha256" and key not in old:
+                    continue
                 if old.get(key) != identity.get(key):
                     raise RunDirError(
                         f"cannot resume in {str(self.path)!r}: it holds another run "
-                        f"({key} was {_short(old.get(key))}, now {_short(identity.get(key))})"
+                        f"({_difference(key, old, identity)})"
                     )
             done = read_records(self.records_file)
             self._drop_torn_tail()
+            if retry_errors:
+                done = self._take_out_errors(done)
         self.path.mkdir(parents=True, exist_ok=True)
         if not self.run_file.exists():
             write_json(self.run_file, identity)
         return done
+
+    def _take_out_errors(self, records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        """Move errored records to ``errors.jsonl`` and rewrite ``episodes.jsonl`` without them."""
+        errored = [r for r in records if r.get("status") != "ok"]
+        if not errored:
+            return records
+        kept = [r for r in records if r.get("status") == "ok"]
+        with open(self.errors_file, "a", encoding="utf-8") as fh:
+            for rec in errored:
+                fh.write(dumps(rec) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        tmp = self.records_file.with_suffix(".jsonl.tmp")
+        with open(tmp, "w", encoding="utf-8") as fh:
+            for rec in kept:
+                fh.write(dumps(rec) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, self.records_file)
+        log.info("resume: %d errored episode(s) will run again", len(errored))
+        return kept
 
     def _drop_torn_tail(self) -> None:
         """Truncate a partial last line so new records start on a fresh line."""
@@ -203,6 +285,37 @@ class RunDir:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _flatten(value: Any, prefix: str = "") -> dict[str, Any]:
+    """``{"sim": {"turn_deg": 30}}`` → ``{"sim.turn_deg": 30}`` (non-mappings are leaves)."""
+    if not isinstance(value, Mapping):
+        return {prefix: value}
+    out: dict[str, Any] = {}
+    for k, v in value.items():
+        out.update(_flatten(v, f"{prefix}.{k}" if prefix else str(k)))
+    return out
+
+
+def _difference(key: str, old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
+    """What differs between two run identities at ``key``, in words a user can act on."""
+    a, b = old.get(key), new.get(key)
+    if key == "config" and isinstance(a, Mapping) and isinstance(b, Mapping):
+        fa, fb = _flatten(a), _flatten(b)
+        keys = sorted(k for k in fa.keys() | fb.keys() if fa.get(k) != fb.get(k))
+        shown = ", ".join(f"{k} was {_short(fa.get(k))}, now {_short(fb.get(k))}" for k in keys[:3])
+        more = f" and {len(keys) - 3} more" if len(keys) > 3 else ""
+        return f"config differs at {shown}{more}"
+    if key == "episode_sha256" and isinstance(a, Mapping) and isinstance(b, Mapping):
+        changed = sorted(i for i in a.keys() & b.keys() if a[i] != b[i])
+        added = sorted(b.keys() - a.keys())
+        removed = sorted(a.keys() - b.keys())
+        parts = []
+        for what, ids in (("edited", changed), ("added", added), ("removed", removed)):
+            if ids:
+                parts.append(f"{what}: {', '.join(ids[:3])}{' ...' if len(ids) > 3 else ''}")
+        return "the episode file's content changed (" + "; ".join(parts) + ")"
+    return f"{key} was {_short(a)}, now {_short(b)}"
 
 
 def _short(value: Any) -> str:

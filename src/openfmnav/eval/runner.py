@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import dataclasses
+import hashlib
 import importlib
+import json
 import logging
 import math
 import multiprocessing as mp
@@ -70,13 +72,20 @@ class RunSpec:
     seed: int = 0
     options: Mapping[str, Any] = field(default_factory=dict)
 
-    def identity(self, episodes: str) -> dict[str, Any]:
-        """The ``run.json`` identity checked by ``--resume``."""
+    def identity(
+        self, episodes: str, episode_sha256: Mapping[str, str] | None = None
+    ) -> dict[str, Any]:
+        """The ``run.json`` identity checked by ``--resume``.
+
+        ``episode_sha256`` maps each episode id to a hash of its content
+        (:func:`episode_hashes`), so an episode file edited under the same path is noticed.
+        """
         return {
             "agent": self.agent,
             "ablations": sorted(self.ablations),
             "config": dict(self.config),
             "episodes": episodes,
+            "episode_sha256": dict(episode_sha256 or {}),
             "seed": self.seed,
             "builder": self.builder,
             "options": dict(self.options),
@@ -104,6 +113,17 @@ def load_builder(path: str) -> Callable[[RunSpec], tuple[Any, Any]]:
 def episode_seed(run_seed: int, episode_id: str) -> int:
     """Seed of one episode: stable across workers, orders and machines."""
     return zlib.crc32(f"{int(run_seed)}:{episode_id}".encode()) & 0x7FFFFFFF
+
+
+def episode_hashes(episodes: Sequence[Any]) -> dict[str, str]:
+    """SHA-256 of each episode's canonical JSON, by episode id (dataclasses or mappings)."""
+    out: dict[str, str] = {}
+    for ep in episodes:
+        is_record = dataclasses.is_dataclass(ep) and not isinstance(ep, type)
+        data = dataclasses.asdict(ep) if is_record else ep
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+        out[episode_id(ep)] = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return out
 
 
 def episode_id(ep: Any) -> str:
@@ -340,6 +360,7 @@ def evaluate(
     episodes_source: str,
     workers: int = 1,
     resume: bool = False,
+    retry_errors: bool = True,
     executor: str = "process",
     address: str | None = None,
     progress: bool = True,
@@ -359,7 +380,11 @@ def evaluate(
         Parallel workers. With the ``process`` executor and ``workers == 1`` the episodes run in
         this process (same code, no spawn); more use a ``spawn`` process pool.
     resume : bool
-        Skip episodes already recorded in ``out_dir`` (refused if it holds another run).
+        Skip episodes already recorded in ``out_dir`` (refused if it holds another run, or the
+        same episode ids with other content).
+    retry_errors : bool
+        With ``resume``, run errored episodes again (their old records move to
+        ``errors.jsonl``); without it an errored episode counts as done.
     executor : {"process", "ray"}
     address : str, optional
         Ray cluster address (``ray`` executor only); default starts or joins a local one.
@@ -389,7 +414,8 @@ def evaluate(
     if dup:
         raise ValueError(f"duplicate episode ids: {sorted(dup)[:5]}")
     run_dir = RunDir(out_dir)
-    done = run_dir.open(spec.identity(episodes_source), resume=resume)
+    identity = spec.identity(episodes_source, episode_hashes(episodes))
+    done = run_dir.open(identity, resume=resume, retry_errors=retry_errors)
     done_ids = {str(r["episode_id"]) for r in done}
     todo = [e for e in episodes if episode_id(e) not in done_ids]
     skipped = len(episodes) - len(todo)

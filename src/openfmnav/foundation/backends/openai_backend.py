@@ -72,6 +72,7 @@ def import_openai() -> Any:
         ) from exc
     return openai
 
+
 class ChatClient:
     """One role's connection settings, retries, cache and usage accounting.
 
