@@ -197,6 +197,17 @@ class Observation:
     semantic: SemanticFrame | None = None
 
     def __post_init__(self) -> None:
+        for name in ("rgb", "depth_m"):
+            value = getattr(self, name)
+            if not isinstance(value, np.ndarray):
+                raise TypeError(
+                    f"Observation.{name} must be a numpy array, got {type(value).__name__}"
+                )
+        if np.issubdtype(self.depth_m.dtype, np.integer):
+            raise TypeError(
+                f"Observation.depth_m must be float metres, got {self.depth_m.dtype} (a "
+                "millimetre depth image? use openfmnav.sensors.depth_from_millimetres)"
+            )
         h, w = self.intrinsics.height_px, self.intrinsics.width_px
         if self.rgb.shape != (h, w, 3):
             raise ValueError(f"rgb must have shape {(h, w, 3)}, got {self.rgb.shape}")
@@ -252,3 +263,5 @@ class StepInfo:
     collision: bool = False
     fallbacks: list[str] = field(default_factory=list)
     extra: dict[str, Any] = field(default_factory=dict)
+    # Sensor faults seen at this step (``openfmnav.sensors``: "depth_dead", "pose_jump").
+    faults: list[str] = field(default_factory=list)

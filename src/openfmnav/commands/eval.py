@@ -63,7 +63,7 @@ def load_episode_list(source: str, limit: int | None) -> list[Any]:
     ValueError
         If the file does not parse, holds no episode, or ``limit`` is below 1.
     """
-    from openfmnav.envs.sim.episodes import load_episodes
+    from openfmnav.envs.sim.episodes import check_against_houses, load_episodes
 
     if limit is not None and limit < 1:
         raise ValueError(f"--limit must be at least 1, got {limit}")
@@ -75,7 +75,12 @@ def load_episode_list(source: str, limit: int | None) -> list[Any]:
         raise ValueError(f"cannot load episodes from {source!r}: {exc}") from exc
     if not episodes:
         raise ValueError(f"no episodes in {source!r}")
-    return episodes[:limit] if limit else episodes
+    episodes = episodes[:limit] if limit else episodes
+    try:  # before any episode runs: a contradiction is refused, not recorded as an error
+        check_against_houses(episodes)
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
+    return episodes
 
 
 def main(args: argparse.Namespace) -> int:

@@ -53,7 +53,7 @@ from pathlib import Path
 from typing import Any
 
 from openfmnav.envs.sim import catalog
-from openfmnav.envs.sim.house import check_seed, check_size
+from openfmnav.envs.sim.house import check_seed, check_size, scene_id_for_seed
 
 EPISODES_FORMAT = "openfmnav-episodes-v1"
 EPISODE_KINDS = ("objectnav", "demand", "attribute")
@@ -138,6 +138,16 @@ class Episode:
             )
         check_seed(self.house_seed)
         check_size(self.house_size)
+        if not self.episode_id.strip():
+            raise ValueError("episode_id: must be a non-empty string")
+        expected = scene_id_for_seed(self.house_seed, self.house_size)
+        if self.scene_id != expected:
+            raise ValueError(
+                f"episode {self.episode_id!r}: scene_id {self.scene_id!r} is not the house of "
+                f"house_seed {self.house_seed} (size {self.house_size!r}): expected {expected!r}"
+            )
+        if not self.instruction.strip():
+            raise ValueError(f"episode {self.episode_id!r}: instruction is empty")
 
     def __hash__(self) -> int:  # ``info`` is a dict: hash the identity fields
         return hash((self.episode_id, self.scene_id, self.house_seed, self.targets))
@@ -182,6 +192,14 @@ class Episode:
             raise ValueError(f"episode record must be an object, got {type(data).__name__}")
         eid = data.get("episode_id", "?")
         try:
+            if not isinstance(data.get("episode_id"), (str, int)) or isinstance(
+                data.get("episode_id"), bool
+            ):
+                raise ValueError(
+                    f"episode_id must be a string, got {data.get('episode_id')!r}"
+                    if "episode_id" in data
+                    else "missing field 'episode_id'"
+                )
             pos = data["start_position"]
             if not isinstance(pos, (list, tuple)) or len(pos) not in (2, 3):
                 raise ValueError(f"start_position must be [x, y, z], got {pos!r}")
@@ -207,7 +225,7 @@ class Episode:
                 start_position=start,
                 start_yaw_rad=yaw,
                 object_category=None if oc is None else str(oc),
-                instruction=str(data.get("instruction") or f"Find a {oc}."),
+                instruction=_instruction(data.get("instruction"), oc),
                 targets=tuple(int(t) for t in targets),
                 target_categories=tuple(str(c) for c in cats),
                 kind=str(data.get("kind", "objectnav")),
@@ -223,6 +241,59 @@ class Episode:
             if not msg.startswith("episode"):
                 msg = f"episode {eid!r}: {msg}"
             raise ValueError(msg) from None
+
+
+def _instruction(text: Any, category: Any) -> str:
+    """The record's instruction, or "Find a CATEGORY." for a bare ObjectNav record."""
+    if text is not None and not isinstance(text, str):
+        raise ValueError(f"instruction must be a string, got {text!r}")
+    if text and text.strip():
+        return text
+    if not category:
+        raise ValueError("instruction is empty and there is no object_category to make one from")
+    return f"Find a {category}."
+
+
+def check_against_houses(episodes: Iterable[Episode]) -> None:
+    """Check each episode against the house it names (each house generated once).
+
+    Raises
+    ------
+    ValueError
+        Naming the episode and the field: a target instance the house lacks,
+        ``target_categories`` other than the targets' categories, an ``object_category`` no
+        target has, or a start outside every room of the house.
+    """
+    from openfmnav.envs.sim.house import generate_house
+
+    houses: dict[tuple[int, str], Any] = {}
+    for ep in episodes:
+        key = (ep.house_seed, ep.house_size)
+        if key not in houses:
+            houses[key] = generate_house(*key)
+        house = houses[key]
+        where = f"episode {ep.episode_id!r}"
+        labels = house.labels
+        missing = [t for t in ep.targets if t not in labels]
+        if missing:
+            raise ValueError(f"{where}: targets {missing} are not objects of {ep.scene_id}")
+        actual = sorted({labels[t].category for t in ep.targets})
+        if sorted(set(ep.target_categories)) != actual:
+            raise ValueError(
+                f"{where}: target_categories {sorted(set(ep.target_categories))} are not the "
+                f"targets' categories {actual}"
+            )
+        if ep.object_category is not None and ep.object_category not in actual:
+            raise ValueError(
+                f"{where}: object_category {ep.object_category!r} is not a target's "
+                f"category ({', '.join(actual)})"
+            )
+        x, y = ep.start_xy
+        if house.room_at(x, y) is None:
+            raise ValueError(
+                f"{where}: start_position ({x:.2f}, {y:.2f}) is outside the house "
+                f"{ep.scene_id} ({house.width_m:.1f} x {house.depth_m:.1f} m)"
+            )
 
 
 def split_path(name: str) -> Path:
