@@ -62,6 +62,7 @@ def register(sub: Any) -> None:
     p.add_argument("--episodes", default="sim-val", help="episode split or file to match")
     p.add_argument("--no-video", action="store_true", help="skip the video")
     p.add_argument("--video", default="episode.mp4", help="video file name (.mp4 or .gif)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar or lines")
     p.set_defaults(func=main)
 
 
@@ -150,18 +151,23 @@ def pick_episode(
 
 
 class _Recorder:
-    """``on_step`` callback: one video frame per step."""
+    """``on_step`` callback: one video frame per step, and progress (bar or plain lines)."""
 
-    def __init__(self, video: Any, agent: Any) -> None:
+    def __init__(self, video: Any, agent: Any, env: Any, progress: Any = None) -> None:
         self.video = video
         self.agent = agent
-        self.box: tuple[int, int, int, int] | None = None
+        self.env = env
+        self.progress = progress
+        self.extent: Any = None
         self.trajectory: list[tuple[float, float, float]] = []
         self.last_reasoning = ""
 
     def __call__(self, t: int, obs: Any, action: Any, info: Any, env_info: Any, agent: Any) -> None:
-        from openfmnav.viz.map import render_map, union_box, view_box
+        from openfmnav.viz.map import render_map, view_box
+        from openfmnav.viz.video import EpisodeVideo, VideoExtent, area_phrase, goal_phrase
 
+        if self.progress is not None:
+            self.progress.step(t + 1)
         p = obs.pose
         self.trajectory.append((p.x_m, p.y_m, p.yaw_rad))
         vssm = getattr(agent, "vssm", None)
@@ -170,15 +176,22 @@ class _Recorder:
         dec = (getattr(info, "extra", {}) or {}).get("decision")
         if dec:
             fr = dec["frontiers"]
-            best = fr[dec["chosen"]] if fr else None
-            parts = [f"{f['description'][18:].rstrip('.') or '?'}={f['score']:.2f}" for f in fr[:5]]
-            self.last_reasoning = (
-                f"step {dec['step']} ({dec['reason']}, {dec['how']}): "
-                + "; ".join(parts)
-                + (f" -> {best['description']}" if best else "")
+            how = {"reasoner": "Reasoner scores", "reused": "scores reused, areas unchanged"}.get(
+                dec["how"], dec["how"]
             )
+            order = [dec["chosen"]] + [i for i in range(len(fr)) if i != dec["chosen"]]
+            parts = [f"{area_phrase(fr[i]['description'])} {fr[i]['score']:.2f}" for i in order]
+            self.last_reasoning = (
+                f"step {dec['step']} ({dec['reason'].replace('_', ' ')}; {how}): "
+                + (f"chose {parts[0]}" if parts else "no frontier")
+                + (f"; others: {'; '.join(parts[1:5])}" if len(parts) > 1 else "")
+            )
+        if self.extent is None:
+            house = getattr(self.env, "house", None)
+            bounds = (0.0, 0.0, house.width_m, house.depth_m) if house is not None else None
+            self.extent = VideoExtent(vssm.grid, bounds)
         pts = [(q[0], q[1]) for q in self.trajectory]
-        self.box = union_box(self.box, view_box(vssm, pts, min_size_m=8.0))
+        box = self.extent.update(view_box(vssm, pts, min_size_m=8.0))
         looking = agent.proposal_labels() if hasattr(agent, "proposal_labels") else []
         img = render_map(
             vssm,
@@ -187,30 +200,62 @@ class _Recorder:
             goal_xy=info.goal_xy,
             goal_text=info.goal_label if info.mode == "object" else None,
             looking_for=looking,
-            box=self.box,
-            max_px=480,
-            legend=False,
-        )
-        goal = (
-            f"object '{info.goal_label}'"
-            if info.mode == "object"
-            else f"frontier: {info.goal_label}"
-            if info.mode == "frontier"
-            else info.mode or "none"
+            box=box,
+            max_px=EpisodeVideo.HEIGHT_PX,
+            legend=True,
+            legend_fixed_height=True,
         )
         d = env_info.get("distance_to_goal_m")
         lines = [
-            f"t={t}  action={action.name}  goal: {goal}"
+            f"step {t}  action {action.name}  {goal_phrase(info.mode, info.goal_label)}"
             + (
-                f"  (true distance to target {d:.1f} m)"
+                f"  (true distance to target {d:.1f} m, not known to the agent)"
                 if d is not None and math.isfinite(d)
                 else ""
             ),
             f"looking for: {', '.join(looking[:6])}"
             + (f"  | fallbacks: {', '.join(info.fallbacks)}" if info.fallbacks else ""),
-            f"reasoner: {self.last_reasoning}" if self.last_reasoning else "reasoner: (not yet)",
+            f"last frontier choice: {self.last_reasoning}"
+            if self.last_reasoning
+            else "last frontier choice: (none yet)",
         ]
         self.video.add(obs.rgb, img, lines)
+
+
+class _Progress:
+    """Steps of the episode: a tqdm bar on a terminal, a plain line every 50 steps otherwise."""
+
+    def __init__(self, total: int | None, *, enabled: bool = True) -> None:
+        import sys
+
+        self.total = total
+        self.enabled = enabled
+        self.tty = sys.stderr.isatty()
+        self.bar: Any = None
+        self.t0 = time.perf_counter()
+        if enabled and self.tty:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="step", desc="episode", leave=False)
+
+    def step(self, n: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is not None:
+            self.bar.update(n - self.bar.n)
+        elif n % 50 == 0:
+            import sys
+
+            of = f"/{self.total}" if self.total else ""
+            print(
+                f"step {n}{of} ({time.perf_counter() - self.t0:.0f} s elapsed)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def final_map(agent: Any, env: Any, record: dict[str, Any], title: str) -> Any:
@@ -240,7 +285,28 @@ def final_map(agent: Any, env: Any, record: dict[str, Any], title: str) -> Any:
     return img
 
 
+def model_calls_line(calls: dict[str, Any], interval: int | None = None) -> str:
+    """The ``model calls`` summary line, in words that add up (see ``docs/episode.md``).
+
+    ``{"reason": 20, "reason_skipped": 31, "reason_schedule": 25, ...}`` reads "Reasoner 20
+    calls for 51 frontier choices (31 reused the last scores: areas unchanged; the paper's
+    schedule, one call per 20 steps, would make 25)".
+    """
+    r, skipped = int(calls.get("reason", 0)), int(calls.get("reason_skipped", 0))
+    sched = int(calls.get("reason_schedule", 0))
+    delta = f"{interval}" if interval else "δ"
+    return (
+        f"Reasoner {r} calls for {r + skipped} frontier choices ({skipped} reused the last "
+        f"scores: areas unchanged; the paper's schedule, one call per {delta} steps, would "
+        f"make {sched}); "
+        f"DiscoverVLM {calls.get('discover', 0)}, PerceptVLM {calls.get('perceive', 0)} "
+        "(one per step)"
+    )
+
+
 def main(args: argparse.Namespace) -> int:
+    import sys
+
     from openfmnav.eval.records import write_json
     from openfmnav.eval.runner import run_episode
     from openfmnav.factory import check_agent, make_agent, make_env
@@ -255,6 +321,9 @@ def main(args: argparse.Namespace) -> int:
     cfg = load_cli_config(args.config, args.set)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    quiet = bool(getattr(args, "no_progress", False))
+    if not quiet:
+        print("loading the simulator and the models ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     env = make_env(cfg)
     agent = make_agent(args.agent, cfg, ablations=args.ablate)
@@ -272,22 +341,31 @@ def main(args: argparse.Namespace) -> int:
     if args.episode:
         episode = _with_instruction(episode, args.instruction)
     args.instruction = episode.instruction
+    t_load = time.perf_counter() - t0
     video = None if args.no_video else EpisodeVideo(out / args.video, fps=8)
-    rec_cb = _Recorder(video, agent)
-    record = run_episode(env, agent, episode, seed=args.seed, on_step=rec_cb)
+    progress = _Progress(getattr(cfg.sim, "max_steps", None), enabled=not quiet)
+    rec_cb = _Recorder(video, agent, env, progress)
+    t1 = time.perf_counter()
+    try:
+        record = run_episode(env, agent, episode, seed=args.seed, on_step=rec_cb)
+    finally:
+        progress.close()
+    t_episode = time.perf_counter() - t1
     record["episode"] = episode.to_dict()
-    record["chosen"] = how
+    record["episode_choice"] = how
     from openfmnav.config import config_to_dict
 
     record["config"] = config_to_dict(cfg)
     write_json(out / "episode.json", record)
     m = record["metrics"]
     ok = "SUCCESS" if m.get("success") else "failure"
+    dist = m.get("distance_to_goal_m", float("nan"))
     title = (
-        f'"{args.instruction}"  {ok} ({record["failure"]}), {record["steps"]} steps, '
-        f"final distance {m.get('distance_to_goal_m', float('nan')):.2f} m"
+        f'"{args.instruction}": {ok} ({record["failure"]}), {record["steps"]} steps, '
+        f"final distance to target {dist:.2f} m"
     )
     written = [out / "episode.json"]
+    t2 = time.perf_counter()
     if getattr(agent, "vssm", None) is not None:
         import imageio.v2 as imageio
 
@@ -295,26 +373,27 @@ def main(args: argparse.Namespace) -> int:
         written.append(out / "map.png")
     if video is not None and video.n_frames:
         written.append(video.close())
+    t_write = time.perf_counter() - t2
     env.close()
     a = record["agent"]
     props = ", ".join(p["text"] for p in a.get("proposals", [])) or "-"
     calls = a.get("calls", {})
+    interval = getattr(getattr(cfg, "agent", None), "reason_interval", None)
     print(f"instruction : {args.instruction}")
     print(f"episode     : {how}; targets {', '.join(episode.target_categories)}")
     print(f"proposals   : {props}")
     print(
         f"result      : {ok} ({record['failure']}) after {record['steps']} steps; "
-        f"distance to goal {m.get('distance_to_goal_m', float('nan')):.2f} m, "
+        f"distance to target {dist:.2f} m, "
         f"SPL {m.get('spl', 0):.3f}, success within 1 m {bool(m.get('success_1m'))}"
     )
     if calls:
-        print(
-            f"model calls : reason {calls.get('reason', 0)} "
-            f"(skipped {calls.get('reason_skipped', 0)}, "
-            f"schedule {calls.get('reason_schedule', 0)}), discover {calls.get('discover', 0)}, "
-            f"perceive {calls.get('perceive', 0)}"
-        )
-    print(f"wrote       : {', '.join(str(p) for p in written)} ({time.perf_counter() - t0:.1f} s)")
+        print(f"model calls : {model_calls_line(calls, interval)}")
+    print(f"wrote       : {', '.join(str(p) for p in written)}")
+    print(
+        f"time        : {t_load:.1f} s loading, {t_episode:.1f} s episode, "
+        f"{t_write:.1f} s writing pictures"
+    )
     log.info("episode record: %s", json.dumps(record["metrics"]))
     return 0
 

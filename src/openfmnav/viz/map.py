@@ -6,18 +6,23 @@ North-up: +y points up on screen (rows are flipped), +x right, as in
 
 * light grey: unexplored; white: explored free space; dark grey: obstacles (depth and
   collisions);
-* one colour per object label, drawn where its score ≥ ``threshold`` (darker = higher score),
-  with the label written at each instance; the labels the agent is looking for are outlined in
-  red in the legend;
+* one colour per object label (:data:`PALETTE`, no two alike and none like a fixed colour),
+  drawn where its score ≥ ``threshold`` (darker = higher score); the labels the agent is looking
+  for are outlined in red in the legend;
 * magenta: frontier cells, with their goal points; a red ring: the current goal;
-* blue line: the trajectory, a green dot at the start and a blue arrow at the agent;
+* blue line: the trajectory, a yellow square at the start and a blue arrow at the agent;
 * green diamonds: extra markers (``run`` marks the true targets, which the agent never sees).
+
+Text is placed by :class:`LabelPlacer`: never over other text or the markers, joined to its
+point by a leader line when moved away, dropped when it fits nowhere (the legend still names
+the colour).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import cv2
@@ -29,20 +34,141 @@ OBSTACLE = (70, 70, 70)
 FRONTIER = (220, 0, 200)
 TRAJECTORY = (30, 90, 230)
 GOAL = (230, 20, 20)
-START = (20, 170, 60)
+START = (255, 200, 0)
 TARGET = (0, 140, 60)
+TEXT = (0, 0, 0)
 
-# Distinct colours for labels (tab20-like, RGB), picked in the order labels appear.
+#: Colours of the legend's fixed entries, in legend order.
+FIXED_COLORS: dict[str, tuple[int, int, int]] = {
+    "unexplored": UNEXPLORED,
+    "free (explored)": FREE,
+    "obstacle": OBSTACLE,
+    "frontier": FRONTIER,
+    "trajectory / agent": TRAJECTORY,
+    "start": START,
+    "current goal": GOAL,
+    "true target (reference)": TARGET,
+}
+
+# Label colours (RGB), picked once by farthest-point sampling in CIELAB from an HSV grid, away
+# from the fixed colours above: every pair here, and every label against every fixed colour, is
+# at least 27 ΔE apart (so a bed is never the goal's red). Labels get them in the order they
+# were first named, so a label keeps its colour through a video. More than 24 labels on one
+# picture repeat colours (an episode names about 15-20).
 PALETTE: tuple[tuple[int, int, int], ...] = (
-    (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
-    (140, 86, 75), (227, 119, 194), (188, 189, 34), (23, 190, 207), (174, 199, 232),
-    (255, 187, 120), (152, 223, 138), (255, 152, 150), (197, 176, 213), (196, 156, 148),
-    (247, 182, 210), (219, 219, 141), (158, 218, 229), (127, 127, 127), (57, 59, 121),
+    (153, 15, 70), (45, 229, 45), (153, 88, 15), (45, 168, 229), (205, 242, 133),
+    (45, 229, 217), (242, 133, 205), (87, 34, 114), (242, 191, 133), (242, 133, 133),
+    (153, 143, 15), (143, 45, 229), (45, 229, 143), (176, 133, 242), (15, 88, 153),
+    (34, 114, 87), (168, 229, 45), (153, 15, 15), (229, 45, 143), (52, 15, 153),
+    (114, 45, 34), (87, 114, 34), (133, 220, 242), (153, 15, 143),
 )  # fmt: skip
+
+FONT = cv2.FONT_HERSHEY_SIMPLEX
 
 
 def label_color(index: int) -> tuple[int, int, int]:
+    """Colour of the ``index``-th label of the map (RGB)."""
     return PALETTE[index % len(PALETTE)]
+
+
+Box = tuple[int, int, int, int]  # (x0, y0, x1, y1) pixels, exclusive of x1, y1
+
+
+@dataclass(frozen=True)
+class PlacedLabel:
+    """A label written on the picture.
+
+    Attributes
+    ----------
+    text : str
+    box : (x0, y0, x1, y1)
+        Pixel box of the text (with its outline), in map-part coordinates (before the title
+        band and legend are added).
+    anchor : (x, y)
+        The pixel it names; a leader line joins it to the box when they are apart.
+    """
+
+    text: str
+    box: Box
+    anchor: tuple[int, int]
+
+
+@dataclass
+class MapDrawing:
+    """:func:`draw_map`'s result: the picture and what was written on it."""
+
+    image: np.ndarray
+    labels: list[PlacedLabel]
+    dropped: list[str]
+    map_offset_px: tuple[int, int] = (0, 0)
+
+
+def boxes_overlap(a: Box, b: Box) -> bool:
+    """True if pixel boxes ``a`` and ``b`` share any pixel."""
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+class LabelPlacer:
+    """Greedy label placement: never text over text, nor over the reserved boxes.
+
+    Each label is tried at eight positions around its anchor, then farther out (joined to the
+    anchor by a leader line); a label that fits nowhere inside the picture is dropped (the
+    legend still names its colour).
+    """
+
+    def __init__(self, width: int, height: int, scale: float, reserved: Sequence[Box] = ()):
+        self.width, self.height, self.scale = width, height, scale
+        self.boxes: list[Box] = list(reserved)
+        self.placed: list[PlacedLabel] = []
+        self.dropped: list[str] = []
+
+    def size(self, text: str) -> tuple[int, int, int]:
+        (w, h), base = cv2.getTextSize(text, FONT, self.scale, 1)
+        return w + 4, h + base + 4, base
+
+    def place(self, text: str, anchor: tuple[int, int], clear_px: int = 4) -> PlacedLabel | None:
+        w, h, _ = self.size(text)
+        ax, ay = anchor
+        for dist in (clear_px, clear_px + 12, clear_px + 26, clear_px + 44):
+            for dx, dy in ((1, -1), (1, 1), (-1, -1), (-1, 1), (0, -1), (0, 1), (1, 0), (-1, 0)):
+                x0 = ax + dist if dx > 0 else ax - dist - w if dx < 0 else ax - w // 2
+                y0 = ay - dist - h if dy < 0 else ay + dist if dy > 0 else ay - h // 2
+                box = (x0, y0, x0 + w, y0 + h)
+                if box[0] < 0 or box[1] < 0 or box[2] > self.width or box[3] > self.height:
+                    continue
+                if any(boxes_overlap(box, b) for b in self.boxes):
+                    continue
+                self.boxes.append(box)
+                lab = PlacedLabel(text, box, (ax, ay))
+                self.placed.append(lab)
+                return lab
+        self.dropped.append(text)
+        return None
+
+    def draw(self, img: np.ndarray, lab: PlacedLabel, color: Any) -> None:
+        x0, y0, x1, y1 = lab.box
+        ax, ay = lab.anchor
+        near_x = min(max(ax, x0), x1 - 1)
+        near_y = min(max(ay, y0), y1 - 1)
+        if math.hypot(near_x - ax, near_y - ay) > 8:  # leader line from the box to the anchor
+            cv2.line(img, (ax, ay), (near_x, near_y), (90, 90, 90), 1, cv2.LINE_AA)
+        _, h, base = self.size(lab.text)
+        _text(img, lab.text, (x0 + 2, y1 - 2 - base), self.scale, color)
+
+
+def fit_text(text: str, width_px: int, scale: float, min_scale: float = 0.38) -> tuple[str, float]:
+    """``text`` at the largest scale in [min_scale, scale] that fits ``width_px``, else cut
+    with "..." at ``min_scale``."""
+    s = scale
+    while s >= min_scale:
+        if cv2.getTextSize(text, FONT, s, 1)[0][0] <= width_px:
+            return text, s
+        s -= 0.04
+    s = min_scale
+    cut = text
+    while cut and cv2.getTextSize(cut + "...", FONT, s, 1)[0][0] > width_px:
+        cut = cut[:-1]
+    return cut.rstrip() + "...", s
 
 
 def view_box(
@@ -111,7 +237,12 @@ def _text(
     cv2.putText(img, text, org, cv2.FONT_HERSHEY_SIMPLEX, scale, color, thickness, cv2.LINE_AA)
 
 
-def render_map(
+def render_map(vssm: Any, **kwargs: Any) -> np.ndarray:
+    """:func:`draw_map`'s picture only (same arguments); (H, W, 3) uint8."""
+    return draw_map(vssm, **kwargs).image
+
+
+def draw_map(
     vssm: Any,
     *,
     trajectory: Sequence[Sequence[float]] = (),
@@ -126,7 +257,8 @@ def render_map(
     title: str | None = None,
     labels_on_map: bool = True,
     markers: Sequence[tuple[float, float, str]] = (),
-) -> np.ndarray:
+    legend_fixed_height: bool = False,
+) -> MapDrawing:
     """An RGB picture of ``vssm`` with the trajectory, frontiers and goal.
 
     Parameters
@@ -156,11 +288,15 @@ def render_map(
     markers : sequence of (x, y, text)
         Extra points (world metres) drawn as green diamonds with their text, e.g. the true
         targets of a simulator episode for reference.
+    legend_fixed_height : bool
+        Keep the legend within the map's height (videos: every frame the same size); rows
+        that do not fit are summarised as "+N more labels".
 
     Returns
     -------
-    np.ndarray
-        (H, W, 3) uint8.
+    MapDrawing
+        ``image`` (H, W, 3) uint8; ``labels`` the texts written with their pixel boxes (no two
+        intersect); ``dropped`` the texts that fit nowhere.
     """
     grid = vssm.grid
     pts = [(float(p[0]), float(p[1])) for p in trajectory]
@@ -199,101 +335,168 @@ def render_map(
         img[rr[ok], cc[ok]] = FRONTIER
     img = img[::-1]  # north up
 
-    scale = max(1, int(max_px // max(h, w)))
-    if scale > 1:
-        img = cv2.resize(img, (w * scale, h * scale), interpolation=cv2.INTER_NEAREST)
+    # Pixels per cell (not only whole numbers: a video's map fills its height); radii and
+    # line widths use the rounded value.
+    px_per_cell = max(1.0, max_px / max(h, w))
+    scale = max(1, int(round(px_per_cell)))
+    if px_per_cell > 1:
+        size = (int(round(w * px_per_cell)), int(round(h * px_per_cell)))
+        img = cv2.resize(img, size, interpolation=cv2.INTER_NEAREST)
     img = np.ascontiguousarray(img)
     H = img.shape[0]
 
     def to_px(x: float, y: float) -> tuple[int, int]:
         c = (x - grid.x0_m) / grid.cell_m - c0
         r = (y - grid.y0_m) / grid.cell_m - r0
-        return int(round(c * scale)), int(round(H - r * scale))
+        return int(round(c * px_per_cell)), int(round(H - r * px_per_cell))
 
-    fs = max(0.35, min(0.6, scale * 0.18))
+    fs = max(0.38, min(0.5, scale * 0.16))
+    W = img.shape[1]
+    # Reserve the scale bar and the markers so that no label covers them.
+    bar = int(round(1.0 / grid.cell_m * px_per_cell))
+    reserved: list[Box] = [(0, H - 30, 16 + max(bar, 30), H)]
+    poly = (
+        np.array([to_px(p[0], p[1]) for p in trajectory], np.int32)
+        if trajectory
+        else np.zeros((0, 2), np.int32)
+    )
+    rad = max(4, scale + 2)
+    for q in poly[[0, -1]] if len(poly) else ():
+        reserved.append((int(q[0]) - rad, int(q[1]) - rad, int(q[0]) + rad, int(q[1]) + rad))
+    g_px = to_px(float(goal_xy[0]), float(goal_xy[1])) if goal_xy is not None else None
+    if g_px is not None:
+        gr = max(7, 3 * scale) + 2
+        reserved.append((g_px[0] - gr, g_px[1] - gr, g_px[0] + gr, g_px[1] + gr))
+    placer = LabelPlacer(W, H, fs, reserved)
+
     for f in frontiers:
         goal = getattr(f, "goal_xy", None)
         if goal is not None:
             px = to_px(float(goal[0]), float(goal[1]))
             cv2.circle(img, px, max(2, scale), FRONTIER, -1, cv2.LINE_AA)
-    if labels_on_map:
-        for _i, label in present:
-            for inst in list(vssm.instances(label, threshold))[:4]:
-                px = to_px(*inst.center_xy)
-                _text(img, label, (px[0] + 3, px[1] - 3), fs, (0, 0, 0))
-    if len(pts) and trajectory:
-        poly = np.array([to_px(p[0], p[1]) for p in trajectory], np.int32)
+    if len(poly):
         cv2.polylines(img, [poly], False, TRAJECTORY, max(1, scale // 2), cv2.LINE_AA)
-        cv2.circle(img, tuple(poly[0]), max(3, scale + 1), START, -1, cv2.LINE_AA)
+        s0 = tuple(int(v) for v in poly[0])
+        r = max(4, scale + 1)
+        cv2.rectangle(img, (s0[0] - r, s0[1] - r), (s0[0] + r, s0[1] + r), START, -1)
+        cv2.rectangle(img, (s0[0] - r, s0[1] - r), (s0[0] + r, s0[1] + r), TEXT, 1)
         last = trajectory[-1]
-        tip = poly[-1]
+        tip = tuple(int(v) for v in poly[-1])
         if len(last) > 2:
             yaw = float(last[2])
             L = max(8, 3 * scale)
             end = (int(tip[0] + L * math.cos(yaw)), int(tip[1] - L * math.sin(yaw)))
-            cv2.arrowedLine(
-                img, tuple(int(v) for v in tip), end, TRAJECTORY, 2, cv2.LINE_AA, tipLength=0.45
-            )
-        cv2.circle(img, tuple(int(v) for v in tip), max(3, scale), TRAJECTORY, -1, cv2.LINE_AA)
-    if goal_xy is not None:
-        g = to_px(float(goal_xy[0]), float(goal_xy[1]))
-        cv2.circle(img, g, max(7, 3 * scale), GOAL, 2, cv2.LINE_AA)
-        cv2.drawMarker(img, g, GOAL, cv2.MARKER_CROSS, max(8, 3 * scale), 2)
-        if goal_text:
-            _text(img, f"goal: {goal_text}"[:40], (g[0] + 10, g[1] + 14), fs, GOAL)
+            cv2.arrowedLine(img, tip, end, TRAJECTORY, 2, cv2.LINE_AA, tipLength=0.45)
+        cv2.circle(img, tip, max(3, scale), TRAJECTORY, -1, cv2.LINE_AA)
+    if g_px is not None:
+        cv2.circle(img, g_px, max(7, 3 * scale), GOAL, 2, cv2.LINE_AA)
+        cv2.drawMarker(img, g_px, GOAL, cv2.MARKER_CROSS, max(8, 3 * scale), 2)
+    marker_px = []
     for mx, my, mtext in markers:
         m = to_px(float(mx), float(my))
+        marker_px.append((m, mtext))
         cv2.drawMarker(img, m, TARGET, cv2.MARKER_DIAMOND, max(10, 3 * scale), 2, cv2.LINE_AA)
+    # Text last, most important first: the goal, the reference targets, then object labels.
+    if g_px is not None and goal_text:
+        lab = placer.place(f"goal: {goal_text}"[:40], g_px, clear_px=max(7, 3 * scale) + 3)
+        if lab:
+            placer.draw(img, lab, GOAL)
+    for m, mtext in marker_px:
         if mtext:
-            _text(img, mtext[:30], (m[0] + 8, m[1] + 16), fs, TARGET)
-    # Scale bar: 1 m.
-    bar = int(round(1.0 / grid.cell_m * scale))
-    y = img.shape[0] - 10
+            lab = placer.place(mtext[:30], m, clear_px=max(5, 2 * scale))
+            if lab:
+                placer.draw(img, lab, TARGET)
+    if labels_on_map:
+        written: list[tuple[str, tuple[int, int]]] = []
+        for _i, label in present:
+            insts = sorted(
+                vssm.instances(label, threshold), key=lambda q: -float(getattr(q, "score", 0))
+            )[:4]
+            for inst in insts:
+                px = to_px(*inst.center_xy)
+                # One label per cluster of a category: "sink" twice side by side reads as
+                # "sinksink".
+                if any(t == label and math.dist(px, q) < 60 for t, q in written):
+                    continue
+                lab = placer.place(label, px)
+                if lab:
+                    placer.draw(img, lab, TEXT)
+                    written.append((label, px))
+    y = H - 10
     cv2.line(img, (10, y), (10 + bar, y), (0, 0, 0), 2)
     _text(img, "1 m", (12, y - 5), 0.4, (0, 0, 0))
 
-    if title:
-        band = np.full((26, img.shape[1], 3), 255, np.uint8)
-        _text(band, title[:110], (6, 18), 0.5, (0, 0, 0), outline=False)
-        img = np.concatenate([band, img], axis=0)
     if legend:
-        leg = _legend(present, looking_for, img.shape[0])
+        leg = _legend(present, looking_for, img.shape[0], fixed_height=legend_fixed_height)
         img = np.concatenate([pad_to(img, leg.shape[0]), leg], axis=1)
-    return img
+    top = 0
+    if title:
+        band = _title_band(title, img.shape[1])
+        top = band.shape[0]
+        img = np.concatenate([band, img], axis=0)
+    return MapDrawing(img, placer.placed, placer.dropped, (0, top))
+
+
+def _title_band(title: str, width: int) -> np.ndarray:
+    """White band with ``title`` on one line, or two (the second cut with "..."), fitting
+    ``width`` pixels."""
+    usable = width - 12
+    text, scale = fit_text(title, usable, 0.55, min_scale=0.45)
+    lines = [text]
+    if text.endswith("...") and text != title:
+        words = title.split()
+        first = ""
+        for i, wd in enumerate(words):
+            trial = (first + " " + wd).strip()
+            if cv2.getTextSize(trial, FONT, 0.45, 1)[0][0] > usable:
+                lines = [first, fit_text(" ".join(words[i:]), usable, 0.45, 0.45)[0]]
+                break
+            first = trial
+        scale = 0.45
+    band = np.full((8 + 20 * len(lines), width, 3), 255, np.uint8)
+    for i, line in enumerate(lines):
+        _text(band, line, (6, 19 + 20 * i), scale, (0, 0, 0), outline=False)
+    return band
 
 
 def _legend(
-    present: Sequence[tuple[int, str]], looking_for: Sequence[str], height: int
+    present: Sequence[tuple[int, str]],
+    looking_for: Sequence[str],
+    height: int,
+    *,
+    fixed_height: bool = False,
 ) -> np.ndarray:
-    rows = [
-        ("unexplored", UNEXPLORED, False),
-        ("free (explored)", FREE, False),
-        ("obstacle", OBSTACLE, False),
-        ("frontier", FRONTIER, False),
-        ("trajectory", TRAJECTORY, False),
-        ("goal", GOAL, False),
-        ("true target (marker)", TARGET, False),
-    ]
     want = {" ".join(s.lower().split()) for s in looking_for}
-    rows += [(label, label_color(i), label in want) for i, label in present]
-    width = 190
-    per = 20
-    height = max(height, 12 + per * len(rows))
+    rows: list[tuple[str, tuple[int, int, int], str]] = [
+        (name, color, "fixed") for name, color in FIXED_COLORS.items()
+    ]
+    rows += [(label, label_color(i), "want" if label in want else "") for i, label in present]
+    width = 200
+    per = 19
+    if fixed_height:
+        fit = max(1, (height - 12) // per)
+        if len(rows) > fit:
+            more = len(rows) - fit + 1
+            rows = rows[: fit - 1] + [(f"+{more} more labels", (255, 255, 255), "more")]
+    else:
+        height = max(height, 12 + per * len(rows) + 16)
     out = np.full((height, width, 3), 255, np.uint8)
-    for j, (name, color, star) in enumerate(rows):
-        y = 10 + j * per
-        cv2.rectangle(out, (8, y), (24, y + 14), color, -1)
-        cv2.rectangle(
-            out, (8, y), (24, y + 14), GOAL if star else (120, 120, 120), 2 if star else 1
-        )
-        _text(
-            out,
-            (name + (" *" if star else ""))[:24],
-            (30, y + 12),
-            0.42,
-            (160, 0, 0) if star else (0, 0, 0),
-            outline=False,
-        )
+    for j, (name, color, kind) in enumerate(rows):
+        y = 8 + j * per
+        if kind != "more":
+            cv2.rectangle(out, (8, y), (24, y + 14), color, -1)
+            star = kind == "want"
+            cv2.rectangle(
+                out, (8, y), (24, y + 14), GOAL if star else (120, 120, 120), 2 if star else 1
+            )
+        else:
+            star = False
+        text, s = fit_text(name + (" *" if star else ""), width - 34, 0.42)
+        _text(out, text, (30, y + 12), s, (160, 0, 0) if star else (0, 0, 0), outline=False)
+    if any(k == "want" for _, _, k in rows) and (
+        not fixed_height or 8 + per * len(rows) + 14 <= height
+    ):
+        _text(out, "* looked for", (8, 8 + per * len(rows) + 10), 0.38, (160, 0, 0), outline=False)
     return out
 
 

@@ -27,16 +27,85 @@ def _fit(img: np.ndarray, height: int) -> np.ndarray:
     return cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
 
 
+AREA_PREFIX = "This area contains "
+
+
+def area_phrase(description: str) -> str:
+    """A frontier description as a reader wants it.
+
+    >>> area_phrase("This area contains bed and lamp.")
+    'area with bed and lamp'
+    >>> area_phrase("This area contains nothing.")
+    'area: no objects seen yet'
+    """
+    d = description.strip()
+    if d.startswith(AREA_PREFIX):
+        body = d[len(AREA_PREFIX) :].rstrip(".")
+        return "area: no objects seen yet" if body in ("", "nothing") else f"area with {body}"
+    return d
+
+
+def goal_phrase(mode: str | None, label: str | None) -> str:
+    """What the agent is doing, e.g. ``going to 'bed'``, ``exploring (area with sink)``.
+
+    >>> goal_phrase("frontier", "This area contains nothing.")
+    'exploring (area: no objects seen yet)'
+    >>> goal_phrase("object", "bed")
+    "going to 'bed'"
+    """
+    if mode == "object":
+        return f"going to '{label}'"
+    if mode == "frontier":
+        return f"exploring ({area_phrase(label or '')})"
+    if mode in (None, "", "none"):
+        return "no goal yet (looking around)"
+    return f"{mode}" + (f" ({label})" if label else "")
+
+
+def wrap_lines(
+    lines: Sequence[str], width_px: int, max_rows: int, scale: float = 0.45
+) -> list[str]:
+    """Wrap ``lines`` to ``width_px`` pixels (Hershey simplex at ``scale``) in at most
+    ``max_rows`` rows; text that is cut ends in "..." (never mid-word without a mark)."""
+    char_px = max(
+        1,
+        cv2.getTextSize("abcdefghijklmnopqrstuvwxyz", cv2.FONT_HERSHEY_SIMPLEX, scale, 1)[0][0]
+        / 26,
+    )
+    width_chars = max(10, int(width_px / char_px))
+    rows: list[str] = []
+    cut = False
+    for line in lines:
+        wrapped = textwrap.wrap(str(line), width_chars) or [""]
+        for w in wrapped:
+            if len(rows) == max_rows:
+                cut = True
+                break
+            rows.append(w)
+        if cut:
+            break
+    if cut and rows:
+        last = rows[-1]
+        if len(last) + 3 > width_chars:
+            last = last[: width_chars - 3].rsplit(" ", 1)[0]
+        rows[-1] = last.rstrip(" ,;:") + "..."
+    return rows
+
+
 def compose_frame(
     rgb: np.ndarray,
     map_img: np.ndarray,
     lines: Sequence[str],
     *,
     height: int = 360,
-    text_rows: int = 4,
-    width_chars: int = 110,
+    text_rows: int = 5,
+    map_width: int | None = None,
 ) -> np.ndarray:
     """One video frame: ``rgb`` and ``map_img`` side by side at ``height``, text below.
+
+    Text is wrapped to the frame's width; if it needs more than ``text_rows`` rows the last
+    row ends in "...". With ``map_width`` the map is letterboxed into ``height`` × ``map_width``
+    pixels (its aspect kept), so every frame of a video has the same size.
 
     Returns
     -------
@@ -45,11 +114,17 @@ def compose_frame(
     """
     left = _fit(np.asarray(rgb, np.uint8), height)
     right = _fit(np.asarray(map_img, np.uint8), height)
+    if map_width is not None and right.shape[1] != map_width:
+        if right.shape[1] > map_width:
+            h2 = max(1, int(round(height * map_width / right.shape[1])))
+            right = cv2.resize(right, (map_width, h2), interpolation=cv2.INTER_AREA)
+        canvas = np.full((height, map_width, 3), 255, np.uint8)
+        y0 = (height - right.shape[0]) // 2
+        x0 = (map_width - right.shape[1]) // 2
+        canvas[y0 : y0 + right.shape[0], x0 : x0 + right.shape[1]] = right
+        right = canvas
     top = np.concatenate([left, np.full((height, 6, 3), 255, np.uint8), right], axis=1)
-    wrapped: list[str] = []
-    for line in lines:
-        wrapped += textwrap.wrap(str(line), width_chars) or [""]
-    wrapped = wrapped[:text_rows]
+    wrapped = wrap_lines(lines, top.shape[1] - 12, text_rows)
     band = np.full((18 * text_rows + 8, top.shape[1], 3), 255, np.uint8)
     for i, line in enumerate(wrapped):
         cv2.putText(
@@ -61,6 +136,57 @@ def compose_frame(
     out = np.full((H, W, 3), 255, np.uint8)
     out[: frame.shape[0], : frame.shape[1]] = frame
     return out
+
+
+class VideoExtent:
+    """The map cells a video shows: fixed, so the map does not rescale from frame to frame.
+
+    Given the house's bounds (world metres) the extent is those bounds (padded) from the first
+    frame. Without them it starts at ``min_size_m`` round the first box and grows in steps of
+    ``step_m`` only when the explored area leaves it (a handful of jumps per episode, not one
+    per frame).
+    """
+
+    def __init__(
+        self,
+        grid: Any,
+        bounds_xy: tuple[float, float, float, float] | None = None,
+        *,
+        margin_m: float = 0.5,
+        step_m: float = 4.0,
+    ) -> None:
+        self.grid = grid
+        self.step = max(1, int(round(step_m / grid.cell_m)))
+        self.box: tuple[int, int, int, int] | None = None
+        self.fixed = bounds_xy is not None
+        if bounds_xy is not None:
+            x0, y0, x1, y1 = bounds_xy
+            ra, ca = grid.point_to_cell(x0 - margin_m, y0 - margin_m)
+            rb, cb = grid.point_to_cell(x1 + margin_m, y1 + margin_m)
+            self.box = self._clip((min(ra, rb), max(ra, rb) + 1, min(ca, cb), max(ca, cb) + 1))
+
+    def _clip(self, b: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+        return (max(0, b[0]), min(self.grid.rows, b[1]), max(0, b[2]), min(self.grid.cols, b[3]))
+
+    def update(self, want: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+        """The box to draw given the box ``want`` the picture needs now (cells)."""
+        if self.fixed and self.box is not None:
+            return self.box
+        if self.box is None:
+            self.box = self._clip(want)
+            return self.box
+        r0, r1, c0, c1 = self.box
+        s = self.step
+        if want[0] < r0:
+            r0 -= s * -(-(r0 - want[0]) // s)
+        if want[1] > r1:
+            r1 += s * -(-(want[1] - r1) // s)
+        if want[2] < c0:
+            c0 -= s * -(-(c0 - want[2]) // s)
+        if want[3] > c1:
+            c1 += s * -(-(want[3] - c1) // s)
+        self.box = self._clip((r0, r1, c0, c1))
+        return self.box
 
 
 class EpisodeVideo:
@@ -78,6 +204,9 @@ class EpisodeVideo:
         Frames per second.
     """
 
+    #: Height of the RGB view and of the map in a frame, pixels.
+    HEIGHT_PX = 480
+
     def __init__(self, path: str | Path, *, fps: float = 8.0) -> None:
         self.path = Path(path)
         self.fps = float(fps)
@@ -86,6 +215,7 @@ class EpisodeVideo:
         self._writer: Any = None
         self._gif: list[Any] | None = None
         self.first_frame: np.ndarray | None = None
+        self._map_width: int | None = None
 
     def _open(self) -> None:
         import imageio.v2 as imageio
@@ -110,7 +240,11 @@ class EpisodeVideo:
 
     def add(self, rgb: np.ndarray, map_img: np.ndarray, lines: Sequence[str] = ()) -> None:
         """Add one frame: ``rgb`` beside ``map_img``, ``lines`` of text below."""
-        frame = compose_frame(rgb, map_img, lines)
+        if self._map_width is None:
+            h, w = map_img.shape[:2]
+            # Room for the map to grow a little wider than it starts.
+            self._map_width = int(round(w * self.HEIGHT_PX / h * 1.25))
+        frame = compose_frame(rgb, map_img, lines, map_width=self._map_width, height=self.HEIGHT_PX)
         if self._shape is None:
             self._shape = frame.shape
             self.first_frame = frame
