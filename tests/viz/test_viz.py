@@ -121,3 +121,135 @@ def test_compose_frame_sizes_are_multiples_of_16():
     assert f.shape[0] % 16 == 0 and f.shape[1] % 16 == 0
     with pytest.raises(ValueError, match="no frames"):
         EpisodeVideo("/tmp/none.mp4").close()
+
+
+class CrowdedMap:
+    """6 m x 6 m at 5 cm, all explored, 18 labels with 2 instances each packed in 2 m x 2 m."""
+
+    def __init__(self):
+        self.grid = Grid.centered((0.0, 0.0), 6.0, 0.05)
+        shape = self.grid.shape
+        self.explored = np.ones(shape, bool)
+        self.occupied = np.zeros(shape, bool)
+        self.explored_box = (0, shape[0], 0, shape[1])
+        rng = np.random.default_rng(0)
+        self.labels = [f"object{i}" for i in range(18)]
+        self._inst = {}
+        self._ch = {}
+        for lab in self.labels:
+            ch = np.zeros(shape, np.float32)
+            insts = []
+            for _ in range(2):
+                x, y = (float(v) for v in rng.uniform(-1.0, 1.0, 2))
+                r, c = self.grid.point_to_cell(x, y)
+                ch[r - 2 : r + 3, c - 2 : c + 3] = 0.9
+                insts.append(Inst(lab, 0.9, np.zeros((0, 2)), (x, y)))
+            self._inst[lab] = insts
+            self._ch[lab] = ch
+
+    def channel(self, label):
+        return self._ch[label]
+
+    def instances(self, label, threshold):
+        return self._inst[label]
+
+
+def test_crowded_map_labels_never_overlap_and_stay_inside():
+    from openfmnav.viz.map import boxes_overlap, draw_map
+
+    m = CrowdedMap()
+    d = draw_map(
+        m,
+        trajectory=[(-2.0, -2.0, 0.0), (0.0, 0.0, 1.0)],
+        goal_xy=(0.2, 0.1),
+        goal_text="object3",
+        markers=[(0.3, 0.3, "target")],
+        looking_for=["object3"],
+        title="x" * 300,
+        max_px=480,
+    )
+    boxes = [lab.box for lab in d.labels]
+    assert len(boxes) >= 10  # most labels written ...
+    assert d.dropped  # ... and, this crowded, some dropped rather than piled up
+    for i, a in enumerate(boxes):
+        assert 0 <= a[0] < a[2] <= 480 and 0 <= a[1] < a[3] <= 480
+        for b in boxes[i + 1 :]:
+            assert not boxes_overlap(a, b), (d.labels[i], b)
+    assert any(lab.text == "goal: object3" for lab in d.labels)
+    assert any(lab.text == "target" for lab in d.labels)
+
+
+def test_boxes_overlap():
+    from openfmnav.viz.map import boxes_overlap
+
+    assert boxes_overlap((0, 0, 10, 10), (9, 9, 20, 20))
+    assert not boxes_overlap((0, 0, 10, 10), (10, 0, 20, 10))  # touching edges share no pixel
+
+
+def test_legend_colours_are_all_different():
+    from skimage.color import rgb2lab
+
+    from openfmnav.viz.map import FIXED_COLORS, PALETTE
+
+    colours = list(FIXED_COLORS.values()) + list(PALETTE)
+    assert len(set(colours)) == len(colours)
+    lab = rgb2lab(np.array([colours], float) / 255)[0]
+    d = np.linalg.norm(lab[:, None] - lab[None], axis=2)  # CIE76 ΔE
+    np.fill_diagonal(d, np.inf)
+    k = len(FIXED_COLORS)
+    assert d[k:].min() > 25  # every label colour far from every other legend colour
+    assert d[:k, :k].min() > 8  # unexplored grey vs free white is the closest fixed pair
+
+
+def test_long_title_fits_in_two_lines():
+    from openfmnav.viz.map import FONT, _title_band
+
+    band = _title_band("word " * 80, 500)
+    assert band.shape[0] == 48  # two lines
+    import cv2
+
+    assert cv2.getTextSize("final distance 0.00 m", FONT, 0.45, 1)[0][0] < 500
+
+
+def test_wrap_lines_marks_cut_text_with_an_ellipsis():
+    from openfmnav.viz.video import wrap_lines
+
+    rows = wrap_lines(["a " * 400], 300, 3)
+    assert len(rows) == 3 and rows[-1].endswith("...")
+    assert wrap_lines(["short"], 300, 3) == ["short"]
+
+
+def test_goal_phrase_reads_as_exploring():
+    from openfmnav.viz.video import goal_phrase
+
+    assert goal_phrase("frontier", "This area contains nothing.") == (
+        "exploring (area: no objects seen yet)"
+    )
+    assert goal_phrase("frontier", "This area contains bed and lamp.") == (
+        "exploring (area with bed and lamp)"
+    )
+    assert goal_phrase("object", "bed") == "going to 'bed'"
+
+
+def test_video_extent_is_fixed_by_bounds_and_grows_in_steps_without():
+    from openfmnav.viz.video import VideoExtent
+
+    g = Grid.centered((0.0, 0.0), 20.0, 0.05)
+    fixed = VideoExtent(g, (-3.0, -2.0, 3.0, 2.0))
+    b = fixed.update((10, 20, 10, 20))
+    assert fixed.update((0, 400, 0, 400)) == b
+    grow = VideoExtent(g, None, step_m=4.0)
+    b0 = grow.update((100, 200, 100, 200))
+    assert grow.update((110, 190, 110, 190)) == b0  # inside: unchanged
+    b1 = grow.update((100, 201, 100, 200))
+    assert b1[1] == 200 + 80  # one 4 m step (80 cells), not one cell
+
+
+def test_video_frames_keep_their_size_when_the_map_changes(tmp_path):
+    v = EpisodeVideo(tmp_path / "ep.gif", fps=4)
+    rgb = np.zeros((120, 160, 3), np.uint8)
+    v.add(rgb, np.zeros((100, 100, 3), np.uint8))
+    v.add(rgb, np.zeros((100, 120, 3), np.uint8))
+    v.add(rgb, np.zeros((100, 300, 3), np.uint8))
+    frames = v._gif
+    assert frames is not None and len({f.shape for f in frames}) == 1
