@@ -1,4 +1,4 @@
-"""The ``openfmnav`` command line: ``scene | run | eval | compare | propose | bench``.
+"""The ``openfmnav`` command line: ``scene | run | eval | compare | report | propose | bench``.
 
 Each command lives in ``openfmnav.commands.<name>`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
@@ -10,18 +10,35 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import os
 import sys
 from collections.abc import Sequence
 
 from openfmnav import __version__
 
-COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "propose", "bench")
+COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "report", "propose", "bench")
+
+
+class PlainHelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help in plain text: the reStructuredText marks of the docstrings the descriptions come
+    from (````code````, ``::``) are dropped; line breaks of the description are kept."""
+
+    @staticmethod
+    def plain(text: str) -> str:
+        return text.replace("``", "").replace("::\n", ":\n")
+
+    def _format_text(self, text: str) -> str:
+        return super()._format_text(self.plain(text))
+
+    def _expand_help(self, action: argparse.Action) -> str:
+        return self.plain(super()._expand_help(action))
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="openfmnav",
         description="Open-set zero-shot object navigation with foundation models (OpenFMNav).",
+        formatter_class=PlainHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"openfmnav {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
@@ -34,6 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
                 raise
             continue
         module.register(sub)
+    for p in sub.choices.values():
+        p.formatter_class = PlainHelpFormatter
     return parser
 
 
@@ -46,7 +65,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return code
+    except BrokenPipeError:
+        # `openfmnav compare --json | head`: the reader has gone; stop quietly. Point stdout
+        # at devnull so that the interpreter's own final flush does not raise again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return 0
     except (ValueError, FileNotFoundError, FileExistsError) as exc:
         # Bad input: say what was wrong, no traceback.
         print(f"openfmnav {args.command}: error: {exc}", file=sys.stderr)

@@ -70,11 +70,15 @@ def test_compare_prints_one_table_of_several_runs(tmp_path, capsys):
         )
     code, out, _ = run_cli(["compare", str(tmp_path / "a"), str(tmp_path / "b")], capsys)
     assert code == 0
+    # Two tables (changed on purpose: per-kind and failure columns moved to a second table
+    # with readable headers): overall metrics, then per kind and failures.
     lines = out.strip().splitlines()
-    assert len(lines) == 4 and "SR %" in lines[0]
+    assert len(lines) == 10 and "SR % [95% CI]" in lines[0]
     assert lines[2].startswith("toy (a)") and lines[3].startswith("toy (b)")
     # toy6: episodes 0 and 3 fail -> 66.7 %; toy3: episode 0 fails -> 66.7 %
     assert "66.7" in lines[2] and "66.7" in lines[3]
+    assert "±" not in out and "stopped too far" in lines[6]
+    assert lines[8].startswith("toy (a)") and lines[9].startswith("toy (b)")
     code, _, err = run_cli(["compare", str(tmp_path / "missing")], capsys)
     assert code == 2 and "no such run directory" in err
 

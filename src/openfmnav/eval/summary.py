@@ -183,23 +183,26 @@ def _model_usage(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 
 def _fmt_rate(stat: Mapping[str, Any]) -> str:
+    """``"66.7 [30.0, 90.3]"``: a rate in percent with its interval in the same notation as
+    every other interval of the table."""
     m = stat.get("mean")
     lo, hi = stat.get("ci95", [None, None])
     if m is None:
         return "-"
     if lo is None or hi is None:
         return f"{100 * m:.1f}"
-    return f"{100 * m:.1f} [{100 * lo:.0f},{100 * hi:.0f}]"
+    return f"{100 * m:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
 
 
 def _fmt_mean(stat: Mapping[str, Any], digits: int = 3) -> str:
+    """``"0.412 [0.301, 0.523]"``: a mean with its (possibly asymmetric, clipped) interval."""
     m = stat.get("mean")
     lo, hi = stat.get("ci95", [None, None])
     if m is None:
         return "-"
     if lo is None or hi is None or lo == hi:
         return f"{m:.{digits}f}"
-    return f"{m:.{digits}f}±{(hi - lo) / 2:.{digits}f}"
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
 def run_name(summary: Mapping[str, Any]) -> str:
@@ -212,8 +215,44 @@ def run_name(summary: Mapping[str, Any]) -> str:
     return name
 
 
+#: Episode kinds in table order, with their column names.
+KIND_NAMES: dict[str, str] = {
+    "objectnav": "ObjectNav",
+    "demand": "demand",
+    "attribute": "attribute",
+}
+
+#: Failure categories with the words the table uses.
+FAILURE_NAMES: dict[str, str] = {
+    "collision": "collision",
+    "exploration": "exploration",
+    "detection": "detection",
+    "stop_too_far": "stopped too far",
+    "error": "error",
+}
+
+
+def _grid(lines: list[list[str]]) -> list[str]:
+    widths = [max(len(row[i]) for row in lines) for i in range(len(lines[0]))]
+    out = []
+    for j, row in enumerate(lines):
+        out.append(
+            "  ".join(
+                c.ljust(w) if i == 0 else c.rjust(w)
+                for i, (c, w) in enumerate(zip(row, widths, strict=True))
+            ).rstrip()
+        )
+        if j == 0:
+            out.append("  ".join("-" * w for w in widths))
+    return out
+
+
 def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
-    """One text table of several runs: the paper's Table 1/2 shape plus CIs and usage.
+    """Text tables of several runs: the paper's Table 1/2 shape with 95% intervals, then
+    success and SPL per episode kind and the failure categories.
+
+    Every interval is written ``mean [low, high]`` (Wilson for rates, Student-t for means,
+    clipped to the metric's range, so not always symmetric).
 
     Parameters
     ----------
@@ -221,20 +260,18 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     """
     header = [
         "run",
-        "n",
+        "episodes",
         "SR % [95% CI]",
-        "SR@1m %",
-        "SPL",
+        "SR within 1 m %",
+        "SPL [95% CI]",
         "SoftSPL",
-        "DTG m",
-        "LLM calls/ep",
-        "reason/sched",
-        "failures (coll/expl/det/far/err)",
+        "distance to target m [95% CI]",
+        "LLM calls / episode",
+        "Reasoner calls / schedule",
     ]
     lines = [header]
     for name, s in rows:
         m = s.get("metrics") or {}
-        f = s.get("failures") or {}
         models = s.get("models") or {}
         ratio = models.get("reason_calls_vs_schedule")
         lines.append(
@@ -248,21 +285,30 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
                 _fmt_mean(m.get("distance_to_goal_m", {}), 2),
                 f"{models.get('language_calls_per_episode', 0):.1f}" if models else "-",
                 f"{ratio:.2f}" if isinstance(ratio, (int, float)) else "-",
-                "/".join(
-                    str(f.get(k, 0))
-                    for k in ("collision", "exploration", "detection", "stop_too_far", "error")
-                ),
             ]
         )
-    widths = [max(len(row[i]) for row in lines) for i in range(len(header))]
-    out = []
-    for j, row in enumerate(lines):
-        out.append(
-            "  ".join(
-                c.ljust(w) if i == 0 else c.rjust(w)
-                for i, (c, w) in enumerate(zip(row, widths, strict=True))
+    kinds = [k for k in KIND_NAMES if any(k in (s.get("by_kind") or {}) for _, s in rows)]
+    kinds += sorted({k for _, s in rows for k in (s.get("by_kind") or {})} - set(kinds))
+    header2 = ["run"]
+    for k in kinds:
+        header2 += [f"{KIND_NAMES.get(k, k)} n", f"{KIND_NAMES.get(k, k)} SR %", "SPL"]
+    header2 += list(FAILURE_NAMES.values())
+    lines2 = [header2]
+    for name, s in rows:
+        bk = s.get("by_kind") or {}
+        f = s.get("failures") or {}
+        row = [name]
+        for k in kinds:
+            e = bk.get(k)
+            row += (
+                [str(e["n"]), f"{100 * e['success']:.1f}", f"{e['spl']:.3f}"]
+                if e
+                else ["0", "-", "-"]
             )
-        )
-        if j == 0:
-            out.append("  ".join("-" * w for w in widths))
-    return "\n".join(out)
+        row += [str(f.get(k, 0)) for k in FAILURE_NAMES]
+        lines2.append(row)
+    return "\n".join(
+        _grid(lines)
+        + ["", "Per episode kind (episodes, SR %, SPL), then failures (episodes per category):"]
+        + _grid(lines2)
+    )
