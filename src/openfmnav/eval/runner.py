@@ -205,7 +205,7 @@ def run_episode(
     actions: list[str] = []
     collisions: list[int] = []
     dtg: list[float | None] = []
-    modes: list[list[Any]] = []
+    modes: list[dict[str, Any]] = []
     fallbacks = 0
     called_stop = False
     t = 0
@@ -217,10 +217,10 @@ def run_episode(
         action = Action.parse(action)
         mode = getattr(step_info, "mode", "") or ""
         label = getattr(step_info, "goal_label", None)
-        if not modes or modes[-1][0] != mode or modes[-1][3] != label:
-            modes.append([mode, t, t, label])
+        if not modes or modes[-1]["mode"] != mode or modes[-1]["goal"] != label:
+            modes.append({"mode": mode, "first_step": t, "last_step": t, "goal": label})
         else:
-            modes[-1][2] = t
+            modes[-1]["last_step"] = t
         fallbacks += len(getattr(step_info, "fallbacks", ()) or ())
         prev_obs = obs
         obs, _reward, terminated, truncated, info = env.step(action)
