@@ -41,6 +41,9 @@ def register(sub: Any) -> None:
     p.add_argument("--address", help="Ray cluster address (with --executor ray)")
     p.add_argument("--seed", type=int, default=0, help="run seed (episode seeds derive from it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--report", action="store_true", help="also write OUT/report.html (see openfmnav report)"
+    )
     p.set_defaults(func=main)
 
 
@@ -106,4 +109,8 @@ def main(args: argparse.Namespace) -> int:
         f"{t.get('this_run_wall_s', 0):.0f} s with {workers} worker(s). "
         f"Records: {res.out_dir}/episodes.jsonl, summary: {res.out_dir}/summary.json"
     )
+    if args.report:
+        from openfmnav.viz.report import write_report
+
+        print(f"Report: {write_report([res.out_dir])}")
     return 0

@@ -1,0 +1,321 @@
+"""A self-contained HTML report of one or several ``eval`` runs.
+
+:func:`write_report` reads each run directory (``summary.json`` or ``episodes.jsonl``) and
+writes one ``report.html`` that needs no network when viewed: no scripts, one inline SVG plot
+(matplotlib), thumbnails as ``data:`` PNG URIs. It holds
+
+* the summary table with 95% intervals (``mean [low, high]``), per-kind and failure tables;
+* a plot of success rate and SPL per episode kind across the runs;
+* per run, one row per episode, failed episodes first: a thumbnail of the trajectory drawn from
+  the record (start square, end dot, collisions as red crosses; not the agent's map, which the
+  record does not keep), instruction, proposals, frontier decisions, result, and a link to the
+  episode's video when ``DIR/videos/<episode_id>.mp4`` (or ``.gif``) exists.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from openfmnav.eval.summary import (
+    FAILURE_NAMES,
+    KIND_NAMES,
+    _fmt_mean,
+    _fmt_rate,
+    run_name,
+    wilson_interval,
+)
+from openfmnav.viz.map import START, TRAJECTORY
+from openfmnav.viz.video import area_phrase
+
+CSS = """
+body { font-family: system-ui, sans-serif; margin: 1.5em; color: #222; }
+table { border-collapse: collapse; margin: 0.6em 0 1.4em; }
+th, td { border: 1px solid #bbb; padding: 3px 7px; vertical-align: top; }
+th { background: #eee; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+tr.fail td { background: #fff4f4; }
+tr.ok td { background: #f4fff4; }
+td.small { font-size: 0.85em; max-width: 34em; }
+img.thumb { width: 140px; height: 140px; image-rendering: pixelated; border: 1px solid #ccc; }
+"""
+
+
+def _e(x: Any) -> str:
+    return html.escape(str(x))
+
+
+def _png_data_uri(img: np.ndarray) -> str:
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    if not ok:  # pragma: no cover - cv2 encodes any uint8 RGB image
+        raise ValueError("cannot encode a thumbnail")
+    return "data:image/png;base64," + base64.b64encode(buf.tobytes()).decode("ascii")
+
+
+def trajectory_thumbnail(record: Mapping[str, Any], size_px: int = 140) -> np.ndarray:
+    """(size, size, 3) uint8 picture of the record's trajectory, north up, 1 m grid lines."""
+    img = np.full((size_px, size_px, 3), 255, np.uint8)
+    traj = np.asarray([p[:2] for p in record.get("trajectory") or []], float).reshape(-1, 2)
+    if len(traj) == 0:
+        cv2.putText(img, "no steps", (30, 75), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1)
+        return img
+    lo, hi = traj.min(0), traj.max(0)
+    span = max(2.0, float((hi - lo).max())) * 1.15
+    mid = (lo + hi) / 2
+    s = size_px / span
+
+    def px(x: float, y: float) -> tuple[int, int]:
+        return int(round((x - mid[0]) * s + size_px / 2)), int(
+            round(size_px / 2 - (y - mid[1]) * s)
+        )
+
+    for g in range(math.floor(mid[0] - span / 2), math.ceil(mid[0] + span / 2) + 1):
+        x = px(g, 0)[0]
+        cv2.line(img, (x, 0), (x, size_px), (235, 235, 235), 1)
+    for g in range(math.floor(mid[1] - span / 2), math.ceil(mid[1] + span / 2) + 1):
+        y = px(0, g)[1]
+        cv2.line(img, (0, y), (size_px, y), (235, 235, 235), 1)
+    pts = np.array([px(*p) for p in traj], np.int32)
+    cv2.polylines(img, [pts], False, TRAJECTORY, 2, cv2.LINE_AA)
+    for t in record.get("collision_steps") or []:
+        if 0 <= t < len(pts):
+            cv2.drawMarker(img, tuple(int(v) for v in pts[t]), (220, 0, 0), cv2.MARKER_CROSS, 7, 1)
+    x0, y0 = (int(v) for v in pts[0])
+    cv2.rectangle(img, (x0 - 4, y0 - 4), (x0 + 4, y0 + 4), START, -1)
+    cv2.rectangle(img, (x0 - 4, y0 - 4), (x0 + 4, y0 + 4), (0, 0, 0), 1)
+    cv2.circle(img, tuple(int(v) for v in pts[-1]), 4, TRAJECTORY, -1, cv2.LINE_AA)
+    return img
+
+
+def kind_plot_svg(runs: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
+    """Inline SVG: success rate (%) and SPL per episode kind, one bar per run."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    kinds = [k for k in KIND_NAMES if any(k in (s.get("by_kind") or {}) for _, s in runs)]
+    kinds += sorted({k for _, s in runs for k in (s.get("by_kind") or {})} - set(kinds))
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    width = 0.8 / max(1, len(runs))
+    x = np.arange(len(kinds))
+    for j, (name, s) in enumerate(runs):
+        bk = s.get("by_kind") or {}
+        sr = [100 * bk[k]["success"] if k in bk else 0.0 for k in kinds]
+        spl = [bk[k]["spl"] if k in bk else 0.0 for k in kinds]
+        axes[0].bar(x + j * width, sr, width, label=name)
+        axes[1].bar(x + j * width, spl, width, label=name)
+    for ax, title, top in ((axes[0], "success rate (%)", 100), (axes[1], "SPL", 1)):
+        ax.set_xticks(x + width * (len(runs) - 1) / 2, [KIND_NAMES.get(k, k) for k in kinds])
+        ax.set_title(title)
+        ax.set_ylim(0, top)
+    axes[1].legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg")
+    plt.close(fig)
+    svg = buf.getvalue()
+    return svg[svg.index("<svg") :]
+
+
+def _summary_tables(runs: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
+    head = (
+        "<tr><th>run</th><th>episodes</th><th>SR % [95% CI]</th><th>SR within 1 m %</th>"
+        "<th>SPL [95% CI]</th><th>SoftSPL [95% CI]</th><th>distance to target m [95% CI]</th>"
+        "<th>LLM calls / episode</th><th>Reasoner calls / paper schedule</th></tr>"
+    )
+    rows = []
+    for name, s in runs:
+        m = s.get("metrics") or {}
+        models = s.get("models") or {}
+        ratio = models.get("reason_calls_vs_schedule")
+        cells = [
+            str(s.get("n", 0)),
+            _fmt_rate(m.get("success", {})),
+            _fmt_rate(m.get("success_1m", {})).split(" ")[0],
+            _fmt_mean(m.get("spl", {})),
+            _fmt_mean(m.get("soft_spl", {})),
+            _fmt_mean(m.get("distance_to_goal_m", {}), 2),
+            f"{models.get('language_calls_per_episode', 0):.1f}" if models else "-",
+            f"{ratio:.2f}" if isinstance(ratio, (int, float)) else "-",
+        ]
+        rows.append(
+            f"<tr><td>{_e(name)}</td>" + "".join(f'<td class="num">{_e(c)}</td>' for c in cells)
+        )
+    main = f'<table id="summary">{head}{"".join(r + "</tr>" for r in rows)}</table>'
+
+    kinds = [k for k in KIND_NAMES if any(k in (s.get("by_kind") or {}) for _, s in runs)]
+    kinds += sorted({k for _, s in runs for k in (s.get("by_kind") or {})} - set(kinds))
+    kh = "".join(
+        f"<th>{_e(KIND_NAMES.get(k, k))} n</th><th>{_e(KIND_NAMES.get(k, k))} SR % [95% CI]</th>"
+        f"<th>{_e(KIND_NAMES.get(k, k))} SPL</th>"
+        for k in kinds
+    )
+    krows = []
+    for name, s in runs:
+        bk = s.get("by_kind") or {}
+        cells = []
+        for k in kinds:
+            e = bk.get(k)
+            if not e:
+                cells += ["0", "-", "-"]
+                continue
+            n = int(e["n"])
+            lo, hi = wilson_interval(round(e["success"] * n), n)
+            cells += [
+                str(n),
+                f"{100 * e['success']:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]",
+                f"{e['spl']:.3f}",
+            ]
+        krows.append(
+            f"<tr><td>{_e(name)}</td>"
+            + "".join(f'<td class="num">{_e(c)}</td>' for c in cells)
+            + "</tr>"
+        )
+    per_kind = f'<table id="by-kind"><tr><th>run</th>{kh}</tr>{"".join(krows)}</table>'
+
+    fh = "".join(f"<th>{_e(v)}</th>" for v in FAILURE_NAMES.values())
+    frows = []
+    for name, s in runs:
+        f = s.get("failures") or {}
+        frows.append(
+            f"<tr><td>{_e(name)}</td>"
+            + "".join(f'<td class="num">{int(f.get(k, 0))}</td>' for k in FAILURE_NAMES)
+            + "</tr>"
+        )
+    failures = f'<table id="failures"><tr><th>run</th>{fh}</tr>{"".join(frows)}</table>'
+    return (
+        "<h2>Summary</h2>" + main + "<h2>Per episode kind</h2>" + per_kind
+        + "<h2>Failure categories (episodes)</h2>" + failures
+    )  # fmt: skip
+
+
+def _decisions_text(agent: Mapping[str, Any], limit: int = 4) -> str:
+    decs = agent.get("decisions") or []
+    if not decs:
+        return "-"
+    parts = []
+    for d in decs[:limit]:
+        fr = d.get("frontiers") or []
+        c = d.get("chosen")
+        if isinstance(c, int) and 0 <= c < len(fr):
+            parts.append(
+                f"step {d.get('step')}: {area_phrase(fr[c]['description'])} "
+                f"({fr[c]['score']:.2f}, of {len(fr)})"
+            )
+    more = f" (+{len(decs) - limit} more)" if len(decs) > limit else ""
+    return "; ".join(parts) + more
+
+
+def _episode_rows(run_dir: Path, records: Sequence[Mapping[str, Any]]) -> str:
+    def failed(r: Mapping[str, Any]) -> bool:
+        return not ((r.get("metrics") or {}).get("success") or 0) > 0.5
+
+    order = sorted(records, key=lambda r: (not failed(r), str(r.get("episode_id"))))
+    rows = []
+    for r in order:
+        eid = str(r.get("episode_id"))
+        agent = r.get("agent") or {}
+        props = ", ".join(str(p.get("text", p)) for p in agent.get("proposals") or []) or "-"
+        m = r.get("metrics") or {}
+        video = next(
+            (
+                f"videos/{eid}{ext}"
+                for ext in (".mp4", ".gif")
+                if (run_dir / "videos" / f"{eid}{ext}").exists()
+            ),
+            None,
+        )
+        link = f'<a href="{_e(video)}">video</a>' if video else "no video"
+        result = (
+            "success"
+            if not failed(r)
+            else f"failed: {FAILURE_NAMES.get(str(r.get('failure')), r.get('failure'))}"
+        )
+        if r.get("status") != "ok":
+            result += f" ({r.get('error')})"
+        dist = m.get("distance_to_goal_m")
+        rows.append(
+            f'<tr class="{"fail" if failed(r) else "ok"}">'
+            f'<td><img class="thumb" alt="trajectory of {_e(eid)}" '
+            f'src="{_png_data_uri(trajectory_thumbnail(r))}"></td>'
+            f"<td>{_e(eid)}<br>{_e(r.get('kind', ''))}</td>"
+            f"<td class=small>{_e(r.get('instruction', ''))}</td>"
+            f"<td class=small>{_e(props)}</td>"
+            f"<td class=small>{_e(_decisions_text(agent))}</td>"
+            f"<td class=small>{_e(result)}<br>{int(r.get('steps') or 0)} steps, SPL "
+            f"{float(m.get('spl') or 0):.3f}"
+            + (f", distance to target {float(dist):.2f} m" if dist is not None else "")
+            + f"</td><td>{link}</td></tr>"
+        )
+    head = (
+        "<tr><th>trajectory</th><th>episode</th><th>instruction</th><th>proposals</th>"
+        "<th>frontier decisions (chosen area, score, of how many)</th><th>result</th>"
+        "<th>video</th></tr>"
+    )
+    return f'<table class="episodes">{head}{"".join(rows)}</table>'
+
+
+def write_report(dirs: Sequence[str | Path], out: str | Path | None = None) -> Path:
+    """Write the HTML report of the eval runs in ``dirs``; returns its path.
+
+    Parameters
+    ----------
+    dirs : sequence of path
+        ``eval`` output directories (with ``episodes.jsonl``).
+    out : path, optional
+        Default ``dirs[0]/report.html``. Video links are relative to each run directory, so
+        they work when the report sits in (or beside) it.
+
+    Raises
+    ------
+    FileNotFoundError
+        If a directory is not an eval run.
+    """
+    from openfmnav.eval.records import read_records
+    from openfmnav.eval.runner import load_summary
+
+    if not dirs:
+        raise ValueError("no run directories given")
+    paths = [Path(d) for d in dirs]
+    out_path = Path(out) if out is not None else paths[0] / "report.html"
+    runs: list[tuple[str, Mapping[str, Any]]] = []
+    sections = []
+    for d in paths:
+        s = load_summary(d)
+        name = f"{run_name(s)} ({d.name})"
+        runs.append((name, s))
+        recs_file = d / "episodes.jsonl"
+        recs = read_records(recs_file) if recs_file.exists() else []
+        latest: dict[str, Mapping[str, Any]] = {str(r["episode_id"]): r for r in recs}
+        sections.append(
+            f"<h2>Episodes of {_e(name)}: {len(latest)} (failed first)</h2>"
+            + _episode_rows(d, list(latest.values()))
+        )
+    body = (
+        "<h1>openfmnav evaluation report</h1>"
+        f"<p>Runs: {_e(', '.join(n for n, _ in runs))}. Intervals are 95% (Wilson for rates, "
+        "Student-t for means), written <i>mean [low, high]</i>. Thumbnails show the agent's "
+        "path from the record (yellow square: start, blue dot: end, red crosses: collisions; "
+        "grid lines 1 m apart), not its map.</p>"
+        + _summary_tables(runs)
+        + "<h2>Success and SPL per episode kind</h2>"
+        + f'<div id="kind-plot">{kind_plot_svg(runs)}</div>'
+        + "".join(sections)
+    )
+    page = (
+        '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
+        "<title>openfmnav report</title>"
+        f"<style>{CSS}</style></head><body>{body}</body></html>"
+    )
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    out_path.write_text(page, encoding="utf-8")
+    return out_path
