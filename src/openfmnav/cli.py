@@ -1,4 +1,4 @@
-"""The ``openfmnav`` command line: ``scene | run | eval | compare | propose | bench``.
+"""The ``openfmnav`` command line: ``scene | run | eval | compare | report | propose | bench``.
 
 Each command lives in ``openfmnav.commands.<name>`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import os
 import sys
 from collections.abc import Sequence
 
@@ -23,13 +24,29 @@ from openfmnav import __version__
 from openfmnav.foundation.errors import FoundationError
 from openfmnav.redact import RedactingFilter, redact_text, terminal_safe
 
-COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "propose", "bench")
+COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "report", "propose", "bench")
+
+
+class PlainHelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help in plain text: the reStructuredText marks of the docstrings the descriptions come
+    from (````code````, ``::``) are dropped; line breaks of the description are kept."""
+
+    @staticmethod
+    def plain(text: str) -> str:
+        return text.replace("``", "").replace("::\n", ":\n")
+
+    def _format_text(self, text: str) -> str:
+        return super()._format_text(self.plain(text))
+
+    def _expand_help(self, action: argparse.Action) -> str:
+        return self.plain(super()._expand_help(action))
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="openfmnav",
         description="Open-set zero-shot object navigation with foundation models (OpenFMNav).",
+        formatter_class=PlainHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"openfmnav {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
@@ -42,6 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
                 raise
             continue
         module.register(sub)
+    for p in sub.choices.values():
+        p.formatter_class = PlainHelpFormatter
     return parser
 
 
@@ -62,7 +81,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return code
 
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return code
+    except BrokenPipeError:
+        # `openfmnav compare --json | head`: the reader has gone; stop quietly. Point stdout
+        # at devnull so that the interpreter's own final flush does not raise again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return 0
     except FoundationError as exc:
         # A model server that cannot be reached or refuses: what, where, and no traceback.
         return error(exc, 1)

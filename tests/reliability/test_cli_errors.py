@@ -51,7 +51,8 @@ def test_run_with_an_unreachable_llm_server_is_one_line(tmp_path, capsys):
     assert main(args) == 1
     err = capsys.readouterr().err.strip()
     assert "Traceback" not in err
-    assert err.startswith("openfmnav run: error:") and "127.0.0.1:9" in err
+    last = err.splitlines()[-1]  # after the "loading ..." progress line
+    assert last.startswith("openfmnav run: error:") and "127.0.0.1:9" in last
 
 
 def test_api_key_in_api_key_env_is_refused_without_echoing_it(capsys):

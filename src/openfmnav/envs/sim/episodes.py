@@ -140,12 +140,6 @@ class Episode:
         check_size(self.house_size)
         if not self.episode_id.strip():
             raise ValueError("episode_id: must be a non-empty string")
-        expected = scene_id_for_seed(self.house_seed, self.house_size)
-        if self.scene_id != expected:
-            raise ValueError(
-                f"episode {self.episode_id!r}: scene_id {self.scene_id!r} is not the house of "
-                f"house_seed {self.house_seed} (size {self.house_size!r}): expected {expected!r}"
-            )
         if not self.instruction.strip():
             raise ValueError(f"episode {self.episode_id!r}: instruction is empty")
 
@@ -218,7 +212,7 @@ class Episode:
             oc = data.get("object_category")
             if cats is None:
                 cats = [oc] if oc else []
-            return cls(
+            episode = cls(
                 episode_id=str(data["episode_id"]),
                 scene_id=str(data["scene_id"]),
                 house_seed=data["house_seed"],
@@ -232,6 +226,15 @@ class Episode:
                 info={str(k): float(v) for k, v in dict(data.get("info") or {}).items()},
                 house_size=str(data.get("house_size", "standard")),
             )
+            # A file names its house twice (scene_id and house_seed): they must agree. (Code
+            # may build an Episode for a house of its own and pass the house to reset.)
+            expected = scene_id_for_seed(episode.house_seed, episode.house_size)
+            if episode.scene_id != expected:
+                raise ValueError(
+                    f"scene_id {episode.scene_id!r} is not the house of house_seed "
+                    f"{episode.house_seed} (size {episode.house_size!r}): expected {expected!r}"
+                )
+            return episode
         except KeyError as exc:
             raise ValueError(f"episode {eid!r}: missing field {exc.args[0]!r}") from None
         except (TypeError, IndexError) as exc:
