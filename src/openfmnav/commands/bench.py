@@ -1,4 +1,4 @@
-"""``openfmnav bench sim|step|episode [--json]``: benchmarks that print numbers.
+"""``openfmnav bench sim|step|episode|propose [--json]``: benchmarks that print numbers.
 
 Each benchmark is a module ``openfmnav.bench.<name>`` with ``add_arguments(parser)`` and
 ``run(args) -> dict`` (the measured numbers, JSON-serialisable) and ``format(result) -> str``
@@ -16,6 +16,7 @@ BENCHES: dict[str, str] = {
     "sim": "simulator render and step rates at 640x480 and 320x240",
     "step": "per-step mapping, frontier and planning time",
     "episode": "a full 500-step episode with offline defaults",
+    "propose": "ProposeLLM hit rate on the instruction dev set",
 }
 
 
