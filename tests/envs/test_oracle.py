@@ -35,7 +35,7 @@ def test_follower_goes_around_a_wall() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("split", ["sim-val-v1", "sim-val-v2"])
+@pytest.mark.parametrize("split", ["sim-val-v1", "sim-val-v2", "sim-val-v3"])
 def test_every_sim_val_episode_can_be_finished_with_discrete_actions(split: str) -> None:
     eps = load_episodes(split)
     with SimEnv(TINY) as env:

@@ -109,7 +109,13 @@ def _one(episode: Any, instruction: str, width: int, height: int, steps: int) ->
 def run(args: argparse.Namespace) -> dict[str, Any]:
     from openfmnav.envs.sim.episodes import load_episodes
 
-    eps = [e for e in load_episodes("sim-val") if e.episode_id == args.episode]
+    # Any shipped version (the default episode is v2's, so numbers stay comparable).
+    eps = [
+        e
+        for split in ("sim-val-v1", "sim-val-v2", "sim-val-v3")
+        for e in load_episodes(split)
+        if e.episode_id == args.episode
+    ]
     if not eps:
         raise ValueError(f"no sim-val episode {args.episode!r}")
     if args.steps < 1:

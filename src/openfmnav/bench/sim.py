@@ -1,6 +1,6 @@
 """``openfmnav bench sim [--json]``: render and step rates of the embedded simulator.
 
-On a full generated house (default: the largest house of the ``sim-val`` split), at 640×480 and
+On a full generated house (default: the largest house of the ``sim-val-v2`` split), at 640×480 and
 320×240, it measures
 
 * ``build_s``: house generation + navigability + MuJoCo compile + GL context;
@@ -28,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--seed",
         type=int,
         default=None,
-        help="house seed (default: the house of sim-val with most objects)",
+        help="house seed (default: the house of sim-val-v2 with most objects)",
     )
     parser.add_argument(
         "--size", default=None, help="house size of --seed: standard or large (default large)"
@@ -38,11 +38,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _largest_split_house() -> tuple[int, str]:
-    """(seed, size) of the sim-val house with most objects."""
+    """(seed, size) of the sim-val v2 house with most objects (v2 is pinned so that the numbers
+    stay comparable with those measured before v3 existed)."""
     from openfmnav.envs.sim.episodes import load_episodes
     from openfmnav.envs.sim.house import generate_house
 
-    houses = sorted({(e.house_seed, e.house_size) for e in load_episodes("sim-val")})
+    houses = sorted({(e.house_seed, e.house_size) for e in load_episodes("sim-val-v2")})
     return max(houses, key=lambda h: (len(generate_house(*h).objects), -h[0]))
 
 

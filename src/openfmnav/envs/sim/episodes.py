@@ -56,14 +56,15 @@ from openfmnav.envs.sim import catalog
 from openfmnav.envs.sim.house import check_seed, check_size
 
 EPISODES_FORMAT = "openfmnav-episodes-v1"
-EPISODE_KINDS = ("objectnav", "demand", "attribute")
+EPISODE_KINDS = ("objectnav", "demand", "attribute", "where")
 
 #: Shipped splits: name → file in ``openfmnav/envs/sim/data``.
-#: ``sim-val`` is the newest version; ``sim-val-v1`` and ``sim-val-v2`` name each version.
+#: ``sim-val`` is the newest version (v3); ``sim-val-v1``, ``-v2`` and ``-v3`` name each version.
 SPLITS: dict[str, str] = {
-    "sim-val": "sim-val-v2.json",
+    "sim-val": "sim-val-v3.json",
     "sim-val-v1": "sim-val-v1.json",
     "sim-val-v2": "sim-val-v2.json",
+    "sim-val-v3": "sim-val-v3.json",
 }
 
 

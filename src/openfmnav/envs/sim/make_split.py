@@ -1,8 +1,8 @@
 """Generate the fixed benchmark split ``sim-val`` (and others like it) from house seeds.
 
-Run ``python -m openfmnav.envs.sim.make_split --version 2 --out
-src/openfmnav/envs/sim/data/sim-val-v2.json`` (or ``--version 1 ... sim-val-v1.json``) to
-regenerate a shipped file; the same code and seeds give a byte-identical file.
+Run ``python -m openfmnav.envs.sim.make_split --version 3 --out
+src/openfmnav/envs/sim/data/sim-val-v3.json`` (or ``--version 1 ... sim-val-v1.json``, ``2``)
+to regenerate a shipped file; the same code and seeds give a byte-identical file.
 
 Per house, episodes mix three kinds (see :mod:`openfmnav.envs.sim.episodes`):
 
@@ -10,7 +10,10 @@ Per house, episodes mix three kinds (see :mod:`openfmnav.envs.sim.episodes`):
 * demand-style instructions ("I need to wash my hands.") whose targets are all instances of the
   categories that satisfy the need;
 * attribute-style instructions ("Find the blue bed.") naming a colour that singles out some
-  instances of a category while others of a different colour exist (distractors).
+  instances of a category while others of a different colour exist (distractors);
+* v3 only: demand and attribute instructions in user phrasings from ``phrasings_v3.json``, and
+  "where is it" questions ("where can I find a fork?") whose targets are the furniture the
+  thing is kept in or on.
 
 Starts are drawn like HM3D's: on the reachable floor, at least 1 m (geodesic) from the nearest
 view point of any target, preferring 4–18 m, a room that contains no target (so the goal is
@@ -20,6 +23,7 @@ usually not in sight at the start) and open floor (0.5 m from any obstacle).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from openfmnav.envs.sim.catalog import HM3D_CATEGORIES
+from openfmnav.envs.sim.catalog import HM3D_CATEGORIES, check_category
 from openfmnav.envs.sim.episodes import Episode, episodes_json
 from openfmnav.envs.sim.house import House, generate_house, size_entropy
 from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid
@@ -158,6 +162,42 @@ def _sample_start(
     return None
 
 
+def _episode(
+    rng: np.random.Generator,
+    house: House,
+    nav: NavGrid,
+    episode_id: str,
+    kind: str,
+    instruction: str,
+    object_category: str | None,
+    targets: Sequence[int],
+    cats: tuple[str, ...],
+    max_start_m: float,
+) -> Episode | None:
+    """One episode with a sampled start for ``targets``, or None if no start fits."""
+    start = _sample_start(rng, house, nav, targets, max_start_m)
+    if start is None:
+        return None
+    x, y, yaw, geo = start
+    vps = np.concatenate([nav.view_points(t) for t in targets])
+    vx, vy = nav.grid.cell_to_world(vps[:, 0], vps[:, 1])
+    euclid = float(np.hypot(vx - x, vy - y).min())
+    return Episode(
+        episode_id=episode_id,
+        scene_id=house.scene_id,
+        house_seed=house.seed,
+        start_position=(x, y, 0.0),
+        start_yaw_rad=yaw,
+        object_category=object_category,
+        instruction=instruction,
+        targets=tuple(sorted(targets)),
+        target_categories=cats,
+        kind=kind,
+        info={"geodesic_distance": round(geo, 3), "euclidean_distance": round(euclid, 3)},
+        house_size=house.size,
+    )
+
+
 def house_episodes(
     seed: int,
     n: int,
@@ -179,30 +219,21 @@ def house_episodes(
         targets: list[int],
         cats: tuple[str, ...],
     ) -> bool:
-        start = _sample_start(rng, house, nav, targets, max_start_m)
-        if start is None:
-            return False
-        x, y, yaw, geo = start
-        vps = np.concatenate([nav.view_points(t) for t in targets])
-        vx, vy = nav.grid.cell_to_world(vps[:, 0], vps[:, 1])
-        euclid = float(np.hypot(vx - x, vy - y).min())
-        out.append(
-            Episode(
-                episode_id=f"{prefix}-{start_index + len(out):04d}",
-                scene_id=house.scene_id,
-                house_seed=seed,
-                start_position=(x, y, 0.0),
-                start_yaw_rad=yaw,
-                object_category=object_category,
-                instruction=instruction,
-                targets=tuple(sorted(targets)),
-                target_categories=cats,
-                kind=kind,
-                info={"geodesic_distance": round(geo, 3), "euclidean_distance": round(euclid, 3)},
-                house_size=house_size,
-            )
+        ep = _episode(
+            rng,
+            house,
+            nav,
+            f"{prefix}-{start_index + len(out):04d}",
+            kind,
+            instruction,
+            object_category,
+            targets,
+            cats,
+            max_start_m,
         )
-        return True
+        if ep is not None:
+            out.append(ep)
+        return ep is not None
 
     # ObjectNav over the HM3D six present in this house.
     present = [c for c in HM3D_CATEGORIES if _valid_targets(house, nav, [c])]
@@ -262,13 +293,198 @@ def make_split(
     return episodes
 
 
+# ----------------------------------------------------------------------------------------------
+# sim-val v3: user phrasings from the devset engineer's own tables (``phrasings_v3.json``)
+
+#: Where v3's phrasing tables live (written independently of :data:`DEMANDS` and the v1/v2
+#: attribute template, before either was read).
+PHRASINGS_V3_PATH: Path = Path(__file__).parent / "phrasings_v3.json"
+
+#: v3 episodes per house by kind: 2 ObjectNav, 1 attribute, 1 demand, and a fifth that is a
+#: "where is it" episode in every other house (odd house index) and a second demand otherwise:
+#: 48 / 24 / 36 / 12 over 24 houses.
+V3_OBJECTNAV_PER_HOUSE = 2
+
+
+def load_phrasings_v3(path: str | Path | None = None) -> dict[str, Any]:
+    """The v3 phrasing tables, checked against the catalog.
+
+    Returns
+    -------
+    dict
+        ``demand``: ``[{"need", "targets", "phrasings", "rooms"?}]``; ``where``: ``[{"thing",
+        "kept_in", "phrasings", "rooms"?}]``; ``names``: category -> what users call it;
+        ``attribute``: ``{"prenominal": [...], "postnominal": [...]}`` templates with
+        ``{color}`` and ``{name}``.
+
+    Raises
+    ------
+    ValueError
+        If a table names a category the catalog lacks or a template lacks a placeholder.
+    """
+    data = json.loads(Path(path or PHRASINGS_V3_PATH).read_text(encoding="utf-8"))
+    for entry in data["demand"]:
+        for c in entry["targets"]:
+            check_category(c)
+    for entry in data["where"]:
+        for c in entry["kept_in"]:
+            check_category(c)
+    for c in data["names"]:
+        check_category(c)
+    for form in ("prenominal", "postnominal"):
+        for t in data["attribute"][form]:
+            if "{color}" not in t or "{name}" not in t:
+                raise ValueError(f"attribute template {t!r} needs {{color}} and {{name}}")
+    return data
+
+
+def _pick(rng: np.random.Generator, options: Sequence[Any]) -> Any:
+    return options[int(rng.integers(len(options)))]
+
+
+def house_episodes_v3(
+    seed: int,
+    house_index: int,
+    rng: np.random.Generator,
+    prefix: str,
+    start_index: int,
+    phrasings: dict[str, Any],
+    house_size: str = "large",
+    said: set[str] | None = None,
+) -> list[Episode]:
+    """The five v3 episodes of one house (see :data:`V3_OBJECTNAV_PER_HOUSE`).
+
+    Demand targets are every reachable instance of the need's categories (in the listed room
+    kinds, where the table gives some); a "where is it" episode asks for a small thing the
+    simulator does not model (a fork) and its targets are the furniture it is kept in or on
+    that the house has; attribute episodes name a colour that singles out some instances of a
+    category while others of another colour exist, in a pre-nominal form in even houses and a
+    post-nominal one in odd houses. ``said`` (shared over the split, updated) holds the
+    phrasings used so far: a need's unused phrasings are preferred, so repeats are rare.
+    """
+    house = generate_house(seed, house_size)
+    max_start_m = 18.0 if house_size == "standard" else 25.0
+    nav = build_nav_grid(house)
+    room_kind = {r.room_id: r.kind for r in house.rooms}
+    out: list[Episode] = []
+
+    def targets_of(cats: Sequence[str], rooms: Sequence[str] | None) -> list[int]:
+        return [
+            o.instance_id
+            for o in house.objects
+            if o.category in cats
+            and nav.has_view_points(o.instance_id)
+            and (not rooms or room_kind.get(o.room_id) in rooms)
+        ]
+
+    def add(kind: str, text: str, category: str | None, targets: list[int]) -> bool:
+        cats = tuple(sorted({house.object(t).category for t in targets}))
+        ep = _episode(
+            rng,
+            house,
+            nav,
+            f"{prefix}-{start_index + len(out):04d}",
+            kind,
+            text,
+            category,
+            targets,
+            cats,
+            max_start_m,
+        )
+        if ep is not None:
+            out.append(ep)
+        return ep is not None
+
+    present = [c for c in HM3D_CATEGORIES if _valid_targets(house, nav, [c])]
+    order = [present[int(i)] for i in rng.permutation(len(present))]
+    for cat in order[:V3_OBJECTNAV_PER_HOUSE]:
+        add("objectnav", f"Find a {cat}.", cat, _valid_targets(house, nav, [cat]))
+
+    # Attribute: a colour with distractors, named as a user would name the category.
+    options = []
+    for cat in ATTRIBUTE_CATEGORIES:
+        if cat not in phrasings["names"]:
+            continue
+        objs = [
+            o for o in house.objects if o.category == cat and nav.has_view_points(o.instance_id)
+        ]
+        colors = sorted({o.color for o in objs})
+        if len(colors) >= 2:
+            for col in colors:
+                options.append((cat, col, [o.instance_id for o in objs if o.color == col]))
+    if options:
+        cat, col, targets = _pick(rng, options)
+        form = "prenominal" if house_index % 2 == 0 else "postnominal"
+        template = _pick(rng, phrasings["attribute"][form])
+        name = _pick(rng, phrasings["names"][cat])
+        add("attribute", template.format(color=col, name=name), None, targets)
+
+    demands = [
+        (e, t) for e in phrasings["demand"] if (t := targets_of(e["targets"], e.get("rooms")))
+    ]
+    wheres = [(e, t) for e in phrasings["where"] if (t := targets_of(e["kept_in"], e.get("rooms")))]
+    used: set[str] = set()
+    spoken = said if said is not None else set()
+
+    def add_from(kind: str, pool: list[tuple[dict[str, Any], list[int]]]) -> bool:
+        fresh = [(e, t) for e, t in pool if json.dumps(e, sort_keys=True) not in used]
+        if not fresh:
+            return False
+        entry, targets = _pick(rng, fresh)
+        used.add(json.dumps(entry, sort_keys=True))
+        unsaid = [p for p in entry["phrasings"] if p not in spoken]
+        text = _pick(rng, unsaid or entry["phrasings"])
+        spoken.add(text)
+        return add(kind, text, None, targets)
+
+    add_from("demand", demands)
+    if house_index % 2 == 1:
+        add_from("where", wheres)
+    # Top up with demands (the second demand of even houses, or whatever a house lacked).
+    tries = 0
+    while len(out) < EPISODES_PER_HOUSE and tries < 10:
+        tries += 1
+        add_from("demand", demands)
+    return out[:EPISODES_PER_HOUSE]
+
+
+def make_split_v3(
+    seeds: Sequence[int],
+    *,
+    prefix: str = "sim-val-v3",
+    split_seed: int = 2026,
+    house_size: str = "large",
+    phrasings: dict[str, Any] | None = None,
+) -> list[Episode]:
+    """sim-val v3 episodes over the houses of ``seeds`` (deterministic in all arguments)."""
+    table = phrasings if phrasings is not None else load_phrasings_v3()
+    entropy = [split_seed, len(seeds), EPISODES_PER_HOUSE, 3, *size_entropy(house_size)]
+    rng = np.random.default_rng(np.random.SeedSequence(entropy))
+    episodes: list[Episode] = []
+    said: set[str] = set()
+    for i, s in enumerate(seeds):
+        episodes += house_episodes_v3(
+            int(s), i, rng, prefix, len(episodes), table, house_size, said
+        )
+    return episodes
+
+
 #: Versions of the shipped ``sim-val`` split: house seeds, house size and episode id prefix.
 #: v1: 24 standard houses (4-9 rooms). v2: 24 large houses (10-14 rooms, about 200 m²), with
 #: farther starts (up to 25 m geodesic) and more rooms for the search to choose among.
+#: v3: 24 new large houses (seeds 400-423; v1 used 100-123, v2 200-223, benches 300-309) with
+#: user phrasings of demands, attributes and "where is it" questions (:func:`make_split_v3`).
 VERSIONS: dict[int, dict[str, Any]] = {
     1: {"seeds": DEFAULT_SEEDS, "house_size": "standard", "prefix": "sim-val"},
     2: {"seeds": tuple(range(200, 224)), "house_size": "large", "prefix": "sim-val-v2"},
+    3: {
+        "seeds": tuple(range(400, 424)),
+        "house_size": "large",
+        "prefix": "sim-val-v3",
+        "generator": "v3",
+    },
 }
+NEWEST_VERSION: int = max(VERSIONS)
 
 
 def split_version(version: int) -> list[Episode]:
@@ -276,6 +492,8 @@ def split_version(version: int) -> list[Episode]:
     if version not in VERSIONS:
         raise ValueError(f"unknown sim-val version {version!r} (known: {sorted(VERSIONS)})")
     v = VERSIONS[version]
+    if v.get("generator") == "v3":
+        return make_split_v3(v["seeds"], prefix=v["prefix"], house_size=v["house_size"])
     return make_split(v["seeds"], prefix=v["prefix"], house_size=v["house_size"])
 
 
@@ -283,7 +501,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", required=True, help="output JSON path")
     p.add_argument("--name", default="sim-val")
-    p.add_argument("--version", type=int, default=2, choices=sorted(VERSIONS))
+    p.add_argument("--version", type=int, default=NEWEST_VERSION, choices=sorted(VERSIONS))
     args = p.parse_args(argv)
     eps = split_version(args.version)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
