@@ -1,4 +1,4 @@
-"""The ``openfmnav`` command line: ``scene | run | eval | compare | propose | bench``.
+"""The ``openfmnav`` command line: ``scene | run | eval | compare | propose | bench | catalog``.
 
 Each command lives in ``openfmnav.commands.<name>`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
@@ -15,7 +15,15 @@ from collections.abc import Sequence
 
 from openfmnav import __version__
 
-COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "propose", "bench")
+COMMANDS: tuple[str, ...] = (
+    "scene",
+    "run",
+    "eval",
+    "compare",
+    "propose",
+    "bench",
+    "catalog",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
