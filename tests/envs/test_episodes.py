@@ -226,3 +226,16 @@ def test_habitat_fields_round_trip() -> None:
     assert Episode.from_dict(d2).start_yaw_rad == pytest.approx(e.start_yaw_rad, abs=1e-5)
     assert Episode.from_dict(d) == e
     assert len({e, Episode.from_dict(d)}) == 1  # hashable despite the info dict
+
+
+def test_v3_phrasings_are_not_dev_set_instructions() -> None:
+    # The dev set's tune half may be tuned on; v3's tables must not share its sentences.
+    from openfmnav.eval.devset import load_dev_set
+
+    def norm(text: str) -> str:
+        return " ".join(re.findall(r"[a-z']+", text.lower()))
+
+    dev = {norm(it.instruction) for it in load_dev_set()}
+    table = load_phrasings_v3()
+    phrasings = [p for sec in ("demand", "where") for e in table[sec] for p in e["phrasings"]]
+    assert not {norm(p) for p in phrasings} & dev
