@@ -1,4 +1,5 @@
-"""The ``openfmnav`` command line: ``scene | run | eval | compare | report | propose | bench``.
+"""The ``openfmnav`` command line: ``scene | run | eval | compare | report | propose | bench |
+catalog``.
 
 Each command lives in ``openfmnav.commands.<name>`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
@@ -24,7 +25,16 @@ from openfmnav import __version__
 from openfmnav.foundation.errors import FoundationError
 from openfmnav.redact import RedactingFilter, redact_text, terminal_safe
 
-COMMANDS: tuple[str, ...] = ("scene", "run", "eval", "compare", "report", "propose", "bench")
+COMMANDS: tuple[str, ...] = (
+    "scene",
+    "run",
+    "eval",
+    "compare",
+    "report",
+    "propose",
+    "bench",
+    "catalog",
+)
 
 
 class PlainHelpFormatter(argparse.RawDescriptionHelpFormatter):

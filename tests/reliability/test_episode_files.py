@@ -77,5 +77,5 @@ def test_eval_refuses_a_contradictory_file_before_running(tmp_path, base_record,
 
 
 def test_shipped_splits_are_consistent():
-    for name in ("sim-val-v1", "sim-val-v2"):
+    for name in ("sim-val-v1", "sim-val-v2", "sim-val-v3"):
         check_against_houses(load_episodes(name))
