@@ -15,6 +15,7 @@ and those per-column end points is explored.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -42,8 +43,11 @@ class ProjectedFrame:
     obstacle : np.ndarray
         (h, w) bool, valid and within the obstacle height band.
     end_x_m, end_y_m : np.ndarray
-        (w,) float32, per sampled column the end of the carved free space (NaN: nothing
-        carved in that column).
+        (n,) float32, per bearing bin that holds a ray (in increasing bearing order), the end
+        of the carved free space: the farthest point a ray of the bin certifies, no farther
+        than the bin's nearest obstacle (NaN: nothing carved in that bin).
+    bins : np.ndarray
+        (n,) int64, index of each of those bins (consecutive indices are adjacent bearings).
     camera_xy : tuple of float
         Camera position on the floor plane, world frame.
     blind_m : float
@@ -61,6 +65,7 @@ class ProjectedFrame:
     obstacle: np.ndarray
     end_x_m: np.ndarray
     end_y_m: np.ndarray
+    bins: np.ndarray
     camera_xy: tuple[float, float]
     blind_m: float = 0.0
 
@@ -160,32 +165,39 @@ def project_depth(
         exit_up = np.where(h_per > 1e-6, (band_hi - camera_height_m) / h_per, np.inf)
         exit_down = np.where(h_per < -1e-6, (camera_height_m - band_lo) / -h_per, np.inf)
     exit_depth = np.minimum(exit_up, exit_down)
-    # A valid ray certifies free space up to its hit, or to where it left the band.
-    ext_depth = np.where(valid, np.minimum(dv, exit_depth), np.nan)
+    # A valid ray certifies free space up to its hit: an obstacle or floor point is seen, and
+    # any band obstacle between would have been hit by a higher ray of the same bearing (the
+    # bearing's nearest obstacle bounds the extent below). A ray that left the band upwards
+    # (ceiling, wall top) certifies only up to where it left.
+    ext_depth = np.where(valid, np.minimum(dv, exit_up), np.nan)
     # A ray with nothing within range certifies up to max range or the band exit; a downward
     # ray with no return would have had to pass below the floor, so it certifies nothing.
     floor_depth = np.where(h_per < -1e-6, camera_height_m / np.maximum(-h_per, 1e-6), np.inf)
     beyond_ok = beyond & (floor_depth > max_depth_m)
     ext_depth = np.where(beyond_ok, np.minimum(max_depth_m, exit_depth), ext_depth)
     extent = np.where(np.isfinite(ext_depth), ext_depth * r_per, _NO_EXTENT)
-    # Per column: nothing behind the nearest obstacle counts.
     r_hit = np.where(obstacle, dv * r_per, np.inf)
-    d_obs = r_hit.min(axis=0)  # (w,)
-    extent = np.where(extent <= d_obs[None, :] + 1e-4, extent, _NO_EXTENT)
-    best = extent.argmax(axis=0)
-    ar = np.arange(d.shape[1])
-    e_best = extent[best, ar]
-    # Unit direction of the chosen ray on the floor plane (agent frame), then world.
-    fb = f_per[best, ar]
-    lb = l_per[best, ar]
-    rb = np.maximum(r_per[best, ar], 1e-9)
-    cyaw, syaw = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-    ux = (fb * cyaw - lb * syaw) / rb
-    uy = (fb * syaw + lb * cyaw) / rb
-    has = e_best > 0
-    end_x = np.where(has, pose.x_m + e_best * ux, np.nan).astype(np.float32)
-    end_y = np.where(has, pose.y_m + e_best * uy, np.nan).astype(np.float32)
+    # Per bearing bin (not per image column: a tilted camera's column fans out over bearings):
+    # nothing behind the bin's nearest obstacle counts; the bin's carved range is the largest
+    # extent left.
+    rays = _bearing_bins(intrinsics, float(tilt_rad), stride)
+    d_obs = np.minimum.reduceat(r_hit.ravel()[rays.order], rays.starts)
+    ext_sorted = extent.ravel()[rays.order]
+    ext_sorted = np.where(
+        ext_sorted <= np.repeat(d_obs, rays.counts) + 1e-4, ext_sorted, _NO_EXTENT
+    )
+    e_bin = np.maximum.reduceat(ext_sorted, rays.starts)
+    # The ray that reached it (first in the bin's run), then its end point in the world.
+    pos = np.arange(ext_sorted.size)
+    is_best = (ext_sorted == np.repeat(e_bin, rays.counts)) & (ext_sorted > 0)
+    best = np.minimum.reduceat(np.where(is_best, pos, ext_sorted.size), rays.starts)
+    has = e_bin > 0
+    ang = pose.yaw_rad + rays.bearing_rad[np.minimum(best, ext_sorted.size - 1)]
+    e_end = np.where(has, e_bin, np.nan)
+    end_x = (pose.x_m + e_end * np.cos(ang)).astype(np.float32)
+    end_y = (pose.y_m + e_end * np.sin(ang)).astype(np.float32)
 
+    cyaw, syaw = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
     f = dv * f_per
     lft = dv * l_per
     x = (pose.x_m + f * cyaw - lft * syaw).astype(np.float32)
@@ -201,8 +213,64 @@ def project_depth(
         obstacle=obstacle,
         end_x_m=end_x,
         end_y_m=end_y,
+        bins=rays.bins,
         camera_xy=(pose.x_m, pose.y_m),
         blind_m=_blind_distance(intrinsics, tilt_rad, camera_height_m, obstacle_min_height_m),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class _BearingBins:
+    """Sampled rays grouped by horizontal bearing (agent frame) into bins of equal width.
+
+    ``order`` sorts the flattened (h, w) rays by bin; ``starts`` and ``counts`` delimit each
+    non-empty bin's run in that order; ``bins`` are their indices; ``bearing_rad`` is each
+    sorted ray's bearing (radians, counter-clockwise from forward).
+    """
+
+    order: np.ndarray
+    starts: np.ndarray
+    counts: np.ndarray
+    bins: np.ndarray
+    bearing_rad: np.ndarray
+
+
+@functools.lru_cache(maxsize=16)
+def _bearing_bins_cached(
+    width_px: int, height_px: int, fx: float, cx: float, cy: float, tilt_rad: float, stride: int
+) -> _BearingBins:
+    rows = np.arange(stride // 2, height_px, stride)
+    cols = np.arange(stride // 2, width_px, stride)
+    xr = (cols - cx) / fx
+    yr = (rows - cy) / fx
+    ct, st = math.cos(tilt_rad), math.sin(tilt_rad)
+    f = np.broadcast_to((ct + yr * st)[:, None], (rows.size, cols.size))
+    lft = np.broadcast_to(-xr[None, :], (rows.size, cols.size))
+    bearing = np.arctan2(lft, f).ravel()
+    # One bin per sampled column spacing at the image centre: about a 5 cm cell at 5 m.
+    width = stride / fx
+    b = np.floor((bearing + math.pi) / width).astype(np.int64)
+    order = np.argsort(b, kind="stable")
+    sb = b[order]
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(sb)) + 1]).astype(np.int64)
+    counts = np.diff(np.append(starts, sb.size)).astype(np.int64)
+    bins = sb[starts]
+    out = _BearingBins(order, starts, counts, bins, bearing[order])
+    for a in (out.order, out.starts, out.counts, out.bins, out.bearing_rad):
+        a.setflags(write=False)
+    return out
+
+
+def _bearing_bins(intrinsics: CameraIntrinsics, tilt_rad: float, stride: int) -> _BearingBins:
+    """Bearing bins of the sampled rays (cached: they depend only on camera and tilt)."""
+    return _bearing_bins_cached(
+        intrinsics.width_px,
+        intrinsics.height_px,
+        float(intrinsics.fx),
+        float(intrinsics.cx),
+        float(intrinsics.cy),
+        round(float(tilt_rad), 9),
+        int(stride),
     )
 
 
@@ -246,7 +314,8 @@ class FrameCells:
     rows, cols : slice
         The crop of the map grid these masks cover.
     free : np.ndarray
-        (r, c) bool, carved free space (the camera saw through these cells), hits included.
+        (r, c) bool, carved free space (the camera saw through these cells) and obstacle hits;
+        floor and ceiling points outside the carved area are not included.
     hit : np.ndarray
         (r, c) bool, cells where any valid point landed.
     obstacle_count : np.ndarray
@@ -285,32 +354,31 @@ def rasterize(
     ex, ey = frame.end_x_m, frame.end_y_m
     has = np.isfinite(ex)
     if has.any():
-        # Polygon vertices in crop pixel coordinates (x = col, y = row), 3 fractional bits.
+        # Polygon vertices in crop pixel coordinates (x = col, y = row), 3 fractional bits;
+        # fillPoly takes cell-centre coordinates, hence the half-cell shift.
         scale = 8.0 / grid.cell_m
         cam_px = (
-            (frame.camera_xy[0] - grid.x0_m) * scale - c0 * 8,
-            (frame.camera_xy[1] - grid.y0_m) * scale - r0 * 8,
+            (frame.camera_xy[0] - grid.x0_m) * scale - c0 * 8 - 4.0,
+            (frame.camera_xy[1] - grid.y0_m) * scale - r0 * 8 - 4.0,
         )
-        px = (ex - grid.x0_m) * scale - c0 * 8
-        py = (ey - grid.y0_m) * scale - r0 * 8
-        # One polygon per run of consecutive columns with an end point.
+        px = (ex - grid.x0_m) * scale - c0 * 8 - 4.0
+        py = (ey - grid.y0_m) * scale - r0 * 8 - 4.0
+        # One polygon per run of carving bins: the camera, then the bins' end points in bearing
+        # order. A bin with rays that carved nothing ends a run; a gap of up to two bins with no
+        # ray at all (bearings between the sampled columns of a tilted camera) does not.
         idx = np.flatnonzero(has)
-        breaks = np.flatnonzero(np.diff(idx) > 1)
+        breaks = np.flatnonzero((np.diff(idx) > 1) | (np.diff(frame.bins[idx]) > 3))
         polys = []
         for run in np.split(idx, breaks + 1):
-            pts = np.empty((len(run) + 1, 2), np.float64)
+            pts = np.empty((run.size + 1, 2), np.float64)
             pts[0] = cam_px
             pts[1:, 0] = px[run]
             pts[1:, 1] = py[run]
-            # fillPoly takes cell-centre coordinates; shift by half a cell.
-            polys.append(np.round(pts - 4.0).astype(np.int32))
+            polys.append(np.round(pts).astype(np.int32))
         cv2.fillPoly(free, polys, 1, lineType=cv2.LINE_8, shift=3)
-        # Thin slivers (a single column) carve at least the ray itself.
-        for run in np.split(idx, breaks + 1):
-            if len(run) == 1:
-                p0 = tuple(int(v) for v in np.round(np.asarray(cam_px) - 4.0))
-                p1 = (int(round(px[run[0]] - 4.0)), int(round(py[run[0]] - 4.0)))
-                cv2.line(free, p0, p1, 1, 1, cv2.LINE_8, 3)
+        # The outline too: a run of one bin (or a sliver thinner than a cell) still carves
+        # its rays.
+        cv2.polylines(free, polys, True, 1, 1, cv2.LINE_8, 3)
     hit = np.zeros(shape, bool)
     obstacle_count = np.zeros(shape, np.int32)
     tall_count = np.zeros(shape, np.int32)
@@ -329,5 +397,10 @@ def rasterize(
         if tall.any():
             counts = np.bincount(flat[tall], minlength=shape[0] * shape[1])
             tall_count = counts.astype(np.int32).reshape(shape)
-    free_b = free.astype(bool) | hit
+    # Carved cells, obstacle points and the points next to them are seen. Floor points glimpsed
+    # farther behind an obstacle (between chair legs, under a table) are too sparse at range to
+    # count: each would be an explored island among unexplored gaps, a checkerboard of frontiers.
+    seen = free.astype(bool) | (obstacle_count > 0)
+    near = cv2.dilate(seen.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    free_b = seen | (hit & near)
     return FrameCells(slice(r0, r1), slice(c0, c1), free_b, hit, obstacle_count, tall_count)
