@@ -7,10 +7,14 @@ has x, y on the floor and z up, with yaw counter-clockwise from +x. A camera til
 
 ``f = z_c cos t + y_c sin t``, ``l = -x_c``, ``h = camera_height + z_c sin t - y_c cos t``.
 
-Free space is carved per image column: along each column's rays the camera saw nothing between
-itself and the nearest obstacle point (or the farthest floor point, or the end of the obstacle
-height band for rays that returned nothing within range), so the polygon spanned by the camera
-and those per-column end points is explored.
+Free space is carved per bearing bin (the sampled rays grouped by horizontal bearing, one
+sampled column's width per bin; a tilted camera's image column fans out over bearings, so
+columns are not used): along a bin's rays the camera saw nothing between itself and the bin's
+nearest obstacle point, or its farthest floor point, or the end of the obstacle height band for
+rays that left it or returned nothing within range. The polygon spanned by the camera and the
+bins' end points is explored; so are obstacle points and points next to it. Floor glimpsed
+farther behind an obstacle (under a table) is not: at range the sampled rows land several cells
+apart, and each such point would be an explored island among unexplored gaps.
 """
 
 from __future__ import annotations
