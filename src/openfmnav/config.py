@@ -158,8 +158,49 @@ class PlannerConfig:
     stuck_steps: int = field(default=25, metadata=bounds(1, 100000))
     # LOOK_DOWN when the floor ahead is unexplored, at most once per this many steps.
     look_cooldown_steps: int = field(default=15, metadata=bounds(0, 100000))
-    # Turn to face an object goal before STOP so that it is in sight.
+    # Turn to face an object goal before STOP so that it is in sight: the object must lie
+    # within hfov / 2 - face_margin_deg of the heading.
     face_object_on_stop: bool = True
+    face_margin_deg: float = field(default=10.0, metadata=bounds(0.0, 90.0))
+    # Distance field: the crop holds the agent, the goal and the explored box plus
+    # crop_margin_m; the field is recomputed when the agent comes within replan_edge_m of the
+    # crop's edge.
+    crop_margin_m: float = field(default=2.0, metadata=bounds(0.0, 100.0))
+    replan_edge_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
+    # No path at full inflation: plan at agent_radius_m, then at agent_radius_m minus
+    # squeeze_inflation_m (the map's obstacle cells are up to a cell larger than the objects).
+    squeeze_inflation_m: float = field(default=0.04, metadata=bounds(0.0, 1.0))
+    # No free heading at full clearance: accept squeeze_margin_m less body clearance rather
+    # than freeze (a collision, if any, marks the real obstacle).
+    squeeze_margin_m: float = field(default=0.06, metadata=bounds(0.0, 1.0))
+    # Boxed in (no free heading even then) after this many collisions in a row: unreachable.
+    boxed_in_collisions: int = field(default=3, metadata=bounds(1, 100000))
+    # Inside an object's goal region without sight of it: that part of the region (within
+    # bad_source_radius_m) is left out and the field recomputed.
+    bad_source_radius_m: float = field(default=0.6, metadata=bounds(0.0, 10.0))
+    # Progress: the goal distance dropped by progress_m below the best so far; a recomputed
+    # field putting the goal wall_found_m farther than the best is new knowledge (a wall was
+    # found) and restarts the count from there.
+    progress_m: float = field(default=0.2, metadata=bounds(0.0, 10.0))
+    wall_found_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
+    # A heading costs the field value at the end of its step plus turn_cost_steps of a
+    # forward step per turn needed (a turn costs a step: price it at a fraction of one).
+    turn_cost_steps: float = field(default=0.15, metadata=bounds(0.0, 10.0))
+    # Right after a turn, the other direction is taken only for angles beyond this (no
+    # oscillation).
+    turn_hysteresis_deg: float = field(default=45.0, metadata=bounds(0.0, 180.0))
+    # Backtracking: stuck means at least stuck_collisions collisions in the last
+    # stuck_window_steps steps (of at least stuck_min_steps) without leaving a disc of
+    # stuck_spread_m; the agent then retraces up to backtrack_steps forward steps of its
+    # trail (the newest trail_length breadcrumbs) and avoids a disc of avoid_radius_m round
+    # the spot while the goal lasts.
+    stuck_window_steps: int = field(default=16, metadata=bounds(1, 100000))
+    stuck_min_steps: int = field(default=8, metadata=bounds(1, 100000))
+    stuck_collisions: int = field(default=2, metadata=bounds(1, 100000))
+    stuck_spread_m: float = field(default=0.4, metadata=bounds(0.0, 100.0))
+    backtrack_steps: int = field(default=4, metadata=bounds(1, 1000))
+    trail_length: int = field(default=30, metadata=bounds(1, 100000))
+    avoid_radius_m: float = field(default=0.3, metadata=bounds(0.0, 10.0))
 
 
 ROLE_BACKENDS = ("embedding", "openai", "oracle", "grounded_sam", "none")
@@ -342,6 +383,23 @@ def _check_cross(obj: Any, prefix: str) -> None:
         raise ConfigError(
             f"{prefix}.min_depth_m: {obj.min_depth_m} must be below max_depth_m {obj.max_depth_m}"
         )
+    if isinstance(obj, PlannerConfig):
+        if obj.squeeze_inflation_m >= obj.agent_radius_m:
+            raise ConfigError(
+                f"{prefix}.squeeze_inflation_m: {obj.squeeze_inflation_m} must be below "
+                f"agent_radius_m {obj.agent_radius_m}"
+            )
+        if obj.squeeze_margin_m >= obj.agent_radius_m - obj.squeeze_inflation_m:
+            raise ConfigError(
+                f"{prefix}.squeeze_margin_m: {obj.squeeze_margin_m} must be below "
+                f"agent_radius_m - squeeze_inflation_m "
+                f"{obj.agent_radius_m - obj.squeeze_inflation_m:g}"
+            )
+        if obj.stuck_min_steps > obj.stuck_window_steps:
+            raise ConfigError(
+                f"{prefix}.stuck_min_steps: {obj.stuck_min_steps} exceeds "
+                f"stuck_window_steps {obj.stuck_window_steps}"
+            )
     if isinstance(obj, MapConfig) and obj.local_size_m > obj.map_size_m:
         raise ConfigError(
             f"{prefix}.local_size_m: {obj.local_size_m} exceeds map_size_m {obj.map_size_m}"

@@ -1,0 +1,150 @@
+"""The stopping rule for object goals: stop distances, line of sight over tall obstacles, and
+facing the object before STOP.
+
+Cells are ``(row, col)`` of ``vssm.grid``; distances in metres, angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from openfmnav.config import PlannerConfig
+from openfmnav.mapping.vssm import VSSM
+from openfmnav.planning.goals import ObjectGoal, PlanResult, wrap_angle
+from openfmnav.types import Action, Observation, Pose
+
+# The sight line is sampled twice per cell of its length so that no cell it crosses is missed.
+SIGHT_SAMPLES_PER_CELL = 2
+# The last cell before the target is ignored (projection noise at the object's surface). One
+# cell, not more: a painting's cells lie on its wall, and from the far side of that wall the
+# line crosses it right before reaching them.
+SIGHT_SKIP_END_CELLS = 1.0
+# The map crop for one sight line: the box spanned by its ends plus this margin.
+SIGHT_CROP_PAD_CELLS = 2
+# Stop distances are rounded to the millimetre (so that equal levels collapse into one).
+STOP_LEVEL_DECIMALS = 3
+# The object counts as in view within hfov / 2 - face_margin_deg of the heading, but never a
+# narrower cone than this (a very narrow camera).
+MIN_FACE_LIMIT_DEG = 5.0
+# The camera counts as level within half a tilt step (tilts come in whole steps).
+LEVEL_TOLERANCE_TILT_STEPS = 0.5
+
+
+def sight_blocked(
+    tall: np.ndarray,
+    own: np.ndarray,
+    r_from: np.ndarray,
+    c_from: np.ndarray,
+    r_to: np.ndarray,
+    c_to: np.ndarray,
+    skip_end_cells: float = SIGHT_SKIP_END_CELLS,
+) -> np.ndarray:
+    """(n,) bool: does a tall obstacle lie between cell pairs (from -> to) of one array?
+
+    Parameters
+    ----------
+    tall : np.ndarray
+        (r, c) bool, cells that block the sight.
+    own : np.ndarray
+        (r, c) bool, the object's own cells, which never block.
+    r_from, c_from, r_to, c_to : np.ndarray
+        (n,) int cells of ``tall``: the viewpoints and the object cells they look at.
+    skip_end_cells : float
+        The last cells before the target that are ignored.
+    """
+    dr = (r_to - r_from).astype(np.float64)
+    dc = (c_to - c_from).astype(np.float64)
+    length = np.hypot(dr, dc)
+    m = int(np.ceil(length.max() * SIGHT_SAMPLES_PER_CELL)) + 2 if length.size else 2
+    t = np.linspace(0.0, 1.0, m)[None, :]
+    rr = np.rint(r_from[:, None] + t * dr[:, None]).astype(np.int64)
+    cc = np.rint(c_from[:, None] + t * dc[:, None]).astype(np.int64)
+    ok = (rr >= 0) & (rr < tall.shape[0]) & (cc >= 0) & (cc < tall.shape[1])
+    rr = np.clip(rr, 0, tall.shape[0] - 1)
+    cc = np.clip(cc, 0, tall.shape[1] - 1)
+    along = t * length[:, None]
+    consider = ok & (along < length[:, None] - skip_end_cells) & ~own[rr, cc]
+    return (tall[rr, cc] & consider).any(axis=1)
+
+
+def line_of_sight(vssm: VSSM, pose: Pose, goal: ObjectGoal) -> tuple[bool, float, int]:
+    """(clear, euclidean distance in metres to the nearest object cell, index of that cell).
+
+    Only tall obstacle cells (walls, wardrobes) block the sight: the camera looks over low
+    furniture such as the stand a TV sits on.
+    """
+    grid = vssm.grid
+    x, y = grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
+    d = np.hypot(x - pose.x_m, y - pose.y_m)
+    j = int(np.argmin(d))
+    dist = float(d[j])
+    ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
+    gr, gc = int(goal.cells[j, 0]), int(goal.cells[j, 1])
+    pad = SIGHT_CROP_PAD_CELLS
+    r0, r1 = max(0, min(ar, gr) - pad), min(grid.rows, max(ar, gr) + pad + 1)
+    c0, c1 = max(0, min(ac, gc) - pad), min(grid.cols, max(ac, gc) + pad + 1)
+    if r0 >= r1 or c0 >= c1:
+        return True, dist, j
+    tall = vssm.tall[r0:r1, c0:c1]
+    own = np.zeros(tall.shape, bool)
+    inb = (
+        (goal.cells[:, 0] >= r0)
+        & (goal.cells[:, 0] < r1)
+        & (goal.cells[:, 1] >= c0)
+        & (goal.cells[:, 1] < c1)
+    )
+    own[goal.cells[inb, 0] - r0, goal.cells[inb, 1] - c0] = True
+    blocked = sight_blocked(
+        tall,
+        own,
+        np.array([ar - r0]),
+        np.array([ac - c0]),
+        np.array([gr - r0]),
+        np.array([gc - c0]),
+    )
+    return (not bool(blocked[0])), dist, j
+
+
+def stop_levels(goal: ObjectGoal, config: PlannerConfig) -> list[float]:
+    """Stop distances to try (metres), nearest first: the goal's own, or ``stop_distance_m``,
+    the midpoint and ``max_stop_distance_m``."""
+    if goal.stop_distance_m:
+        return [float(goal.stop_distance_m)]
+    lo = config.stop_distance_m
+    hi = max(lo, config.max_stop_distance_m)
+    d = STOP_LEVEL_DECIMALS
+    return sorted({round(lo, d), round((lo + hi) / 2, d), round(hi, d)})
+
+
+def near_object(vssm: VSSM, pose: Pose, goal: ObjectGoal, radius_m: float) -> bool:
+    """Is the agent centre within ``radius_m`` of a cell of the object?"""
+    x, y = vssm.grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
+    return bool(np.hypot(x - pose.x_m, y - pose.y_m).min() <= radius_m)
+
+
+def stop_action(
+    vssm: VSSM,
+    observation: Observation,
+    goal: ObjectGoal,
+    stop_m: float,
+    hfov_deg: float,
+    config: PlannerConfig,
+    turn_towards: Callable[[float], Action],
+) -> PlanResult | None:
+    """The stopping rule: None while the object is farther than ``stop_m`` or out of sight;
+    else turn to face it (``turn_towards(bearing_rad)``), level the camera, then STOP."""
+    pose = observation.pose
+    clear, dist, j = line_of_sight(vssm, pose, goal)
+    if not (dist <= stop_m and clear):
+        return None
+    gx, gy = vssm.grid.cell_to_world(goal.cells[j, 0], goal.cells[j, 1])
+    bearing = wrap_angle(math.atan2(gy - pose.y_m, gx - pose.x_m) - pose.yaw_rad)
+    limit = math.radians(max(MIN_FACE_LIMIT_DEG, hfov_deg / 2 - config.face_margin_deg))
+    if config.face_object_on_stop and abs(bearing) > limit:
+        return PlanResult(turn_towards(bearing), distance_m=0.0, reason="face object")
+    if observation.tilt_rad > math.radians(config.tilt_deg) * LEVEL_TOLERANCE_TILT_STEPS:
+        return PlanResult(Action.LOOK_DOWN, distance_m=0.0, reason="level camera")
+    return PlanResult(Action.STOP, reached=True, distance_m=0.0, reason="at object")
