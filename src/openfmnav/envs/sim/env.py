@@ -15,7 +15,7 @@ agent at the start pose and returns the first :class:`~openfmnav.types.Observati
 Every observation has RGB, depth in metres (0 outside ``[min_depth_m, max_depth_m]``), the pose
 and tilt (odometry), and the ground-truth instance segmentation. The final ``info`` carries
 ``"metrics"`` (Habitat Success / SPL / SoftSPL / DistanceToGoal and ``success_1m``, see
-:mod:`openfmnav.eval.metrics`).
+:mod:`openfmnav.nav_metrics`).
 """
 
 from __future__ import annotations
@@ -27,13 +27,13 @@ from typing import Any
 
 import numpy as np
 
+from openfmnav import nav_metrics as M
 from openfmnav.config import SimConfig
 from openfmnav.envs.sim.builder import BuiltHouse, build_model
 from openfmnav.envs.sim.episodes import Episode, load_episodes
 from openfmnav.envs.sim.house import House, generate_house
 from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid
 from openfmnav.envs.sim.render import HouseRenderer
-from openfmnav.eval import metrics as M
 from openfmnav.types import Action, CameraIntrinsics, ObjectLabel, Observation, Pose, SemanticFrame
 
 log = logging.getLogger(__name__)
