@@ -19,7 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from openfmnav.envs.sim.catalog import SPECS
-from openfmnav.envs.sim.house import _CELL_M, _CLEAR_RADIUS_M, Door, Room, SceneObject, _r
+from openfmnav.envs.sim.scene import CELL_M, CLEAR_RADIUS_M, Door, Room, SceneObject, round_m
 
 
 @dataclass
@@ -74,8 +74,8 @@ class _RoomPlanner:
                 self.door_points.append((d.x_m, d.y_m + sgn * 0.45))
                 self.blocked[side].append((d.x_m - half, d.x_m + half))
         self._grid_shape = (
-            max(1, int(math.ceil((self.iy1 - self.iy0) / _CELL_M))),
-            max(1, int(math.ceil((self.ix1 - self.ix0) / _CELL_M))),
+            max(1, int(math.ceil((self.iy1 - self.iy0) / CELL_M))),
+            max(1, int(math.ceil((self.ix1 - self.ix0) / CELL_M))),
         )
 
     # -- colours ---------------------------------------------------------------------------
@@ -167,15 +167,15 @@ class _RoomPlanner:
             if not qs.obstacle or q.support is not None:
                 continue
             x0, y0, x1, y1 = self._aabb(q)
-            c0 = max(0, int(math.floor((x0 - self.ix0) / _CELL_M)))
-            c1 = min(cols, int(math.ceil((x1 - self.ix0) / _CELL_M)))
-            r0 = max(0, int(math.floor((y0 - self.iy0) / _CELL_M)))
-            r1 = min(rows, int(math.ceil((y1 - self.iy0) / _CELL_M)))
+            c0 = max(0, int(math.floor((x0 - self.ix0) / CELL_M)))
+            c1 = min(cols, int(math.ceil((x1 - self.ix0) / CELL_M)))
+            r0 = max(0, int(math.floor((y0 - self.iy0) / CELL_M)))
+            r1 = min(rows, int(math.ceil((y1 - self.iy0) / CELL_M)))
             occ[r0:r1, c0:c1] = True
             boxes.append((r0, r1, c0, c1))
         padded = np.pad(occ, 1, constant_values=True)
-        dist = ndimage.distance_transform_edt(~padded)[1:-1, 1:-1] * _CELL_M
-        free = dist > _CLEAR_RADIUS_M
+        dist = ndimage.distance_transform_edt(~padded)[1:-1, 1:-1] * CELL_M
+        free = dist > CLEAR_RADIUS_M
         labels, n = ndimage.label(free)
         if n == 0:
             return False
@@ -183,14 +183,14 @@ class _RoomPlanner:
         main = int(np.argmax(sizes)) + 1
         if sizes.sum() - sizes[main - 1] > 0.08 * sizes.sum():
             return False
-        k = int(0.8 / _CELL_M)
+        k = int(0.8 / CELL_M)
         main_mask = labels == main
         for r0, r1, c0, c1 in boxes:
             if not main_mask[max(0, r0 - k) : r1 + k, max(0, c0 - k) : c1 + k].any():
                 return False
         for px, py in self.door_points:
-            c = int(np.clip((px - self.ix0) / _CELL_M, 0, cols - 1))
-            r = int(np.clip((py - self.iy0) / _CELL_M, 0, rows - 1))
+            c = int(np.clip((px - self.ix0) / CELL_M, 0, cols - 1))
+            r = int(np.clip((py - self.iy0) / CELL_M, 0, rows - 1))
             window = labels[max(0, r - 3) : r + 4, max(0, c - 3) : c + 4]
             if not np.any(window == main):
                 return False
@@ -212,7 +212,7 @@ class _RoomPlanner:
     def _scaled(self, category: str) -> tuple[float, float, float]:
         w, d, h = SPECS[category].size
         s = float(self.rng.uniform(0.95, 1.06))
-        return (_r(w * s), _r(d * s), _r(h * float(self.rng.uniform(0.97, 1.03))))
+        return (round_m(w * s), round_m(d * s), round_m(h * float(self.rng.uniform(0.97, 1.03))))
 
     def _side_frame(self, side: str) -> tuple[float, float, float, float, float]:
         """For a wall side: (lo, hi) along the wall, the wall line, inward sign, facing yaw."""
@@ -808,11 +808,11 @@ def furnish(rng: np.random.Generator, rooms: list[Room], doors: list[Door]) -> l
                     category=p.category,
                     attributes={"color": p.color},
                     room_id=room.room_id,
-                    x_m=_r(p.x),
-                    y_m=_r(p.y),
+                    x_m=round_m(p.x),
+                    y_m=round_m(p.y),
                     yaw_rad=round(_wrap(p.yaw), 6),
                     size_m=p.size,
-                    base_z_m=_r(p.base_z),
+                    base_z_m=round_m(p.base_z),
                     accent=p.accent,
                     support_id=None if p.support is None else base + p.support,
                 )

@@ -12,14 +12,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from openfmnav.envs.sim.house import (
+from openfmnav.envs.sim.scene import (
     DOOR_HEIGHT_M,
     WALL_HEIGHT_M,
     WALL_THICKNESS_M,
     Door,
     Room,
     Wall,
-    _r,
+    round_m,
 )
 
 _ROOM_AREA_M2: dict[str, float] = {
@@ -324,5 +324,7 @@ def name_rooms(rng: np.random.Generator, rects: list[tuple[str, _Rect]]) -> list
         if counts[kind] > 1:
             seen[kind] = seen.get(kind, 0) + 1
             name = f"{kind} {seen[kind]}"
-        rooms.append(Room(i, kind, name, _r(r.x0), _r(r.y0), _r(r.x1), _r(r.y1), floor))
+        rooms.append(
+            Room(i, kind, name, round_m(r.x0), round_m(r.y0), round_m(r.x1), round_m(r.y1), floor)
+        )
     return rooms

@@ -1,25 +1,9 @@
-"""Procedural houses: typed rooms, walls with doorways, and furniture placed by room type.
+"""The types of a procedural house (rooms, walls, doors, objects, :class:`House`) and the
+constants and rounding the generator modules share.
 
-:func:`generate_house` turns a seed into a :class:`House`: the same house for the same seed on
-any machine (all randomness comes from one ``numpy.random.Generator`` seeded with it, and all
-stored coordinates are rounded to millimetres).
-
-Layout: the house is a rectangle ``[0, width_m] × [0, depth_m]`` (world frame: x right, y
-forward, z up) split by a squarified treemap into 4–9 rooms (``size="standard"``) or 10–14
-rooms (``size="large"``, closer to the scale of an HM3D house) whose areas follow their kind
-(a living room is larger than a bathroom). Walls run along room boundaries; doorways connect
-rooms along a spanning tree of the adjacency graph (plus sometimes one extra door), preferring
-doors through the living room and hallway and avoiding doors from a bathroom into the kitchen or
-dining room, so every room is reachable.
-
-Furniture follows room-type recipes with commonsense co-occurrence (toilet, sink, bathtub, towel
-in a bathroom; bed, nightstands, wardrobe in a bedroom; couch facing a TV with a coffee table in
-a living room; a counter run with sink, stove, refrigerator in a kitchen; desk, chair, computer
-in an office, ...). Every object has a ``color`` attribute; the generator prefers colours not
-yet used by the same category, so "the red chair" has distractors of other colours.
-
-The layout lives in :mod:`openfmnav.envs.sim.layout`, the furniture in
-:mod:`openfmnav.envs.sim.furnish`; this module holds the types and the generator.
+The generator is :func:`openfmnav.envs.sim.house.generate_house`, the layout
+:mod:`openfmnav.envs.sim.layout` and the furniture :mod:`openfmnav.envs.sim.furnish`; all three
+import from here, and this module imports none of them (no import cycle).
 """
 
 from __future__ import annotations
@@ -43,8 +27,9 @@ WALL_THICKNESS_M = 0.1
 WALL_HEIGHT_M = 2.6
 DOOR_HEIGHT_M = 2.1
 #: Clearance the generator keeps room interiors connected for (0.18 m radius + 0.08 m margin).
-_CLEAR_RADIUS_M = 0.26
-_CELL_M = 0.05
+CLEAR_RADIUS_M = 0.26
+#: Cell size of the generator's free-space checks (metres).
+CELL_M = 0.05
 
 SCENE_FORMAT = "openfmnav-house-v1"
 
@@ -280,29 +265,36 @@ class House:
             "scene_id": self.scene_id,
             "seed": self.seed,
             **({"size": self.size} if self.size != "standard" else {}),
-            "width_m": _r(self.width_m),
-            "depth_m": _r(self.depth_m),
+            "width_m": round_m(self.width_m),
+            "depth_m": round_m(self.depth_m),
             "wall_color": self.wall_color,
-            "wall_height_m": _r(self.wall_height_m),
+            "wall_height_m": round_m(self.wall_height_m),
             "rooms": [
                 {
                     "room_id": r.room_id,
                     "kind": r.kind,
                     "name": r.name,
-                    "rect_m": [_r(r.x0_m), _r(r.y0_m), _r(r.x1_m), _r(r.y1_m)],
+                    "rect_m": [round_m(r.x0_m), round_m(r.y0_m), round_m(r.x1_m), round_m(r.y1_m)],
                     "floor_color": r.floor_color,
                 }
                 for r in self.rooms
             ],
             "walls": [
-                [_r(w.x0_m), _r(w.y0_m), _r(w.x1_m), _r(w.y1_m), _r(w.z0_m), _r(w.z1_m)]
+                [
+                    round_m(w.x0_m),
+                    round_m(w.y0_m),
+                    round_m(w.x1_m),
+                    round_m(w.y1_m),
+                    round_m(w.z0_m),
+                    round_m(w.z1_m),
+                ]
                 for w in self.walls
             ],
             "doors": [
                 {
                     "rooms": [d.room_a, d.room_b],
-                    "xy_m": [_r(d.x_m), _r(d.y_m)],
-                    "width_m": _r(d.width_m),
+                    "xy_m": [round_m(d.x_m), round_m(d.y_m)],
+                    "width_m": round_m(d.width_m),
                     "axis": d.axis,
                 }
                 for d in self.doors
@@ -313,10 +305,10 @@ class House:
                     "category": o.category,
                     "attributes": dict(sorted(o.attributes.items())),
                     "room_id": o.room_id,
-                    "xy_m": [_r(o.x_m), _r(o.y_m)],
+                    "xy_m": [round_m(o.x_m), round_m(o.y_m)],
                     "yaw_rad": round(o.yaw_rad, 6),
-                    "size_m": [_r(v) for v in o.size_m],
-                    "base_z_m": _r(o.base_z_m),
+                    "size_m": [round_m(v) for v in o.size_m],
+                    "base_z_m": round_m(o.base_z_m),
                     "accent": o.accent,
                     "support_id": o.support_id,
                 }
@@ -399,72 +391,13 @@ def scene_id_for_seed(seed: int, size: str = "standard") -> str:
     return f"house-{size}-{int(seed):05d}"
 
 
-def _r(v: float) -> float:
+def round_m(v: float) -> float:
+    """``v`` rounded to millimetres, as every stored coordinate is (never ``-0.0``)."""
     return round(float(v), 3) + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
 def _get(data: Any, key: str) -> Any:
     return data.get(key) if isinstance(data, Mapping) else type(data).__name__
-
-
-# ----------------------------------------------------------------------------------------------
-# The generator
-
-
-def generate_house(seed: int, size: str = "standard") -> House:
-    """Generate the house of ``seed`` (an integer in ``[0, MAX_SEED]``).
-
-    Parameters
-    ----------
-    seed : int
-        House seed; the same seed gives the same house (byte-identical :meth:`House.to_json`).
-    size : str
-        ``"standard"`` (4-9 rooms) or ``"large"`` (10-14 rooms); see :data:`HOUSE_SIZES`.
-        The two sizes draw from independent random streams: ``(7, "large")`` is not an
-        enlarged ``(7, "standard")``.
-
-    Returns
-    -------
-    House
-
-    Raises
-    ------
-    ValueError
-        If ``seed`` is not an integer in range or ``size`` is unknown.
-    """
-    from openfmnav.envs.sim.furnish import furnish
-    from openfmnav.envs.sim.layout import doors_for, layout, name_rooms, room_kinds, walls_for
-
-    seed = check_seed(seed)
-    size = check_size(size)
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, *size_entropy(size)]))
-    # Larger houses more often (blind exploration should be costly in 500 steps).
-    counts, probs = HOUSE_SIZES[size]
-    n_rooms = int(rng.choice(np.asarray(counts), p=probs))
-    kinds = room_kinds(rng, n_rooms)
-    for _attempt in range(100):
-        width, depth, rects = layout(rng, kinds)
-        rooms = name_rooms(rng, rects)
-        doors = doors_for(rng, rooms)
-        if doors:
-            break
-    else:  # pragma: no cover - a connected layout comes within a few tries
-        raise RuntimeError(f"no connected layout for house seed {seed}")
-    walls = walls_for(width, depth, rooms, doors)
-    wall_color = ("white", "beige", "white", "gray")[int(rng.integers(4))]
-
-    objects = furnish(rng, rooms, doors)
-    return House(
-        seed=seed,
-        width_m=_r(width),
-        depth_m=_r(depth),
-        rooms=tuple(rooms),
-        walls=tuple(walls),
-        doors=tuple(doors),
-        objects=tuple(objects),
-        wall_color=wall_color,
-        size=size,
-    )
 
 
 __all__ = [
@@ -473,7 +406,9 @@ __all__ = [
     "Wall",
     "Door",
     "SceneObject",
-    "generate_house",
+    "CELL_M",
+    "CLEAR_RADIUS_M",
+    "round_m",
     "check_seed",
     "check_size",
     "size_entropy",
