@@ -1,8 +1,8 @@
 """Run evaluation episodes as Ray tasks (optional extra ``openfmnav[ray]``).
 
 Each episode is one task. A Ray worker process builds its environment and agent the first time
-it sees a :class:`~openfmnav.eval.runner.RunSpec` and reuses them (see
-:func:`openfmnav.eval.runner.run_one`), so a house is not rebuilt per task needlessly. Results
+it sees a :class:`~openfmnav.eval.worker.RunSpec` and reuses them (see
+:func:`openfmnav.eval.worker.run_one`), so a house is not rebuilt per task needlessly. Results
 stream back in completion order and are written by the driver exactly as with local workers.
 """
 
@@ -12,7 +12,7 @@ import logging
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from openfmnav.eval.runner import RunSpec, episode_id, episode_seed, error_record, run_one
+from openfmnav.eval.worker import RunSpec, episode_id, episode_seed, error_record, run_one
 
 log = logging.getLogger(__name__)
 

@@ -1,315 +1,62 @@
-"""Episode runner: one episode (:func:`run_episode`), a resumable parallel run (:func:`evaluate`).
+"""Episode runner: a resumable parallel run (:func:`evaluate`) over the episodes of a
+:class:`RunSpec`, in this process, a spawn process pool or Ray tasks.
 
-The runner knows no simulator and no agent: a :class:`RunSpec` names a *builder*
-(``"module:function"``, default :func:`openfmnav.factory.build_env_and_agent`) that every worker
-calls once to make its environment and agent, so workers can be processes (multiprocessing
-``spawn``), Ray tasks or the calling process, and tests can run the same code on a toy world.
-
-Per episode the runner draws a seed from the run seed and the episode id (same seed whatever the
-worker or the order), resets the environment with the episode, resets the agent with the
-instruction (and the target categories, which only baselines read), and steps until the
-environment ends the episode. Ground-truth facts the agent never sees (distance to goal, whether
-a target is in view) are logged beside its actions for the failure analysis.
+One episode is :func:`openfmnav.eval.worker.run_episode` (re-exported here with the rest of the
+worker's API, for compatibility).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import dataclasses
-import importlib
 import logging
-import math
 import multiprocessing as mp
 import time
 import traceback
-import zlib
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from openfmnav.eval.failures import categorize
 from openfmnav.eval.records import RunDir, write_json
 from openfmnav.eval.summary import format_table, run_name, summarize
-from openfmnav.types import Action
+from openfmnav.eval.worker import (
+    DEFAULT_BUILDER,
+    VISIBLE_SHARE,
+    RunSpec,
+    episode_id,
+    episode_meta,
+    episode_seed,
+    error_record,
+    load_builder,
+    run_episode,
+    run_one,
+    worker_init,
+    worker_run,
+)
 
 log = logging.getLogger(__name__)
 
-DEFAULT_BUILDER = "openfmnav.factory:build_env_and_agent"
 EXECUTORS: tuple[str, ...] = ("process", "ray")
-# Share of the frame the target's pixels must cover to count as "in view" (failure analysis).
-VISIBLE_SHARE = 0.002
 
-
-@dataclass(frozen=True)
-class RunSpec:
-    """What a worker needs to build its environment and agent (picklable, JSON-able).
-
-    Attributes
-    ----------
-    agent : str
-        Agent name (``openfmnav``, ``fbe``, ``random``).
-    ablations : tuple of str
-        Ablations of the OpenFMNav agent.
-    config : dict
-        The full config as a plain dict (:func:`openfmnav.config.config_to_dict`).
-    builder : str
-        ``"module:function"``; ``function(spec) -> (env, agent)``.
-    seed : int
-        Run seed; each episode's seed derives from it and the episode id.
-    options : dict
-        Extra builder options (JSON-able).
-    """
-
-    agent: str
-    ablations: tuple[str, ...] = ()
-    config: Mapping[str, Any] = field(default_factory=dict)
-    builder: str = DEFAULT_BUILDER
-    seed: int = 0
-    options: Mapping[str, Any] = field(default_factory=dict)
-
-    def identity(self, episodes: str) -> dict[str, Any]:
-        """The ``run.json`` identity checked by ``--resume``."""
-        return {
-            "agent": self.agent,
-            "ablations": sorted(self.ablations),
-            "config": dict(self.config),
-            "episodes": episodes,
-            "seed": self.seed,
-            "builder": self.builder,
-            "options": dict(self.options),
-        }
-
-
-def load_builder(path: str) -> Callable[[RunSpec], tuple[Any, Any]]:
-    """Import ``"module:function"``.
-
-    Raises
-    ------
-    ValueError
-        If ``path`` is not of that form or does not name a callable.
-    """
-    mod_name, sep, fn_name = path.partition(":")
-    if not sep or not mod_name or not fn_name:
-        raise ValueError(f"builder must be 'module:function', got {path!r}")
-    module = importlib.import_module(mod_name)
-    fn = getattr(module, fn_name, None)
-    if not callable(fn):
-        raise ValueError(f"builder {path!r} names no function")
-    return fn
-
-
-def episode_seed(run_seed: int, episode_id: str) -> int:
-    """Seed of one episode: stable across workers, orders and machines."""
-    return zlib.crc32(f"{int(run_seed)}:{episode_id}".encode()) & 0x7FFFFFFF
-
-
-def episode_id(ep: Any) -> str:
-    return str(
-        getattr(ep, "episode_id", None) or (ep.get("episode_id") if isinstance(ep, dict) else ep)
-    )
-
-
-def episode_meta(ep: Any) -> dict[str, Any]:
-    """Instruction, kind and targets of an episode object (H1's ``Episode`` or a look-alike)."""
-    get = (
-        (lambda k, d=None: ep.get(k, d))
-        if isinstance(ep, Mapping)
-        else (lambda k, d=None: getattr(ep, k, d))
-    )
-    category = get("object_category")
-    instruction = str(get("instruction") or "").strip() or (f"{category}" if category else "")
-    cats = tuple(get("target_categories") or ()) or ((category,) if category else ())
-    return {
-        "episode_id": episode_id(ep),
-        "scene_id": get("scene_id"),
-        "instruction": instruction,
-        "object_category": category,
-        "target_categories": list(cats),
-        "targets": [int(t) for t in (get("targets") or ())],
-        "kind": str(get("kind") or ("objectnav" if category else "free-form")),
-        "geodesic_distance": (get("info") or {}).get("geodesic_distance")
-        if isinstance(get("info"), Mapping)
-        else None,
-    }
-
-
-def _target_share(obs: Any, targets: set[int]) -> float:
-    sem = getattr(obs, "semantic", None)
-    if sem is None or not targets:
-        return 0.0
-    ids = np.asarray(sem.instance_ids)
-    if ids.size == 0:
-        return 0.0
-    return float(np.isin(ids, list(targets)).sum()) / float(ids.size)
-
-
-def _reset_agent(agent: Any, meta: Mapping[str, Any], seed: int) -> None:
-    from openfmnav.agent import reset_accepts_seed
-
-    kwargs: dict[str, Any] = {"target_categories": list(meta["target_categories"])}
-    if reset_accepts_seed(agent):
-        kwargs["seed"] = seed
-    agent.reset(meta["instruction"], **kwargs)
-
-
-StepCallback = Callable[[int, Any, Action, Any, Mapping[str, Any], Any], None]
-
-
-def run_episode(
-    env: Any,
-    agent: Any,
-    episode: Any,
-    *,
-    seed: int = 0,
-    on_step: StepCallback | None = None,
-    max_steps: int = 100_000,
-) -> dict[str, Any]:
-    """Run one episode and return its record (JSON-able).
-
-    Parameters
-    ----------
-    env : NavEnv
-        Reset with ``options={"episode": episode}``.
-    agent : Agent
-        Reset with the episode's instruction (and target categories, for baselines).
-    episode
-        An episode object (``episode_id``, ``instruction``, ``object_category``,
-        ``target_categories``, ``targets``).
-    seed : int
-        Seed for the environment and the agent.
-    on_step : callable, optional
-        ``on_step(t, observation, action, step_info, env_info, agent)`` after each step, with
-        the observation the action was chosen on (videos use it).
-    max_steps : int
-        Safety bound if the environment never ends the episode.
-
-    Returns
-    -------
-    dict
-        ``status`` ``"ok"``; ``metrics`` (from the environment's final ``info["metrics"]``),
-        ``steps``, ``called_stop``, ``trajectory``, ``collision_steps``, ``actions``,
-        ``distance_to_goal_m`` per step, ``target_first_seen_step``, ``agent`` (its
-        :meth:`episode_record`), ``failure`` and ``wall_s``. Exceptions propagate (the
-        parallel runner records them as errors).
-    """
-    meta = episode_meta(episode)
-    t0 = time.perf_counter()
-    obs, info = env.reset(seed=seed, options={"episode": episode})
-    _reset_agent(agent, meta, seed)
-    targets = set(meta["targets"])
-    first_seen: int | None = 0 if _target_share(obs, targets) >= VISIBLE_SHARE else None
-    trajectory: list[list[float]] = []
-    actions: list[str] = []
-    collisions: list[int] = []
-    dtg: list[float | None] = []
-    modes: list[list[Any]] = []
-    fallbacks = 0
-    called_stop = False
-    t = 0
-    metrics: dict[str, Any] = {}
-    while t < max_steps:
-        p = obs.pose
-        trajectory.append([round(p.x_m, 3), round(p.y_m, 3), round(p.yaw_rad, 3)])
-        action, step_info = agent.act(obs)
-        action = Action.parse(action)
-        mode = getattr(step_info, "mode", "") or ""
-        label = getattr(step_info, "goal_label", None)
-        if not modes or modes[-1][0] != mode or modes[-1][3] != label:
-            modes.append([mode, t, t, label])
-        else:
-            modes[-1][2] = t
-        fallbacks += len(getattr(step_info, "fallbacks", ()) or ())
-        prev_obs = obs
-        obs, _reward, terminated, truncated, info = env.step(action)
-        actions.append(action.name)
-        if info.get("collision"):
-            collisions.append(t)
-        d = info.get("distance_to_goal_m")
-        dtg.append(round(float(d), 3) if d is not None and math.isfinite(float(d)) else None)
-        if on_step is not None:
-            on_step(t, prev_obs, action, step_info, info, agent)
-        if first_seen is None and _target_share(obs, targets) >= VISIBLE_SHARE:
-            first_seen = t + 1
-        t += 1
-        if action == Action.STOP:
-            called_stop = True
-        if terminated or truncated:
-            metrics = dict(info.get("metrics") or {})
-            break
-    p = obs.pose
-    trajectory.append([round(p.x_m, 3), round(p.y_m, 3), round(p.yaw_rad, 3)])
-    rec: dict[str, Any] = {
-        **meta,
-        "seed": seed,
-        "status": "ok",
-        "error": None,
-        "metrics": metrics,
-        "steps": t,
-        "max_steps": getattr(getattr(env, "config", None), "max_steps", None),
-        "called_stop": called_stop,
-        "target_first_seen_step": first_seen,
-        "trajectory": trajectory,
-        "actions": actions,
-        "collision_steps": collisions,
-        "distance_to_goal_m": dtg,
-        "modes": modes,
-        "step_fallbacks": fallbacks,
-        "agent": agent.episode_record() if hasattr(agent, "episode_record") else {},
-    }
-    rec["failure"] = categorize(rec)
-    rec["wall_s"] = round(time.perf_counter() - t0, 3)
-    return rec
-
-
-def error_record(episode: Any, seed: int, exc: BaseException | str, tb: str = "") -> dict[str, Any]:
-    """The record of an episode that raised (or whose worker died)."""
-    meta = episode_meta(episode)
-    message = exc if isinstance(exc, str) else f"{type(exc).__name__}: {exc}"
-    return {
-        **meta,
-        "seed": seed,
-        "status": "error",
-        "error": message,
-        "traceback": tb,
-        "metrics": {},
-        "steps": 0,
-        "failure": "error",
-        "agent": {},
-    }
-
-
-# ----------------------------------------------------------------------------------------------
-# Workers (module-level so that spawned processes and Ray can import them)
-
-_WORKER: dict[str, Any] = {}
-
-
-def _worker_init(spec: RunSpec) -> None:
-    _WORKER.clear()
-    _WORKER["spec"] = spec
-    env, agent = load_builder(spec.builder)(spec)
-    _WORKER["env"] = env
-    _WORKER["agent"] = agent
-
-
-def _worker_run(episode: Any) -> dict[str, Any]:
-    spec: RunSpec = _WORKER["spec"]
-    seed = episode_seed(spec.seed, episode_id(episode))
-    try:
-        return run_episode(_WORKER["env"], _WORKER["agent"], episode, seed=seed)
-    except Exception as exc:  # noqa: BLE001 - recorded as the episode's error, run continues
-        log.warning("episode %s failed: %s", episode_id(episode), exc)
-        return error_record(episode, seed, exc, traceback.format_exc())
-
-
-def run_one(spec: RunSpec, episode: Any) -> dict[str, Any]:
-    """Run one episode in this process, building (and caching) the env and agent for ``spec``."""
-    if _WORKER.get("spec") != spec:
-        _worker_init(spec)
-    return _worker_run(episode)
+__all__ = [
+    "DEFAULT_BUILDER",
+    "EXECUTORS",
+    "VISIBLE_SHARE",
+    "EvalResult",
+    "RunSpec",
+    "compare_table",
+    "episode_id",
+    "episode_meta",
+    "episode_seed",
+    "error_record",
+    "evaluate",
+    "load_builder",
+    "load_summary",
+    "run_episode",
+    "run_one",
+    "spec_replace",
+]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -463,7 +210,7 @@ def _run_pool(
         pool = cf.ProcessPoolExecutor(
             max_workers=min(workers, len(queue)),
             mp_context=ctx,
-            initializer=_worker_init,
+            initializer=worker_init,
             initargs=(spec,),
         )
         broken = False
@@ -478,7 +225,7 @@ def _run_pool(
                         break
                     ep = queue.pop(0)
                     try:
-                        fut = pool.submit(_worker_run, ep)
+                        fut = pool.submit(worker_run, ep)
                     except cf.process.BrokenProcessPool:
                         # A worker died while we were submitting: this one never started.
                         queue.insert(0, ep)
