@@ -58,6 +58,7 @@ def moves_blocked(
     grid = vssm.grid
     cell = grid.cell_m
     r_hit = clearance_m + margin_m
+    # Window of cells that can touch the step, plus two guard cells for rounding.
     n = int(math.ceil((reach_m + r_hit) / cell)) + 2
     ar, ac = grid.point_to_cell(pose.x_m, pose.y_m)
     r0, r1 = max(0, ar - n), min(grid.rows, ar + n + 1)

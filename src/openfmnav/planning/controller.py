@@ -137,7 +137,7 @@ class Controller:
             i = int(np.argmin(cost))
         if not math.isfinite(cost[i]):
             return PlanResult(
-                self.turn_towards(1.0),
+                self.turn_towards(1.0),  # any positive angle: turn left unless just turning right
                 unreachable=consecutive_collisions >= cfg.boxed_in_collisions,
                 distance_m=d_agent,
                 replanned=replanned,

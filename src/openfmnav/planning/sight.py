@@ -58,6 +58,7 @@ def sight_blocked(
     dr = (r_to - r_from).astype(np.float64)
     dc = (c_to - c_from).astype(np.float64)
     length = np.hypot(dr, dc)
+    # Samples along the longest line, plus both end points.
     m = int(np.ceil(length.max() * SIGHT_SAMPLES_PER_CELL)) + 2 if length.size else 2
     t = np.linspace(0.0, 1.0, m)[None, :]
     rr = np.rint(r_from[:, None] + t * dr[:, None]).astype(np.int64)
