@@ -69,9 +69,19 @@ class FBEAgent:
         self.planner = Planner(self.config.planner, hfov_deg=self.config.sim.hfov_deg)
         self.reset("")
 
-    def reset(self, instruction: str, *, target_categories: Sequence[str] | None = None) -> None:
+    def reset(
+        self,
+        instruction: str,
+        *,
+        target_categories: Sequence[str] | None = None,
+        seed: int | None = None,
+    ) -> None:
         """Start an episode; ``target_categories`` are the labels to detect (default: the
-        instruction text itself as one open-set label)."""
+        instruction text itself as one open-set label). ``seed`` (the harness's episode seed)
+        reseeds the perceiver's error generator, as the OpenFMNav agent does."""
+        reseed = getattr(self.perceiver, "reset", None)
+        if seed is not None and callable(reseed):
+            reseed(seed)
         self.instruction = str(instruction)
         if target_categories:
             targets = [_norm(t) for t in target_categories if _norm(t)]

@@ -78,6 +78,13 @@ class SimConfig:
     max_steps: int = field(default=500, metadata=bounds(1, 100000))
     success_distance_m: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     view_point_radius_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
+    # Sensor errors of the observation (never of the true pose used for metrics). Depth gets
+    # Gaussian noise of sd depth_noise_m * (depth / 1 m)^2; the observed position drifts by
+    # about pose_drift_m_per_m per metre travelled. None: from foundation.percept.profile
+    # (resolved by openfmnav.foundation.profiles.resolve_sim when the env is made; 0 under
+    # "perfect"); a SimEnv given None directly treats it as 0.
+    depth_noise_m: float | None = field(default=None, metadata=bounds(0.0, 1.0))
+    pose_drift_m_per_m: float | None = field(default=None, metadata=bounds(0.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -163,6 +170,8 @@ class PlannerConfig:
 
 
 ROLE_BACKENDS = ("embedding", "openai", "oracle", "grounded_sam", "none")
+#: Detector error profiles of the oracle perceiver (openfmnav.foundation.profiles).
+PERCEPTION_PROFILES = ("perfect", "realistic", "hard")
 
 
 @dataclass(frozen=True)
@@ -190,12 +199,18 @@ class RoleConfig:
     proposal_margin: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     # embedding reasoner: score of an area with no known object ("This area contains nothing.").
     unknown_area_score: float = field(default=0.4, metadata=bounds(0.0, 1.0))
-    # oracle: seeded detector errors. Each visible matching instance is missed with miss_rate;
-    # each requested label gets a false detection (another visible object's mask) with
-    # false_positive_rate; scores get Gaussian noise of score_noise standard deviation.
-    miss_rate: float = field(default=0.0, metadata=bounds(0.0, 1.0))
-    false_positive_rate: float = field(default=0.0, metadata=bounds(0.0, 1.0))
-    score_noise: float = field(default=0.0, metadata=bounds(0.0, 1.0))
+    # oracle: seeded detector errors. profile (percept role) picks an error model
+    # (docs/perception.md): "perfect" is the exact oracle; "realistic" and "hard" add misses
+    # that grow with distance and small masks, persistent look-alike confusions, overlapping
+    # scores, colour misreads, mask bleed, and (through sim.*) depth noise and pose drift.
+    # The knobs override the profile when set (None: the profile's value; 0 under perfect):
+    # each visible matching instance is missed with miss_rate; each requested label gets a
+    # false detection (another visible object's mask) with false_positive_rate; scores get
+    # Gaussian noise of score_noise standard deviation.
+    profile: str = field(default="perfect", metadata=choices(*PERCEPTION_PROFILES))
+    miss_rate: float | None = field(default=None, metadata=bounds(0.0, 1.0))
+    false_positive_rate: float | None = field(default=None, metadata=bounds(0.0, 1.0))
+    score_noise: float | None = field(default=None, metadata=bounds(0.0, 1.0))
     seed: int = field(default=0, metadata=bounds(0, 2**32 - 1))
     min_pixels: int = field(default=50, metadata=bounds(1, 10**8))
     # grounded_sam: local model folders or Hugging Face ids already in the local cache (never

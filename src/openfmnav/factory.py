@@ -152,13 +152,16 @@ def make_agent(
 
 
 def make_env(config: Config | None = None) -> Any:
-    """The embedded simulator (:class:`openfmnav.envs.sim.SimEnv`)."""
+    """The embedded simulator (:class:`openfmnav.envs.sim.SimEnv`), with the sensor errors of
+    ``foundation.percept.profile`` where ``sim.depth_noise_m`` / ``sim.pose_drift_m_per_m``
+    are not set (:func:`openfmnav.foundation.profiles.resolve_sim`)."""
     try:
         from openfmnav.envs.sim import SimEnv
     except ImportError:  # the package may not re-export it
         from openfmnav.envs.sim.env import SimEnv
+    from openfmnav.foundation.profiles import resolve_sim
 
-    return SimEnv((config or Config()).sim)
+    return SimEnv(resolve_sim(config or Config()))
 
 
 def build_env_and_agent(spec: Any) -> tuple[Any, Any]:

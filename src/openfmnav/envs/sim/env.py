@@ -15,11 +15,22 @@ agent at the start pose and returns the first :class:`~openfmnav.types.Observati
 Every observation has RGB, depth in metres (0 outside ``[min_depth_m, max_depth_m]``), the pose
 and tilt (odometry), and the ground-truth instance segmentation. The final ``info`` carries
 ``"metrics"`` (Habitat Success / SPL / SoftSPL / DistanceToGoal and ``success_1m``, see
-:mod:`openfmnav.eval.metrics`).
+:mod:`openfmnav.eval.metrics`) and ``"nearby_objects"`` (ground truth for the failure analysis:
+the objects whose footprint is within :data:`NEARBY_M` of the agent at the end).
+
+Sensor errors (``sim.depth_noise_m``, ``sim.pose_drift_m_per_m``; ``None`` or 0 is off): the
+observed depth gets Gaussian noise of sd ``depth_noise_m * (depth / 1 m)**2`` (structured-light
+and stereo depth error grows with the square of the range) before the range cut; the observed
+position drifts: each forward move of length ``L`` adds ``L * (b + e)`` to an offset, with ``b``
+a per-episode bias of norm ``pose_drift_m_per_m`` in a random direction and ``e`` per-move
+noise of sd ``pose_drift_m_per_m / 2`` per axis (dead reckoning that is wrong by about that much
+per metre). Both come from a generator seeded at ``reset(seed=...)``; the true pose (metrics,
+collisions, :attr:`SimEnv.pose`) never drifts.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Mapping, Sequence
@@ -37,6 +48,9 @@ from openfmnav.eval import metrics as M
 from openfmnav.types import Action, CameraIntrinsics, ObjectLabel, Observation, Pose, SemanticFrame
 
 log = logging.getLogger(__name__)
+
+#: Objects within this distance (m, agent centre to footprint) are listed in the final info.
+NEARBY_M = 1.5
 
 #: Reward terms (Habitat's ObjectNav reward: distance reduction, slack, success bonus).
 SLACK_REWARD = -0.01
@@ -99,6 +113,11 @@ class SimEnv:
         self._field: np.ndarray | None = None
         self._d0 = math.nan
         self._dist = math.nan
+        self._depth_noise_m = float(self.config.depth_noise_m or 0.0)
+        self._drift_m_per_m = float(self.config.pose_drift_m_per_m or 0.0)
+        self._noise_rng = np.random.default_rng(0)
+        self._drift_xy = np.zeros(2)
+        self._drift_bias = np.zeros(2)
 
     # -- state -----------------------------------------------------------------------------
 
@@ -248,6 +267,7 @@ class SimEnv:
         self._field = self.nav.target_field(ep.targets)
         self._d0 = self._distance()
         self._dist = self._d0
+        self._reset_sensor_errors(seed)
         if not math.isfinite(self._d0):
             raise ValueError(f"episode {ep.episode_id!r}: no target is reachable from the start")
         obs = self._observe()
@@ -283,6 +303,7 @@ class SimEnv:
             if self.nav.move_allowed((self._x, self._y), (nx, ny)):
                 self._x, self._y = nx, ny
                 self._path_m += cfg.forward_step_m
+                self._drift(cfg.forward_step_m)
             else:
                 collision = True
                 self._collisions += 1
@@ -322,6 +343,7 @@ class SimEnv:
             if m["success"]:
                 reward += SUCCESS_REWARD
             info["metrics"] = m
+            info["nearby_objects"] = self.nearby_objects()
         return self._observe(), float(reward), terminated, truncated, info
 
     def close(self) -> None:
@@ -378,5 +400,76 @@ class SimEnv:
             semantic=sem,
         )
 
+    def nearby_objects(self, radius_m: float = NEARBY_M) -> list[dict[str, Any]]:
+        """Objects whose footprint is within ``radius_m`` of the agent's true position.
+
+        Returns
+        -------
+        list of dict
+            ``instance_id``, ``category``, ``distance_m`` (agent centre to the footprint
+            rectangle, 0 inside it) and ``target`` (an instance of the episode's goal),
+            nearest first.
+        """
+        if self.house is None:
+            return []
+        targets = set(self.episode.targets) if self.episode is not None else set()
+        out = []
+        for o in self.house.objects:
+            hx, hy = o.half_extents_xy
+            a = o.yaw_rad - math.pi / 2
+            dx, dy = self._x - o.x_m, self._y - o.y_m
+            # Into the object's frame (width along u, depth along v), as footprint_corners.
+            u = math.cos(a) * dx + math.sin(a) * dy
+            v = -math.sin(a) * dx + math.cos(a) * dy
+            d = math.hypot(max(abs(u) - hx, 0.0), max(abs(v) - hy, 0.0))
+            if d <= radius_m:
+                out.append(
+                    {
+                        "instance_id": o.instance_id,
+                        "category": o.category,
+                        "distance_m": round(d, 3),
+                        "target": o.instance_id in targets,
+                    }
+                )
+        out.sort(key=lambda r: (r["distance_m"], r["instance_id"]))
+        return out
+
+    # -- sensor errors ---------------------------------------------------------------------
+
+    def _reset_sensor_errors(self, seed: int | None) -> None:
+        self._drift_xy = np.zeros(2)
+        self._drift_bias = np.zeros(2)
+        if self._depth_noise_m <= 0 and self._drift_m_per_m <= 0:
+            return  # perfect sensors draw nothing (np_random's stream stays as it was)
+        base = int(seed) if seed is not None else int(self.np_random.integers(2**31))
+        self._noise_rng = np.random.default_rng([base, 0x5E7507])
+        if self._drift_m_per_m > 0:
+            angle = float(self._noise_rng.uniform(0.0, 2.0 * math.pi))
+            self._drift_bias = self._drift_m_per_m * np.array([math.cos(angle), math.sin(angle)])
+
+    def _drift(self, moved_m: float) -> None:
+        if self._drift_m_per_m <= 0:
+            return
+        e = self._noise_rng.normal(0.0, self._drift_m_per_m / 2.0, size=2)
+        self._drift_xy = self._drift_xy + moved_m * (self._drift_bias + e)
+
     def _observe(self) -> Observation:
-        return self.render_view(self._x, self._y, self._yaw, self._tilt)
+        obs = self.render_view(self._x, self._y, self._yaw, self._tilt)
+        if self._depth_noise_m <= 0 and self._drift_m_per_m <= 0:
+            return obs
+        depth = obs.depth_m
+        if self._depth_noise_m > 0:
+            # Noise on the true depth, then the sensor's range cut (readings pushed out of
+            # range are lost, as on a real sensor).
+            fr_depth = depth
+            valid = fr_depth > 0
+            sd = self._depth_noise_m * np.square(fr_depth, dtype=np.float32)
+            noisy = fr_depth + sd * self._noise_rng.standard_normal(
+                fr_depth.shape, dtype=np.float32
+            )
+            bad = (noisy < self.config.min_depth_m) | (noisy > self.config.max_depth_m) | ~valid
+            depth = np.where(bad, np.float32(0.0), noisy).astype(np.float32)
+        pose = Pose(
+            self._x + float(self._drift_xy[0]), self._y + float(self._drift_xy[1]), self._yaw
+        )
+        return dataclasses.replace(obs, depth_m=depth, pose=pose)
