@@ -70,5 +70,12 @@ def test_eval_on_the_simulator_then_resume_is_a_no_op(tmp_path, capsys):
     assert "fbe" in first and "SR %" in first
     summary = json.loads((out / "summary.json").read_text())
     assert summary["n"] == 2
+    assert sum(summary["detection_split"].values()) == summary["failures"]["detection"]
+    # Ground truth for the failure split: objects near the final true position, and whether a
+    # target was in view within detectable range.
+    for line in (out / "episodes.jsonl").read_text().splitlines():
+        rec = json.loads(line)
+        assert isinstance(rec["final_nearby"], list) and "target_seen_near_step" in rec
+        assert all(o["distance_m"] <= 1.5 for o in rec["final_nearby"])
     assert main([*args, "--resume"]) == 0
     assert "0 episodes run, 2 already done" in capsys.readouterr().out

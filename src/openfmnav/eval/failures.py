@@ -24,6 +24,24 @@ stopped (the random baseline stops there by construction).
 
 "In view" is ground truth from the simulator (``target_first_seen_step`` in the record: the
 first step at which target pixels covered at least a small share of the frame).
+
+:func:`detection_kind` splits ``detection`` failures by what went wrong
+(:data:`DETECTION_KINDS`), from ground truth the agent never sees:
+
+``lookalike``
+    Stopped within ``near_m`` of a non-target instance of a target's category (a wrong colour)
+    or of a look-alike category (:func:`openfmnav.foundation.profiles.lookalikes`): the
+    persistent confusion of a real detector.
+``false_positive``
+    Stopped near no target and no look-alike: a random false detection (or a stop at nothing).
+``missed_in_view``
+    Did not stop, and a target had been in view within detectable range
+    (``target_seen_near_step``, 3 m) at some step: the detector missed it, or the agent did
+    not go to it.
+``other``
+    Did not stop and a target was in view only from farther away; stopped without an object
+    goal (the last ``modes`` entry is not ``"object"``: it gave up); or a record without the
+    ground truth for the split (``final_nearby``, older records).
 """
 
 from __future__ import annotations
@@ -40,6 +58,54 @@ CATEGORIES: tuple[str, ...] = (
     "stop_too_far",
     "error",
 )
+
+
+DETECTION_KINDS: tuple[str, ...] = ("lookalike", "false_positive", "missed_in_view", "other")
+
+
+def _stopped(record: Mapping[str, Any]) -> bool:
+    """Whether the agent called STOP as a decision (not on the last allowed step)."""
+    called_stop = bool(record.get("called_stop"))
+    max_steps = record.get("max_steps")
+    steps = int(record.get("steps") or 0)
+    if called_stop and max_steps and steps >= int(max_steps):
+        return False
+    return called_stop
+
+
+def detection_kind(record: Mapping[str, Any], *, near_m: float = 1.0) -> str | None:
+    """The kind of a ``detection`` failure (see the module docstring); None for others.
+
+    Parameters
+    ----------
+    record : mapping
+        An episode record; besides what :func:`categorize` reads it uses
+        ``target_categories``, ``final_nearby`` (objects near the final true position:
+        ``category``, ``distance_m``, ``target``) and ``target_seen_near_step``.
+    near_m : float
+        Distance (m, agent centre to footprint) within which the agent stopped "at" an object.
+    """
+    category = record.get("failure") or categorize(record)
+    if category != "detection":
+        return None
+    if not _stopped(record):
+        return "missed_in_view" if record.get("target_seen_near_step") is not None else "other"
+    nearby = record.get("final_nearby")
+    modes = record.get("modes") or []
+    if nearby is None or (modes and modes[-1][0] != "object"):
+        return "other"  # no ground truth, or a stop that was no object decision (gave up)
+    from openfmnav.foundation.profiles import lookalikes
+
+    wanted = {str(c) for c in record.get("target_categories") or ()}
+    wanted |= {str(o["category"]) for o in nearby if o.get("target")}
+    alike = set(wanted)
+    for c in wanted:
+        alike |= lookalikes(c)
+    for o in nearby:
+        close = float(o.get("distance_m", math.inf)) <= near_m
+        if close and not o.get("target") and str(o.get("category")) in alike:
+            return "lookalike"
+    return "false_positive"
 
 
 def categorize(
@@ -74,10 +140,7 @@ def categorize(
     dtg = float(metrics.get("distance_to_goal_m", math.inf))
     if not math.isfinite(dtg):
         dtg = math.inf
-    called_stop = bool(record.get("called_stop"))
-    max_steps = record.get("max_steps")
-    if called_stop and max_steps and steps >= int(max_steps):
-        called_stop = False  # stopped because time was up
+    called_stop = _stopped(record)  # a STOP on the last step: time was up
     seen = record.get("target_first_seen_step") is not None
     if called_stop:
         return "stop_too_far" if dtg <= near_m else "detection"

@@ -41,6 +41,8 @@ DEFAULT_BUILDER = "openfmnav.factory:build_env_and_agent"
 EXECUTORS: tuple[str, ...] = ("process", "ray")
 # Share of the frame the target's pixels must cover to count as "in view" (failure analysis).
 VISIBLE_SHARE = 0.002
+# A target in view with a median depth of its pixels within this range (m) was detectable.
+DETECTABLE_RANGE_M = 3.0
 
 
 @dataclass(frozen=True)
@@ -146,6 +148,33 @@ def _target_share(obs: Any, targets: set[int]) -> float:
     return float(np.isin(ids, list(targets)).sum()) / float(ids.size)
 
 
+def _target_near(obs: Any, targets: set[int], range_m: float = DETECTABLE_RANGE_M) -> bool:
+    """Whether a target covers ``VISIBLE_SHARE`` of the frame at a median depth within range."""
+    sem = getattr(obs, "semantic", None)
+    if sem is None or not targets:
+        return False
+    ids = np.asarray(sem.instance_ids)
+    depth = np.asarray(getattr(obs, "depth_m", np.zeros(0)))
+    if ids.size == 0 or depth.shape != ids.shape:
+        return False
+    for t in targets:
+        mask = ids == t
+        if mask.sum() < VISIBLE_SHARE * ids.size:
+            continue
+        d = depth[mask]
+        d = d[np.isfinite(d) & (d > 0)]
+        if d.size and float(np.median(d)) <= range_m:
+            return True
+    return False
+
+
+def _true_pose(env: Any, obs: Any) -> Any:
+    """The environment's true pose when it has one (observed poses may drift), else the
+    observation's."""
+    pose = getattr(env, "pose", None)
+    return pose if pose is not None and hasattr(pose, "x_m") else obs.pose
+
+
 def _reset_agent(agent: Any, meta: Mapping[str, Any], seed: int) -> None:
     from openfmnav.agent import reset_accepts_seed
 
@@ -191,7 +220,10 @@ def run_episode(
     dict
         ``status`` ``"ok"``; ``metrics`` (from the environment's final ``info["metrics"]``),
         ``steps``, ``called_stop``, ``trajectory``, ``collision_steps``, ``actions``,
-        ``distance_to_goal_m`` per step, ``target_first_seen_step``, ``agent`` (its
+        ``distance_to_goal_m`` per step, ``target_first_seen_step``,
+        ``target_seen_near_step`` (first step a target was in view within
+        :data:`DETECTABLE_RANGE_M`), ``final_nearby`` (the environment's final
+        ``info["nearby_objects"]``, None if it gives none), ``agent`` (its
         :meth:`episode_record`), ``failure`` and ``wall_s``. Exceptions propagate (the
         parallel runner records them as errors).
     """
@@ -201,6 +233,7 @@ def run_episode(
     _reset_agent(agent, meta, seed)
     targets = set(meta["targets"])
     first_seen: int | None = 0 if _target_share(obs, targets) >= VISIBLE_SHARE else None
+    seen_near: int | None = 0 if _target_near(obs, targets) else None
     trajectory: list[list[float]] = []
     actions: list[str] = []
     collisions: list[int] = []
@@ -211,7 +244,7 @@ def run_episode(
     t = 0
     metrics: dict[str, Any] = {}
     while t < max_steps:
-        p = obs.pose
+        p = _true_pose(env, obs)
         trajectory.append([round(p.x_m, 3), round(p.y_m, 3), round(p.yaw_rad, 3)])
         action, step_info = agent.act(obs)
         action = Action.parse(action)
@@ -233,13 +266,15 @@ def run_episode(
             on_step(t, prev_obs, action, step_info, info, agent)
         if first_seen is None and _target_share(obs, targets) >= VISIBLE_SHARE:
             first_seen = t + 1
+        if seen_near is None and first_seen is not None and _target_near(obs, targets):
+            seen_near = t + 1
         t += 1
         if action == Action.STOP:
             called_stop = True
         if terminated or truncated:
             metrics = dict(info.get("metrics") or {})
             break
-    p = obs.pose
+    p = _true_pose(env, obs)
     trajectory.append([round(p.x_m, 3), round(p.y_m, 3), round(p.yaw_rad, 3)])
     rec: dict[str, Any] = {
         **meta,
@@ -251,6 +286,8 @@ def run_episode(
         "max_steps": getattr(getattr(env, "config", None), "max_steps", None),
         "called_stop": called_stop,
         "target_first_seen_step": first_seen,
+        "target_seen_near_step": seen_near,
+        "final_nearby": info.get("nearby_objects"),
         "trajectory": trajectory,
         "actions": actions,
         "collision_steps": collisions,

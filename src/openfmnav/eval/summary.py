@@ -10,6 +10,9 @@ Conventions:
   cache hits; the table's "LLM calls/ep" counts propose, discover and reason calls (perception
   runs every step by design); ``reason_calls_vs_schedule`` divides the Reasoner calls by the
   paper's schedule (one call every δ steps, ``ceil(steps / δ)``).
+* ``detection_split`` counts the ``detection`` failures by kind
+  (:func:`openfmnav.eval.failures.detection_kind`: look-alike, random false positive, target
+  missed in view, other).
 * The summary depends only on the records (in episode-id order), not on timing, so a killed and
   resumed run has the same summary as an uninterrupted one; wall-clock figures sit apart under
   ``timing``.
@@ -24,7 +27,7 @@ from typing import Any
 
 from scipy import stats
 
-from openfmnav.eval.failures import CATEGORIES, categorize
+from openfmnav.eval.failures import CATEGORIES, DETECTION_KINDS, categorize, detection_kind
 
 RATE_METRICS: tuple[str, ...] = ("success", "success_1m")
 MEAN_METRICS: tuple[str, ...] = ("spl", "soft_spl", "distance_to_goal_m")
@@ -119,6 +122,8 @@ def summarize(
 
     failures = Counter(r.get("failure") or categorize(r) for r in recs)
     out["failures"] = {c: failures.get(c, 0) for c in CATEGORIES}
+    split = Counter(kind for r in recs if (kind := detection_kind(r)) is not None)
+    out["detection_split"] = {k: split.get(k, 0) for k in DETECTION_KINDS}
 
     out["models"] = _model_usage(recs)
     kinds: dict[str, list[Mapping[str, Any]]] = {}
@@ -230,11 +235,13 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
         "LLM calls/ep",
         "reason/sched",
         "failures (coll/expl/det/far/err)",
+        "det (alike/fp/miss/other)",
     ]
     lines = [header]
     for name, s in rows:
         m = s.get("metrics") or {}
         f = s.get("failures") or {}
+        d = s.get("detection_split") or {}
         models = s.get("models") or {}
         ratio = models.get("reason_calls_vs_schedule")
         lines.append(
@@ -252,6 +259,7 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
                     str(f.get(k, 0))
                     for k in ("collision", "exploration", "detection", "stop_too_far", "error")
                 ),
+                "/".join(str(d.get(k, 0)) for k in DETECTION_KINDS) if d else "-",
             ]
         )
     widths = [max(len(row[i]) for row in lines) for i in range(len(header))]
