@@ -360,12 +360,13 @@ def test_perfect_is_the_legacy_oracle_draw_for_draw(knobs) -> None:
         assert all(np.array_equal(a.mask, b.mask) for a, b in zip(got, want, strict=True))
 
 
-def test_seeds_reproduce_and_differ() -> None:
+@pytest.mark.parametrize("profile", ["realistic", "hard"])
+def test_seeds_reproduce_and_differ(profile) -> None:
     obs = couch_scene()
-    labels = ["bed", "couch", "toilet"]
+    labels = ["bed", "couch", "toilet", "gray couch"]
 
     def run(seed):
-        p = perceiver(seed=0)
+        p = perceiver(profile, seed=0)
         p.reset(seed)
         return [
             [(d.label, round(d.score, 12), int(d.mask.sum())) for d in p.detect(obs, labels)]
