@@ -10,6 +10,9 @@ Conventions:
   cache hits; the table's "LLM calls/ep" counts propose, discover and reason calls (perception
   runs every step by design); ``reason_calls_vs_schedule`` divides the Reasoner calls by the
   paper's schedule (one call every δ steps, ``ceil(steps / δ)``).
+* ``detection_split`` counts the ``detection`` failures by kind
+  (:func:`openfmnav.eval.failures.detection_kind`: look-alike, random false positive, target
+  missed in view, other).
 * The summary depends only on the records (in episode-id order), not on timing, so a killed and
   resumed run has the same summary as an uninterrupted one; wall-clock figures sit apart under
   ``timing``.
@@ -24,7 +27,7 @@ from typing import Any
 
 from scipy import stats
 
-from openfmnav.eval.failures import CATEGORIES, categorize
+from openfmnav.eval.failures import CATEGORIES, DETECTION_KINDS, categorize, detection_kind
 
 RATE_METRICS: tuple[str, ...] = ("success", "success_1m")
 MEAN_METRICS: tuple[str, ...] = ("spl", "soft_spl", "distance_to_goal_m")
@@ -119,6 +122,8 @@ def summarize(
 
     failures = Counter(r.get("failure") or categorize(r) for r in recs)
     out["failures"] = {c: failures.get(c, 0) for c in CATEGORIES}
+    split = Counter(kind for r in recs if (kind := detection_kind(r)) is not None)
+    out["detection_split"] = {k: split.get(k, 0) for k in DETECTION_KINDS}
 
     out["models"] = _model_usage(recs)
     kinds: dict[str, list[Mapping[str, Any]]] = {}
@@ -231,6 +236,14 @@ FAILURE_NAMES: dict[str, str] = {
     "error": "error",
 }
 
+#: Detection failures split by what the agent stopped at (``detection_split``).
+DETECTION_NAMES: dict[str, str] = {
+    "lookalike": "detection: stopped at a look-alike",
+    "false_positive": "detection: stopped at a random false positive",
+    "missed_in_view": "detection: target missed in view",
+    "other": "detection: other",
+}
+
 
 def _grid(lines: list[list[str]]) -> list[str]:
     widths = [max(len(row[i]) for row in lines) for i in range(len(lines[0]))]
@@ -293,6 +306,9 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     for k in kinds:
         header2 += [f"{KIND_NAMES.get(k, k)} n", f"{KIND_NAMES.get(k, k)} SR %", "SPL"]
     header2 += list(FAILURE_NAMES.values())
+    split = any(s.get("detection_split") for _, s in rows)
+    if split:
+        header2 += list(DETECTION_NAMES.values())
     lines2 = [header2]
     for name, s in rows:
         bk = s.get("by_kind") or {}
@@ -306,6 +322,9 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
                 else ["0", "-", "-"]
             )
         row += [str(f.get(k, 0)) for k in FAILURE_NAMES]
+        if split:
+            d = s.get("detection_split") or {}
+            row += [str(d.get(k, 0)) if d else "-" for k in DETECTION_NAMES]
         lines2.append(row)
     return "\n".join(
         _grid(lines)
