@@ -61,21 +61,31 @@ def env_var_name() -> dict[str, Any]:
 _ENV_VAR_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
+def robot_copy() -> dict[str, Any]:
+    """Field metadata: a copy of the ``robot`` key of the same name (not a key of its own)."""
+    return {"robot_copy": True}
+
+
+def _robot_copies(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls) if f.metadata.get("robot_copy"))
+
+
 def bounds(lo: float | None = None, hi: float | None = None) -> dict[str, Any]:
     """Field metadata bounding a numeric field to ``[lo, hi]``."""
     return {"bounds": (lo, hi)}
 
 
 @dataclass(frozen=True)
-class SimConfig:
-    """Embedded simulator and sensor settings (Habitat ObjectNav defaults)."""
+class RobotConfig:
+    """The robot's body, actions and camera: one key per physical quantity.
 
-    width_px: int = field(default=640, metadata=bounds(16, 4096))
-    height_px: int = field(default=480, metadata=bounds(16, 4096))
-    hfov_deg: float = field(default=79.0, metadata=bounds(1.0, 179.0))
-    camera_height_m: float = field(default=0.88, metadata=bounds(0.1, 3.0))
-    min_depth_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
-    max_depth_m: float = field(default=5.0, metadata=bounds(0.1, 100.0))
+    The simulator, the map and the planner all read these. Their sections hold copies filled
+    from here at load (the fields marked ``robot_copy``): ``sim.turn_deg`` and the like are not
+    keys of their own, and a config that sets one is refused with the name of the ``robot``
+    key, so a robot that turns 45° can never be planned for as one that turns 30°.
+    """
+
+    # Habitat ObjectNav / OpenFMNav defaults.
     agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
     # Obstacles are inflated by agent_radius_m + this for planning, and a forward step is only
     # taken if no obstacle cell centre is closer than that to the body centre.
@@ -84,6 +94,30 @@ class SimConfig:
     turn_deg: float = field(default=30.0, metadata=bounds(1.0, 180.0))
     tilt_deg: float = field(default=30.0, metadata=bounds(1.0, 90.0))
     max_tilt_deg: float = field(default=60.0, metadata=bounds(0.0, 90.0))
+    camera_height_m: float = field(default=0.88, metadata=bounds(0.1, 3.0))
+    hfov_deg: float = field(default=79.0, metadata=bounds(1.0, 179.0))
+    # Depth readings outside [min_depth_m, max_depth_m] are "no reading".
+    min_depth_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
+    max_depth_m: float = field(default=5.0, metadata=bounds(0.1, 100.0))
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Embedded simulator and sensor settings (Habitat ObjectNav defaults)."""
+
+    width_px: int = field(default=640, metadata=bounds(16, 4096))
+    height_px: int = field(default=480, metadata=bounds(16, 4096))
+    # Copies of robot.* (filled at load; not keys of this section, see RobotConfig).
+    hfov_deg: float = field(default=79.0, metadata=robot_copy())
+    camera_height_m: float = field(default=0.88, metadata=robot_copy())
+    min_depth_m: float = field(default=0.5, metadata=robot_copy())
+    max_depth_m: float = field(default=5.0, metadata=robot_copy())
+    agent_radius_m: float = field(default=0.18, metadata=robot_copy())
+    inflation_margin_m: float = field(default=0.02, metadata=robot_copy())
+    forward_step_m: float = field(default=0.25, metadata=robot_copy())
+    turn_deg: float = field(default=30.0, metadata=robot_copy())
+    tilt_deg: float = field(default=30.0, metadata=robot_copy())
+    max_tilt_deg: float = field(default=60.0, metadata=robot_copy())
     max_steps: int = field(default=500, metadata=bounds(1, 100000))
     success_distance_m: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     view_point_radius_m: float = field(default=1.0, metadata=bounds(0.0, 10.0))
@@ -105,9 +139,9 @@ class MapConfig:
     local_size_m: float = field(default=24.0, metadata=bounds(1.0, 1000.0))
     obstacle_min_height_m: float = field(default=0.25, metadata=bounds(0.0, 3.0))
     obstacle_above_camera_m: float = field(default=0.5, metadata=bounds(0.0, 3.0))
-    # Depth readings outside [min_depth_m, max_depth_m] are "no reading" (keep equal to sim.*).
-    min_depth_m: float = field(default=0.5, metadata=bounds(0.0, 100.0))
-    max_depth_m: float = field(default=5.0, metadata=bounds(0.1, 100.0))
+    # Copies of robot.min_depth_m / max_depth_m: readings outside are "no reading".
+    min_depth_m: float = field(default=0.5, metadata=robot_copy())
+    max_depth_m: float = field(default=5.0, metadata=robot_copy())
     # Every depth_stride-th pixel (rows and columns) is projected for geometry.
     depth_stride: int = field(default=4, metadata=bounds(1, 64))
     # Rays with depth beyond max_depth_m (or +inf) carve free space out to max range.
@@ -157,13 +191,12 @@ class PlannerConfig:
     detour_slack_m: float = field(default=1.0, metadata=bounds(0.0, 1000.0))
     # A point goal (frontier) counts as reached within this distance.
     point_reach_m: float = field(default=0.5, metadata=bounds(0.0, 10.0))
-    agent_radius_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
-    # Obstacles are inflated by agent_radius_m + this for planning, and a forward step is only
-    # taken if no obstacle cell centre is closer than that to the body centre.
-    inflation_margin_m: float = field(default=0.02, metadata=bounds(0.0, 1.0))
-    forward_step_m: float = field(default=0.25, metadata=bounds(0.01, 5.0))
-    turn_deg: float = field(default=30.0, metadata=bounds(1.0, 180.0))
-    tilt_deg: float = field(default=30.0, metadata=bounds(1.0, 90.0))
+    # Copies of robot.* (filled at load; not keys of this section, see RobotConfig).
+    agent_radius_m: float = field(default=0.18, metadata=robot_copy())
+    inflation_margin_m: float = field(default=0.02, metadata=robot_copy())
+    forward_step_m: float = field(default=0.25, metadata=robot_copy())
+    turn_deg: float = field(default=30.0, metadata=robot_copy())
+    tilt_deg: float = field(default=30.0, metadata=robot_copy())
     # Fast marching runs on cells this many times coarser than the map (2: 10 cm).
     plan_downsample: int = field(default=2, metadata=bounds(1, 16))
     # Short-term waypoint: the lowest-distance cell within this radius of the agent.
@@ -322,6 +355,7 @@ class EvalConfig:
 class Config:
     """The whole configuration."""
 
+    robot: RobotConfig = field(default_factory=RobotConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     map: MapConfig = field(default_factory=MapConfig)
     exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
@@ -329,6 +363,18 @@ class Config:
     foundation: FoundationConfig = field(default_factory=FoundationConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+
+    def __post_init__(self) -> None:
+        # The sections' copies of the robot's quantities always equal robot.* (RobotConfig).
+        for name in ROBOT_SECTIONS:
+            section = getattr(self, name)
+            copies = {k: getattr(self.robot, k) for k in _robot_copies(type(section))}
+            if any(getattr(section, k) != v for k, v in copies.items()):
+                object.__setattr__(self, name, dataclasses.replace(section, **copies))
+
+
+#: Sections that carry copies of ``robot.*`` (filled by :class:`Config`).
+ROBOT_SECTIONS: tuple[str, ...] = ("sim", "map", "planner")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -399,6 +445,11 @@ def _build(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:
     for raw_key, value in data.items():
         key = str(raw_key)
         path = f"{prefix}.{key}" if prefix else key
+        if key in fields and fields[key].metadata.get("robot_copy"):
+            raise ConfigError(
+                f"{path}: moved to robot.{key} (one key per physical quantity: the simulator, "
+                f"the map and the planner all read robot.{key})"
+            )
         if key not in fields:
             close = difflib.get_close_matches(key, list(fields), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
@@ -410,27 +461,28 @@ def _build(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:
 
 
 def _check_cross(obj: Any, prefix: str) -> None:
-    if isinstance(obj, SimConfig) and obj.min_depth_m >= obj.max_depth_m:
+    if isinstance(obj, RobotConfig) and obj.min_depth_m >= obj.max_depth_m:
         raise ConfigError(
             f"{prefix}.min_depth_m: {obj.min_depth_m} must be below max_depth_m {obj.max_depth_m}"
         )
-    if isinstance(obj, PlannerConfig):
-        if obj.squeeze_inflation_m >= obj.agent_radius_m:
+    if isinstance(obj, Config):  # checks that read the robot's copies, after they are filled
+        p = obj.planner
+        if p.squeeze_inflation_m >= p.agent_radius_m:
             raise ConfigError(
-                f"{prefix}.squeeze_inflation_m: {obj.squeeze_inflation_m} must be below "
-                f"agent_radius_m {obj.agent_radius_m}"
+                f"planner.squeeze_inflation_m: {p.squeeze_inflation_m} must be below "
+                f"robot.agent_radius_m {p.agent_radius_m}"
             )
-        if obj.squeeze_margin_m >= obj.agent_radius_m - obj.squeeze_inflation_m:
+        if p.squeeze_margin_m >= p.agent_radius_m - p.squeeze_inflation_m:
             raise ConfigError(
-                f"{prefix}.squeeze_margin_m: {obj.squeeze_margin_m} must be below "
-                f"agent_radius_m - squeeze_inflation_m "
-                f"{obj.agent_radius_m - obj.squeeze_inflation_m:g}"
+                f"planner.squeeze_margin_m: {p.squeeze_margin_m} must be below "
+                f"robot.agent_radius_m - planner.squeeze_inflation_m "
+                f"{p.agent_radius_m - p.squeeze_inflation_m:g}"
             )
-        if obj.stuck_min_steps > obj.stuck_window_steps:
-            raise ConfigError(
-                f"{prefix}.stuck_min_steps: {obj.stuck_min_steps} exceeds "
-                f"stuck_window_steps {obj.stuck_window_steps}"
-            )
+    if isinstance(obj, PlannerConfig) and obj.stuck_min_steps > obj.stuck_window_steps:
+        raise ConfigError(
+            f"{prefix}.stuck_min_steps: {obj.stuck_min_steps} exceeds "
+            f"stuck_window_steps {obj.stuck_window_steps}"
+        )
     if isinstance(obj, MapConfig) and obj.local_size_m > obj.map_size_m:
         raise ConfigError(
             f"{prefix}.local_size_m: {obj.local_size_m} exceeds map_size_m {obj.map_size_m}"
@@ -467,7 +519,11 @@ def config_to_dict(cfg: Any) -> dict[str, Any]:
 
     def plain(v: Any) -> Any:
         if dataclasses.is_dataclass(v) and not isinstance(v, type):
-            return {f.name: plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
+            return {
+                f.name: plain(getattr(v, f.name))
+                for f in dataclasses.fields(v)
+                if not f.metadata.get("robot_copy")  # written once, under robot
+            }
         if isinstance(v, tuple):
             return [plain(x) for x in v]
         return v

@@ -18,7 +18,7 @@ def test_planner_tuning_keys_load_and_reach_the_units():
     [
         ({"turn_cost_step": 0.3}, r"planner\.turn_cost_step: unknown key.*turn_cost_steps"),
         ({"stuck_collisions": 0}, r"planner\.stuck_collisions"),
-        ({"squeeze_inflation_m": 0.2}, r"planner\.squeeze_inflation_m: .* agent_radius_m"),
+        ({"squeeze_inflation_m": 0.2}, r"planner\.squeeze_inflation_m: .* robot\.agent_radius_m"),
         ({"stuck_min_steps": 20}, r"planner\.stuck_min_steps: .* stuck_window_steps"),
         ({"squeeze_margin_m": 0.15}, r"planner\.squeeze_margin_m"),
     ],

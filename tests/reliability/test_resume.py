@@ -59,11 +59,11 @@ def test_resume_refuses_an_episode_file_edited_under_the_same_path(tmp_path):
 def test_resume_with_another_config_names_the_key(tmp_path):
     out = tmp_path / "run"
     eps = toy_episodes(2)
-    cfg = {"sim": {"turn_deg": 30.0, "width_px": 640}}
+    cfg = {"robot": {"turn_deg": 30.0}, "sim": {"width_px": 640}}
     evaluate(spec(config=cfg), eps, out, episodes_source="x", progress=False)
-    other = {"sim": {"turn_deg": 45.0, "width_px": 640}}
+    other = {"robot": {"turn_deg": 45.0}, "sim": {"width_px": 640}}
     with pytest.raises(
-        RunDirError, match=r"config differs at sim\.turn_deg \(?was 30\.0, now 45\.0"
+        RunDirError, match=r"config differs at robot\.turn_deg was 30\.0, now 45\.0"
     ):
         evaluate(spec(config=other), eps, out, episodes_source="x", progress=False, resume=True)
 
