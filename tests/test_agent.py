@@ -1,5 +1,6 @@
 """The OpenFMNav loop with fake roles, map, frontiers and planner (no simulator)."""
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -158,6 +159,10 @@ def make(roles=None, frontiers=None, config=None, ablations=(), frontier_open=No
         frontier_open=frontier_open,
     )
     config = config or AgentConfig(discover_frequency=0.0, initial_scan=False)
+    if config.verification is None:
+        # The fake map has no real detections to verify: these tests pin Algorithm 1's loop
+        # (stop at the first proposed object); verification has its own tests.
+        config = dataclasses.replace(config, verification=False)
     agent = OpenFMNavAgent(roles, config, nav=nav, ablations=ablations)
     return agent, roles, planner, maps
 

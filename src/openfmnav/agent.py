@@ -43,6 +43,7 @@ import numpy as np
 
 from openfmnav.config import AgentConfig
 from openfmnav.types import Action, Observation, Pose, StepInfo, TargetObject
+from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
 
@@ -53,7 +54,7 @@ REACHED_RADIUS_M = 0.5
 # around it will have grown).
 OBJECT_RETRY_STEPS = 60
 
-ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot")
+ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot", "verification")
 """Names accepted by ``OpenFMNavAgent(ablations=...)``:
 
 * ``discovery``: no DiscoverVLM calls (prompt = prior ∪ proposed).
@@ -62,6 +63,8 @@ ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot")
   step": frontier choice falls back to geometry, everything else unchanged).
 * ``cot``: no chain-of-thought: the proposer's thought is not passed to the Reasoner (the
   factory also turns ``chain_of_thought`` off in the roles' configs).
+* ``verification``: no target verification (:mod:`openfmnav.verification`): the agent stops
+  at the first proposed object on the map, as in Algorithm 1.
 """
 
 
@@ -218,6 +221,11 @@ class OpenFMNavAgent:
         if bad:
             raise ValueError(f"unknown ablation {bad[0]!r} (allowed: {', '.join(ABLATIONS)})")
         self.ablations = frozenset(ablations)
+        self.verifier: TargetVerifier | None = (
+            make_verifier(self.config)
+            if verification_enabled(self.config, "openfmnav", ablations)
+            else None
+        )
         self._episode = 0
         self._instruction = ""
         self._started = False
@@ -302,6 +310,8 @@ class OpenFMNavAgent:
             self.proposals = [TargetObject(category=self._instruction.lower())]
             self.fallback_counts["propose:empty"] += 1
         self._proposed_labels = set(self.proposal_labels())
+        if self.verifier is not None:
+            self.verifier.reset(self.proposal_labels())
         self._started = True
 
     # ------------------------------------------------------------------ helpers
@@ -387,13 +397,25 @@ class OpenFMNavAgent:
         for label in prompt:
             if label not in known:
                 self.vssm.add_channel(label)
-        detections = self.roles.perceiver.detect(observation, prompt)
+        # Verification also asks for the goals' look-alikes; their detections are evidence
+        # about candidates only and do not enter the map.
+        extra_labels = []
+        if self.verifier is not None:
+            have = set(prompt)
+            extra_labels = [x for x in self.verifier.extra_labels() if x not in have]
+        detections = self.roles.perceiver.detect(observation, [*prompt, *extra_labels])
         self.perceive_calls += 1
         # The detector's confidence threshold (Grounding DINO's box threshold in the paper):
         # weaker detections are not mapped, so repeated weak evidence (a red lamp asked for as
         # "blue lamp") cannot add up to a confident map cell.
         thr = self.config.detection_threshold
         detections = [d for d in detections if d.score >= thr]
+        if self.verifier is not None:
+            events = self.verifier.update(observation, detections, self._t)
+            if events:
+                extra["verification"] = events
+            extras = set(extra_labels)
+            detections = [d for d in detections if _norm(d.label) not in extras]
         self.vssm.update(observation, detections)
         extra["detections"] = sorted({d.label for d in detections})
 
@@ -437,6 +459,8 @@ class OpenFMNavAgent:
                 self.proposals.append(obj)
                 current.add(key)
                 new_prop.append(key)
+        if new_prop and self.verifier is not None:
+            self.verifier.set_goal_labels(self.proposal_labels())
         entry = {
             "step": self._t,
             "new_objects": new_obj,
@@ -465,6 +489,8 @@ class OpenFMNavAgent:
                     for lab, (bx, by), until in self._blocked_instances
                 ):
                     continue
+                if self.verifier is not None and self.verifier.is_rejected(label, (cx, cy)):
+                    continue  # verification rejected it (a false or look-alike detection)
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
                 if best is None or (tier, d) < (best[0], best[1]):
                     best = (tier, d, label, inst)
@@ -518,7 +544,10 @@ class OpenFMNavAgent:
                         extra,
                     )
             elif self.goal is not None and self.goal.kind == "object":
-                self._pending_reason = "object_lost"
+                rejected = self.verifier is not None and self.verifier.is_rejected(
+                    self.goal.label or "", self.goal.xy
+                )
+                self._pending_reason = "object_rejected" if rejected else "object_lost"
                 self._set_goal(None, extra)
 
             if (
@@ -559,6 +588,17 @@ class OpenFMNavAgent:
                 self._pending_reason = f"{self.goal.kind}_unreachable"
                 self._set_goal(None, extra)
                 continue
+            if self.goal.kind == "object" and action == Action.STOP and self.verifier is not None:
+                # Close-range re-check before committing to the object.
+                verdict = self.verifier.check_stop(self.goal.label or "", self.goal.xy, self._t)
+                extra["verify_stop"] = verdict.record()
+                if verdict.kind == "reject":
+                    self._pending_reason = "object_rejected"
+                    self._set_goal(None, extra)
+                    continue
+                if verdict.kind == "look":
+                    # Look again from here (the planner turns back to face it next step).
+                    return Action.TURN_LEFT
             if self.goal.kind == "frontier" and (
                 action == Action.STOP or getattr(result, "reached", False)
             ):
@@ -766,6 +806,7 @@ class OpenFMNavAgent:
             },
             "usage": self.usage(),
             "fallbacks": dict(sorted(self.fallback_counts.items())),
+            "verification": self.verifier.record() if self.verifier is not None else None,
         }
 
 

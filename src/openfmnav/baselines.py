@@ -3,6 +3,8 @@
 * :class:`FBEAgent`: frontier-based exploration (Yamauchi 1997). It maps with the VSSM, always
   drives to the nearest reachable frontier, perceives only the target categories it is given,
   and goes to and stops at the goal category once it is on the map (score >= threshold).
+  With ``agent.verification: true`` it verifies the target before stopping, as OpenFMNav does
+  (:mod:`openfmnav.verification`; off by default).
 * :class:`RandomAgent`: uniformly random movement actions from a seeded generator; STOP at the
   step limit.
 """
@@ -23,6 +25,7 @@ from openfmnav.foundation.roles import Perceiver
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
 from openfmnav.types import Action, Observation, StepInfo
+from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
 
@@ -67,6 +70,11 @@ class FBEAgent:
         )
         self.initial_scan = initial_scan
         self.planner = Planner(self.config.planner, hfov_deg=self.config.sim.hfov_deg)
+        self.verifier: TargetVerifier | None = (
+            make_verifier(self.config.agent)
+            if verification_enabled(self.config.agent, "fbe")
+            else None
+        )
         self.reset("")
 
     def reset(self, instruction: str, *, target_categories: Sequence[str] | None = None) -> None:
@@ -93,6 +101,8 @@ class FBEAgent:
         self._collisions = 0
         self._stop_reason = ""
         self._detections = 0
+        if self.verifier is not None:
+            self.verifier.reset(self.targets)
 
     # ------------------------------------------------------------------ helpers
     def _fallback(self, fallbacks: list[str], name: str) -> None:
@@ -109,6 +119,8 @@ class FBEAgent:
         for label in self.targets:
             for inst in self.vssm.instances(label, self.threshold):
                 if self._is_bad(inst.center_xy, self._bad_objects, 0.5):
+                    continue
+                if self.verifier is not None and self.verifier.is_rejected(label, inst.center_xy):
                     continue
                 d = math.hypot(inst.center_xy[0] - obs.pose.x_m, inst.center_xy[1] - obs.pose.y_m)
                 key = (-round(inst.score, 2), d)
@@ -154,16 +166,27 @@ class FBEAgent:
         if self.vssm is None:
             self.vssm = VSSM(self.config.map, center_xy=obs.pose.xy)
         detections = []
+        extra: dict[str, Any] = {}
+        extra_labels = self.verifier.extra_labels() if self.verifier is not None else []
         if self.perceiver is not None and self.targets:
             try:
-                detections = list(self.perceiver.detect(obs, self.targets))
+                detections = list(self.perceiver.detect(obs, [*self.targets, *extra_labels]))
             except Exception as exc:  # a detector failure must not end the episode
                 log.warning("perceiver failed: %s", exc)
                 self._fallback(fallbacks, f"perceiver_error:{type(exc).__name__}")
+        if self.verifier is not None:
+            # The same detection threshold as the map's "on the map" score.
+            events = self.verifier.update(
+                obs, [d for d in detections if d.score >= self.threshold], self._t
+            )
+            if events:
+                extra["verification"] = events
+            wanted = set(self.targets)
+            detections = [d for d in detections if _norm(d.label) in wanted]
         self._detections += len(detections)
         self.vssm.update(obs, detections, labels=self.targets)
 
-        action, mode, result = self._decide(obs, fallbacks)
+        action, mode, result = self._decide(obs, fallbacks, extra)
         if result is not None and result.collision:
             self._collisions += 1
         # No STOP at the step limit: the environment ends the episode there, and a STOP the
@@ -178,7 +201,6 @@ class FBEAgent:
             goal_label = self._goal.label
             x, y = self.vssm.grid.cell_to_world(self._goal.cells[:, 0], self._goal.cells[:, 1])
             goal_xy = (float(np.mean(x)), float(np.mean(y)))
-        extra: dict[str, Any] = {}
         if result is not None:
             extra["planner"] = {
                 "reason": result.reason,
@@ -199,7 +221,7 @@ class FBEAgent:
         return action, info
 
     def _decide(
-        self, obs: Observation, fallbacks: list[str]
+        self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]
     ) -> tuple[Action, str, PlanResult | None]:
         assert self.vssm is not None
         # Exploit: the goal category is on the map.
@@ -210,14 +232,26 @@ class FBEAgent:
             else:
                 self._goal = obj  # cells grow as more of it is seen
             res = self.planner.act(self.vssm, obs, obj)
-            if res.action is Action.STOP:
+            verdict = None
+            if res.action is Action.STOP and self.verifier is not None:
+                x, y = self.vssm.grid.cell_to_world(obj.cells[:, 0], obj.cells[:, 1])
+                verdict = self.verifier.check_stop(
+                    obj.label, (float(np.mean(x)), float(np.mean(y))), self._t
+                )
+                extra["verify_stop"] = verdict.record()
+                if verdict.kind == "look":
+                    return Action.TURN_LEFT, "verify", res
+            if res.action is Action.STOP and (verdict is None or verdict.kind == "stop"):
                 return Action.STOP, "object", res
-            if not res.unreachable:
+            if verdict is not None and verdict.kind == "reject":
+                self._goal, self._goal_kind = None, ""
+            elif not res.unreachable:
                 return res.action, "object", res
-            self._fallback(fallbacks, "object_unreachable")
-            x, y = self.vssm.grid.cell_to_world(obj.cells[:, 0], obj.cells[:, 1])
-            self._bad_objects.append((float(np.mean(x)), float(np.mean(y))))
-            self._goal, self._goal_kind = None, ""
+            else:
+                self._fallback(fallbacks, "object_unreachable")
+                x, y = self.vssm.grid.cell_to_world(obj.cells[:, 0], obj.cells[:, 1])
+                self._bad_objects.append((float(np.mean(x)), float(np.mean(y))))
+                self._goal, self._goal_kind = None, ""
         elif self._goal_kind == "object":
             self._goal, self._goal_kind = None, ""  # it faded from the map
 
@@ -284,6 +318,7 @@ class FBEAgent:
             "planner_replans": self.planner.n_replans,
             "map_labels": labels,
             "stop_reason": self._stop_reason,
+            "verification": self.verifier.record() if self.verifier is not None else None,
         }
 
 

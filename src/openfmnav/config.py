@@ -242,6 +242,30 @@ class AgentConfig:
     # With no frontier and no object goal the agent turns in place; it calls STOP after this
     # many such steps.
     no_frontier_stop_steps: int = field(default=24, metadata=bounds(1, 100000))
+    # Target verification (openfmnav.verification): evidence per candidate fused over views, a
+    # STOP only at a confirmed candidate seen again at close range, rejected ones remembered.
+    # None: on for openfmnav, off for fbe; true/false force it for either.
+    verification: bool | None = None
+    # Sequential test per candidate: a view in which a true target is in sight is a detection
+    # with probability verify_target_rate, one of a look-alike with verify_lookalike_rate; the
+    # log-likelihood ratio of the views accepts at verify_accept_llr, rejects at
+    # verify_reject_llr (log 9 = 2.2: about 9:1 odds).
+    verify_target_rate: float = field(default=0.85, metadata=bounds(0.01, 0.99))
+    verify_lookalike_rate: float = field(default=0.5, metadata=bounds(0.01, 0.99))
+    verify_accept_llr: float = field(default=2.2, metadata=bounds(0.0, 50.0))
+    verify_reject_llr: float = field(default=-2.2, metadata=bounds(-50.0, 0.0))
+    # Views closer than verify_close_m count verify_close_weight times; a STOP needs a
+    # detection in the stopping view itself (the close-range re-check).
+    verify_close_m: float = field(default=1.5, metadata=bounds(0.0, 10.0))
+    verify_close_weight: float = field(default=1.5, metadata=bounds(0.0, 10.0))
+    # A missed view is negative evidence only within this distance (farther the detector may
+    # just not see it).
+    verify_view_m: float = field(default=3.5, metadata=bounds(0.1, 20.0))
+    # Log-likelihood subtracted per view in which a look-alike category is detected at the
+    # candidate's place.
+    verify_lookalike_weight: float = field(default=1.0, metadata=bounds(0.0, 50.0))
+    # At most this many extra looks at a STOP before deciding on the evidence so far.
+    verify_max_rechecks: int = field(default=4, metadata=bounds(0, 100))
 
 
 @dataclass(frozen=True)

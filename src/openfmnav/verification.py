@@ -1,0 +1,481 @@
+"""Target verification: do not stop at an object until the views agree that it is the target.
+
+A detector's single detection is weak evidence: a real open-set detector (or the oracle with its
+error knobs) gives false positives, and some objects (an armchair asked for as "couch") are
+detected under the wrong label again and again. :class:`TargetVerifier` keeps one
+:class:`Candidate` per place where a goal label was detected and fuses every view of it:
+
+* a view with a detection of the label at the candidate adds ``log(p_t / p_l)`` to its
+  log-likelihood ratio (LLR), where ``p_t`` (``agent.verify_target_rate``) is how often a true
+  target in sight is detected and ``p_l`` (``agent.verify_lookalike_rate``) how often a
+  look-alike is detected under the target's label;
+* **negative evidence**: a view in which the candidate is in the picture, within
+  ``verify_view_m``, not hidden behind something nearer (depth), large enough to be seen, and
+  not detected adds ``log((1 - p_t) / (1 - p_l))`` (a miss weighs more than a hit);
+* a view in which a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`) is
+  detected at the candidate's place subtracts ``verify_lookalike_weight``;
+* views closer than ``verify_close_m`` count ``verify_close_weight`` times.
+
+This is Wald's sequential probability ratio test between "a target" and "a look-alike": the
+candidate is **confirmed** at ``LLR >= verify_accept_llr`` and **rejected** at
+``LLR <= verify_reject_llr``. A rejected candidate is remembered (the agent does not go there
+again) and revived only if later views bring its LLR back to the accept threshold. The LLR is
+clamped to one threshold span beyond either bound so old evidence cannot make it deaf.
+
+:meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
+at a confirmed candidate detected in the stopping view itself; otherwise it looks again (up to
+``verify_max_rechecks`` times, then decides on the sign of the LLR) or rejects.
+
+The verifier reads only the observation (depth, pose, intrinsics) and the detections; it never
+looks at ``observation.semantic``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from openfmnav.config import AgentConfig
+from openfmnav.mapping.projection import pixels_to_world
+from openfmnav.types import Detection, Observation
+
+#: Mask pixels projected per detection to place it (subsampled beyond this).
+MAX_POINTS = 400
+#: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
+MIN_EXPECTED_PX = 150.0
+#: Extra association distance (m) beyond the candidate's and the detection's radii.
+ASSOCIATE_M = 0.4
+
+
+@dataclass
+class Candidate:
+    """Evidence about one place where a goal label was detected.
+
+    Attributes
+    ----------
+    id : int
+        Order of creation in the episode.
+    label : str
+        The goal label (normalised text).
+    xy : tuple of float
+        Estimated world position of the object, metres (running mean of detections).
+    z_m : float
+        Height of its detected points above the floor (median), metres.
+    radius_m : float
+        Horizontal extent of its detected points around ``xy``, metres.
+    size_px_m2 : float
+        Largest ``mask pixels × distance²`` seen: the mask expected at distance d is this / d².
+    """
+
+    id: int
+    label: str
+    xy: tuple[float, float]
+    z_m: float
+    radius_m: float
+    size_px_m2: float
+    first_step: int
+    llr: float = 0.0
+    hits: int = 0
+    misses: int = 0
+    lookalike_views: int = 0
+    status: str = "candidate"  # candidate | confirmed | rejected
+    last_hit_step: int = -1
+    last_close_hit_step: int = -1
+    rechecks: int = 0
+    lookalikes_seen: set[str] = field(default_factory=set)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        return {
+            "id": self.id,
+            "label": self.label,
+            "xy": [round(self.xy[0], 3), round(self.xy[1], 3)],
+            "status": self.status,
+            "llr": round(self.llr, 3),
+            "hits": self.hits,
+            "misses": self.misses,
+            "lookalike_views": self.lookalike_views,
+            "lookalikes_seen": sorted(self.lookalikes_seen),
+            "first_step": self.first_step,
+        }
+
+
+@dataclass(frozen=True)
+class StopVerdict:
+    """Answer of :meth:`TargetVerifier.check_stop`: ``"stop"``, ``"look"`` or ``"reject"``."""
+
+    kind: str
+    reason: str
+    candidate: int | None
+    llr: float
+
+    def record(self) -> dict[str, Any]:
+        return {
+            "verdict": self.kind,
+            "reason": self.reason,
+            "candidate": self.candidate,
+            "llr": round(self.llr, 3),
+        }
+
+
+@dataclass(frozen=True)
+class _Placed:
+    """A detection placed in the world."""
+
+    label: str
+    xy: tuple[float, float]
+    z_m: float
+    radius_m: float
+    distance_m: float
+    pixels: int
+    score: float
+
+
+def place_detection(det: Detection, obs: Observation) -> _Placed | None:
+    """World position (median of the mask's depth points) of a detection; None without depth."""
+    rr, cc = np.nonzero(det.mask)
+    if rr.size == 0:
+        return None
+    npix = int(rr.size)
+    if rr.size > MAX_POINTS:
+        step = int(math.ceil(rr.size / MAX_POINTS))
+        rr, cc = rr[::step], cc[::step]
+    d = obs.depth_m[rr, cc].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(d) & (d > 0)
+    if not ok.any():
+        return None
+    x, y, z = pixels_to_world(
+        rr[ok], cc[ok], d[ok], obs.intrinsics, obs.pose, obs.tilt_rad, obs.camera_height_m
+    )
+    mx, my = float(np.median(x)), float(np.median(y))
+    spread = np.hypot(x - mx, y - my)
+    radius = float(np.clip(np.percentile(spread, 80), 0.15, 1.5))
+    dist = math.hypot(mx - obs.pose.x_m, my - obs.pose.y_m)
+    return _Placed(
+        " ".join(det.label.lower().split()),
+        (mx, my),
+        float(np.median(z)),
+        radius,
+        dist,
+        npix,
+        float(det.score),
+    )
+
+
+def world_to_pixel(
+    x_m: float, y_m: float, z_m: float, obs: Observation
+) -> tuple[float, float, float] | None:
+    """Image ``(u, v)`` (column, row, pixels) and depth along the optical axis (m) of a world
+    point, or None behind the camera. Inverse of :func:`pixels_to_world`."""
+    dx, dy = x_m - obs.pose.x_m, y_m - obs.pose.y_m
+    cyaw, syaw = math.cos(obs.pose.yaw_rad), math.sin(obs.pose.yaw_rad)
+    f = dx * cyaw + dy * syaw
+    lft = -dx * syaw + dy * cyaw
+    h = z_m - obs.camera_height_m
+    ct, st = math.cos(obs.tilt_rad), math.sin(obs.tilt_rad)
+    zc = f * ct + h * st
+    if zc <= 1e-3:
+        return None
+    yc = f * st - h * ct
+    xc = -lft
+    k = obs.intrinsics
+    return k.cx + k.fx * xc / zc, k.cy + k.fy * yc / zc, zc
+
+
+class TargetVerifier:
+    """Per-candidate evidence over views for the goal labels (see the module docstring).
+
+    Parameters
+    ----------
+    config : AgentConfig
+        The ``verify_*`` fields.
+    lookalikes : callable
+        ``lookalikes(label) -> list[str]`` of categories that may be mistaken for ``label``.
+    """
+
+    def __init__(self, config: AgentConfig, lookalikes: Any) -> None:
+        self.config = config
+        self._lookalikes_fn = lookalikes
+        pt, pl = config.verify_target_rate, config.verify_lookalike_rate
+        if pt <= pl:
+            raise ValueError(
+                f"agent.verify_target_rate {pt} must exceed agent.verify_lookalike_rate {pl}"
+            )
+        self.hit_llr = math.log(pt / pl)
+        self.miss_llr = math.log((1.0 - pt) / (1.0 - pl))
+        span = config.verify_accept_llr - config.verify_reject_llr
+        self._lo = config.verify_reject_llr - span
+        self._hi = config.verify_accept_llr + span
+        self.reset([])
+
+    # ------------------------------------------------------------------ episode
+    def reset(self, goal_labels: Sequence[str]) -> None:
+        """Forget all candidates; verify ``goal_labels`` from now on."""
+        self.candidates: list[Candidate] = []
+        self.events: list[dict[str, Any]] = []
+        self._look: dict[str, list[str]] = {}
+        self.set_goal_labels(goal_labels)
+
+    def set_goal_labels(self, goal_labels: Sequence[str]) -> None:
+        """The labels whose detections make candidates (proposals may grow by discovery)."""
+        self.goal_labels = list(dict.fromkeys(" ".join(g.lower().split()) for g in goal_labels))
+        for g in self.goal_labels:
+            if g not in self._look:
+                self._look[g] = [x for x in self._lookalikes_fn(g) if x not in self.goal_labels]
+
+    def extra_labels(self) -> list[str]:
+        """Look-alike labels to ask the detector for as well (not goal labels)."""
+        out: dict[str, None] = {}
+        for g in self.goal_labels:
+            for x in self._look.get(g, []):
+                if x not in self.goal_labels:
+                    out.setdefault(x, None)
+        return list(out)
+
+    # ------------------------------------------------------------------ evidence
+    def _weight(self, distance_m: float) -> float:
+        return self.config.verify_close_weight if distance_m <= self.config.verify_close_m else 1.0
+
+    def _add(self, cand: Candidate, delta: float, step: int, why: str) -> dict[str, Any] | None:
+        cand.llr = min(self._hi, max(self._lo, cand.llr + delta))
+        cfg = self.config
+        old = cand.status
+        if cand.llr <= cfg.verify_reject_llr and old != "rejected":
+            cand.status = "rejected"
+        elif cand.llr >= cfg.verify_accept_llr and old != "confirmed":
+            cand.status = "confirmed"
+        if cand.status == old:
+            return None
+        event = {
+            "step": step,
+            "candidate": cand.id,
+            "label": cand.label,
+            "xy": [round(cand.xy[0], 3), round(cand.xy[1], 3)],
+            "from": old,
+            "to": cand.status,
+            "why": why,
+            "llr": round(cand.llr, 3),
+            "hits": cand.hits,
+            "misses": cand.misses,
+            "lookalike_views": cand.lookalike_views,
+        }
+        self.events.append(event)
+        return event
+
+    def _near(self, cand: Candidate, p: _Placed) -> float:
+        return math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1]) - (
+            ASSOCIATE_M + max(cand.radius_m, p.radius_m)
+        )
+
+    def _in_view(self, cand: Candidate, obs: Observation) -> bool:
+        """Would the detector have seen ``cand`` in this frame (in the picture, near enough,
+        large enough, not hidden behind a nearer surface)?"""
+        dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
+        if dist > self.config.verify_view_m:
+            return False
+        if cand.size_px_m2 / max(dist, 0.3) ** 2 < MIN_EXPECTED_PX:
+            return False
+        pix = world_to_pixel(cand.xy[0], cand.xy[1], cand.z_m, obs)
+        if pix is None:
+            return False
+        u, v, zc = pix
+        k = obs.intrinsics
+        if not (0.1 * k.width_px <= u <= 0.9 * k.width_px):
+            return False
+        if not (0.05 * k.height_px <= v <= 0.95 * k.height_px):
+            return False
+        r, c = int(v), int(u)
+        patch = obs.depth_m[max(0, r - 3) : r + 4, max(0, c - 3) : c + 4]
+        with np.errstate(invalid="ignore"):
+            valid = patch[np.isfinite(patch) & (patch > 0)]
+        if valid.size == 0:
+            return False  # no reading: cannot tell
+        return float(np.median(valid)) >= zc - max(0.3, cand.radius_m)
+
+    def update(
+        self, obs: Observation, detections: Sequence[Detection], step: int
+    ) -> list[dict[str, Any]]:
+        """Fuse one frame's detections (goal labels and look-alikes, already thresholded).
+
+        Returns
+        -------
+        list of dict
+            Status changes of candidates at this step (confirmed, rejected, revived).
+        """
+        goals = set(self.goal_labels)
+        look_of = {g: set(self._look.get(g, [])) for g in goals}
+        placed = [p for p in (place_detection(d, obs) for d in detections) if p is not None]
+        events: list[dict[str, Any]] = []
+        touched: set[int] = set()
+        # Positive evidence: each goal-label detection goes to the nearest candidate of its
+        # label (or makes a new one).
+        for p in placed:
+            if p.label not in goals:
+                continue
+            best: Candidate | None = None
+            for cand in self.candidates:
+                gap = self._near(cand, p)
+                if (
+                    cand.label == p.label
+                    and gap <= 0.0
+                    and (best is None or gap < self._near(best, p))
+                ):
+                    best = cand
+            if best is None:
+                best = Candidate(
+                    len(self.candidates),
+                    p.label,
+                    p.xy,
+                    p.z_m,
+                    p.radius_m,
+                    p.pixels * p.distance_m**2,
+                    step,
+                )
+                self.candidates.append(best)
+            elif best.id in touched:
+                continue  # two masks of one candidate in one frame: one view
+            else:
+                a = 0.3
+                best.xy = ((1 - a) * best.xy[0] + a * p.xy[0], (1 - a) * best.xy[1] + a * p.xy[1])
+                best.z_m = (1 - a) * best.z_m + a * p.z_m
+                best.radius_m = max(best.radius_m, p.radius_m)
+                best.size_px_m2 = max(best.size_px_m2, p.pixels * p.distance_m**2)
+            touched.add(best.id)
+            best.hits += 1
+            best.last_hit_step = step
+            if p.distance_m <= self.config.verify_close_m:
+                best.last_close_hit_step = step
+            e = self._add(best, self._weight(p.distance_m) * self.hit_llr, step, "detected")
+            if e:
+                events.append(e)
+        # Look-alikes at a candidate's place.
+        for cand in self.candidates:
+            near_look = {
+                p.label
+                for p in placed
+                if p.label in look_of.get(cand.label, ()) and self._near(cand, p) <= 0.0
+            }
+            if near_look:
+                cand.lookalike_views += 1
+                cand.lookalikes_seen |= near_look
+                e = self._add(
+                    cand,
+                    -self.config.verify_lookalike_weight,
+                    step,
+                    f"lookalike:{','.join(sorted(near_look))}",
+                )
+                if e:
+                    events.append(e)
+        # Negative evidence: in view, not detected.
+        for cand in self.candidates:
+            if cand.id in touched or cand.label not in goals:
+                continue
+            if not self._in_view(cand, obs):
+                continue
+            cand.misses += 1
+            dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
+            e = self._add(cand, self._weight(dist) * self.miss_llr, step, "not_detected_in_view")
+            if e:
+                events.append(e)
+        return events
+
+    # ------------------------------------------------------------------ queries
+    def candidate_at(
+        self, label: str, xy: tuple[float, float], radius_m: float = 0.0
+    ) -> Candidate | None:
+        """The candidate of ``label`` nearest ``xy`` that covers it, or None."""
+        key = " ".join(label.lower().split())
+        best, best_d = None, math.inf
+        for cand in self.candidates:
+            if cand.label != key:
+                continue
+            d = math.hypot(cand.xy[0] - xy[0], cand.xy[1] - xy[1])
+            if d <= ASSOCIATE_M + max(cand.radius_m, radius_m) and d < best_d:
+                best, best_d = cand, d
+        return best
+
+    def is_rejected(self, label: str, xy: tuple[float, float]) -> bool:
+        """Whether the object of ``label`` at ``xy`` was rejected (the agent should not go)."""
+        cand = self.candidate_at(label, xy)
+        return cand is not None and cand.status == "rejected"
+
+    def check_stop(self, label: str, xy: tuple[float, float], step: int) -> StopVerdict:
+        """The close-range re-check when the planner would STOP at the object at ``xy``.
+
+        ``"stop"``: confirmed and detected in this very view. ``"look"``: not yet decided, look
+        again. ``"reject"``: the evidence is against it (or it stayed undecided and negative
+        after ``verify_max_rechecks`` looks); the candidate is marked rejected.
+        """
+        cand = self.candidate_at(label, xy)
+        if cand is None:
+            return StopVerdict("look", "no_candidate", None, 0.0)
+        seen_now = cand.last_hit_step == step
+        if cand.status == "rejected":
+            return StopVerdict("reject", "rejected", cand.id, cand.llr)
+        if cand.status == "confirmed" and seen_now:
+            return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
+        if cand.rechecks >= self.config.verify_max_rechecks:
+            if cand.llr > 0.0 and cand.last_hit_step >= step - 1:
+                return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
+            cand.status = "rejected"
+            self.events.append(
+                {
+                    "step": step,
+                    "candidate": cand.id,
+                    "label": cand.label,
+                    "xy": [round(cand.xy[0], 3), round(cand.xy[1], 3)],
+                    "from": "candidate",
+                    "to": "rejected",
+                    "why": "rechecks_done_undecided",
+                    "llr": round(cand.llr, 3),
+                    "hits": cand.hits,
+                    "misses": cand.misses,
+                    "lookalike_views": cand.lookalike_views,
+                }
+            )
+            return StopVerdict("reject", "rechecks_done_undecided", cand.id, cand.llr)
+        cand.rechecks += 1
+        why = "not_detected_now" if not seen_now else "not_confirmed_yet"
+        return StopVerdict("look", why, cand.id, cand.llr)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-able account: candidates and every status change with its reason."""
+        return {
+            "candidates": [c.record() for c in self.candidates],
+            "events": list(self.events),
+            "rejected": sum(c.status == "rejected" for c in self.candidates),
+            "confirmed": sum(c.status == "confirmed" for c in self.candidates),
+        }
+
+
+def verification_enabled(config: AgentConfig, agent: str, ablations: Sequence[str] = ()) -> bool:
+    """Whether ``agent`` verifies targets: ``agent.verification`` if set, else on for
+    openfmnav and off for the baselines; the ``verification`` ablation turns it off."""
+    if "verification" in ablations:
+        return False
+    if config.verification is not None:
+        return bool(config.verification)
+    return agent == "openfmnav"
+
+
+def make_verifier(config: AgentConfig) -> TargetVerifier:
+    """A :class:`TargetVerifier` with the proposer-side look-alike table."""
+    from openfmnav.foundation.lookalikes import lookalikes
+
+    return TargetVerifier(config, lookalikes)
+
+
+__all__ = [
+    "Candidate",
+    "StopVerdict",
+    "TargetVerifier",
+    "make_verifier",
+    "place_detection",
+    "verification_enabled",
+    "world_to_pixel",
+]

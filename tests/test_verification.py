@@ -1,0 +1,189 @@
+"""Target verification: evidence fusion over views, negative evidence, rejection, re-check."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from openfmnav.config import AgentConfig, ConfigError, load_config
+from openfmnav.foundation.lookalikes import LOOKALIKE_GROUPS, lookalikes
+from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.mapping.projection import pixels_to_world
+from openfmnav.types import CameraIntrinsics, Detection, Observation, Pose
+from openfmnav.verification import (
+    TargetVerifier,
+    make_verifier,
+    verification_enabled,
+    world_to_pixel,
+)
+
+K = CameraIntrinsics(160, 120, 79.0)
+OBJ = (2.0, 0.0, 0.5)  # a chair-sized object 2 m in front of the camera at the origin
+
+
+def frame(yaw=0.0, x=0.0, y=0.0, occluder_m=None):
+    """An observation facing ``yaw``; the object's pixels read its depth, the rest 4.5 m (or
+    ``occluder_m`` everywhere: a surface in front of the object)."""
+    depth = np.full((K.height_px, K.width_px), 4.5, np.float32)
+    pose = Pose(x, y, yaw)
+    o = Observation(np.zeros((120, 160, 3), np.uint8), depth, pose, 0.0, K)
+    mask = np.zeros(depth.shape, bool)
+    pix = world_to_pixel(*OBJ, o)
+    if pix is not None:
+        u, v, zc = pix
+        if 0 <= u < K.width_px and 0 <= v < K.height_px:
+            r, c = int(v), int(u)
+            mask[max(0, r - 10) : r + 10, max(0, c - 10) : c + 10] = True
+            depth[mask] = zc
+    if occluder_m is not None:
+        depth[:] = occluder_m
+    return o, mask
+
+
+def det(mask, label="chair", score=0.9):
+    return Detection(label, score, mask)
+
+
+def verifier(**kw):
+    return TargetVerifier(AgentConfig(**kw), lookalikes)
+
+
+def test_world_to_pixel_inverts_pixels_to_world():
+    o, _ = frame(yaw=0.4, x=0.3, y=-0.2)
+    o = dataclasses.replace(o, tilt_rad=-0.3)
+    x, y, z = pixels_to_world(
+        np.array([70.0]), np.array([30.0]), np.array([2.5]), K, o.pose, o.tilt_rad, 0.88
+    )
+    u, v, zc = world_to_pixel(float(x[0]), float(y[0]), float(z[0]), o)
+    assert u == pytest.approx(30.0) and v == pytest.approx(70.0) and zc == pytest.approx(2.5)
+
+
+def test_confirmations_raise_the_evidence_until_confirmed():
+    v = verifier()
+    v.reset(["chair"])
+    llrs = []
+    for t in range(5):
+        o, m = frame()
+        v.update(o, [det(m)], t)
+        llrs.append(v.candidates[0].llr)
+    assert len(v.candidates) == 1
+    assert all(b > a for a, b in zip(llrs, llrs[1:], strict=False) if a < 2.2)
+    assert v.candidates[0].status == "confirmed" and v.candidates[0].hits == 5
+    cx, cy = v.candidates[0].xy
+    assert math.hypot(cx - OBJ[0], cy - OBJ[1]) < 0.2
+    assert v.events and v.events[-1]["to"] == "confirmed"
+
+
+def test_negative_evidence_lowers_and_rejection_is_remembered():
+    v = verifier()
+    v.reset(["chair"])
+    o, m = frame()
+    v.update(o, [det(m)], 0)
+    first = v.candidates[0].llr
+    v.update(o, [], 1)  # in view, in range, not hidden, not detected
+    assert v.candidates[0].llr < first and v.candidates[0].misses == 1
+    for t in range(2, 6):
+        v.update(o, [], t)
+    assert v.candidates[0].status == "rejected"
+    assert v.is_rejected("chair", OBJ[:2])
+    assert not v.is_rejected("chair", (OBJ[0], OBJ[1] + 3.0))
+    assert v.record()["events"][-1]["why"] == "not_detected_in_view"
+    # One more detection does not bring it back (remembered, not retried every step).
+    v.update(o, [det(m)], 6)
+    assert v.is_rejected("chair", OBJ[:2])
+    verdict = v.check_stop("chair", OBJ[:2], 6)
+    assert verdict.kind == "reject"
+
+
+def test_no_negative_evidence_out_of_view_or_behind_something():
+    v = verifier()
+    v.reset(["chair"])
+    o, m = frame()
+    v.update(o, [det(m)], 0)
+    llr = v.candidates[0].llr
+    turned, _ = frame(yaw=math.pi)  # facing away
+    v.update(turned, [], 1)
+    hidden, _ = frame(occluder_m=1.0)  # a wall 1 m in front
+    v.update(hidden, [], 2)
+    far, _ = frame(x=-3.0)  # 5 m away: beyond verify_view_m
+    v.update(far, [], 3)
+    assert v.candidates[0].llr == llr and v.candidates[0].misses == 0
+
+
+def test_a_lookalike_at_the_same_place_counts_against():
+    v = verifier()
+    v.reset(["couch"])
+    assert "armchair" in v.extra_labels()
+    o, m = frame()
+    v.update(o, [det(m, "couch")], 0)
+    plain = v.candidates[0].llr
+    w = verifier()
+    w.reset(["couch"])
+    w.update(o, [det(m, "couch"), det(m, "armchair")], 0)
+    assert w.candidates[0].llr == pytest.approx(plain - 1.0)
+    assert w.candidates[0].lookalikes_seen == {"armchair"}
+    # An armchair seen as "couch" in half of the views and as "armchair" in all: rejected.
+    for t in range(1, 8):
+        w.update(o, [det(m, "couch"), det(m, "armchair")] if t % 2 else [det(m, "armchair")], t)
+    assert w.candidates[0].status == "rejected"
+
+
+def test_close_range_recheck_before_stop():
+    v = verifier(verify_max_rechecks=2)
+    v.reset(["chair"])
+    o, m = frame(x=1.0)  # 1 m away: close views count 1.5 times
+    v.update(o, [det(m)], 0)
+    assert v.check_stop("chair", OBJ[:2], 0).kind == "look"  # seen once: not confirmed yet
+    v.update(o, [det(m)], 1)
+    v.update(o, [det(m)], 2)  # three close views: 3 x 1.5 x log(0.85 / 0.5) > 2.2
+    assert v.candidates[0].status == "confirmed"
+    assert v.check_stop("chair", OBJ[:2], 2).kind == "stop"
+    # Confirmed but not detected in the stopping view: look again rather than stop.
+    v.update(o, [], 3)
+    assert v.check_stop("chair", OBJ[:2], 3).kind == "look"
+
+
+def test_undecided_after_the_rechecks_is_rejected():
+    v = verifier(verify_max_rechecks=1)
+    v.reset(["chair"])
+    o, m = frame()
+    v.update(o, [det(m)], 0)
+    v.update(o, [], 1)  # llr now negative, not yet at the reject bound
+    assert v.candidates[0].status == "candidate"
+    assert v.check_stop("chair", OBJ[:2], 1).kind == "look"
+    verdict = v.check_stop("chair", OBJ[:2], 2)
+    assert verdict.kind == "reject" and verdict.reason == "rechecks_done_undecided"
+    assert v.is_rejected("chair", OBJ[:2])
+
+
+def test_lookalikes_come_from_the_vocabulary_table():
+    names = set(load_vocabulary().names)
+    assert all(n in names for g in LOOKALIKE_GROUPS for n in g)
+    assert lookalikes("sofa")[:1] == ["armchair"]  # synonyms are made canonical
+    assert "couch" not in lookalikes("couch")
+    assert lookalikes("unicorn") == [] and lookalikes("globe", limit=0) == []
+    assert len(lookalikes("chair", limit=2)) == 2
+
+
+def test_config_keys_are_validated():
+    cfg = load_config({"agent": {"verification": True, "verify_accept_llr": 3.0}})
+    assert cfg.agent.verification is True and cfg.agent.verify_accept_llr == 3.0
+    with pytest.raises(ConfigError, match="agent.verification"):
+        load_config({"agent": {"verification": "yes"}})
+    with pytest.raises(ConfigError, match="agent.verify_target_rate"):
+        load_config({"agent": {"verify_target_rate": 1.5}})
+    with pytest.raises(ConfigError, match="verify_reject_llr"):
+        load_config({"agent": {"verify_reject_llr": 1.0}})
+    with pytest.raises(ValueError, match="verify_target_rate"):
+        make_verifier(AgentConfig(verify_target_rate=0.4, verify_lookalike_rate=0.5))
+
+
+def test_verification_default_per_agent_and_ablation():
+    cfg = AgentConfig()
+    assert verification_enabled(cfg, "openfmnav")
+    assert not verification_enabled(cfg, "fbe")
+    assert not verification_enabled(cfg, "openfmnav", ("verification",))
+    on = AgentConfig(verification=True)
+    assert verification_enabled(on, "fbe")
+    assert not verification_enabled(AgentConfig(verification=False), "openfmnav")
