@@ -187,3 +187,72 @@ def test_verification_default_per_agent_and_ablation():
     on = AgentConfig(verification=True)
     assert verification_enabled(on, "fbe")
     assert not verification_enabled(AgentConfig(verification=False), "openfmnav")
+
+
+# ------------------------------------------------------------------ agent level (closed loop)
+
+
+class Confuser:
+    """Detector that sees ``stool`` as ``chair`` in every other frame at a true-positive score
+    (a persistent look-alike confusion), and the real chair as ``chair``."""
+
+    def __init__(self):
+        self.frames = 0
+
+    def detect(self, observation, labels):
+        self.frames += 1
+        sem = observation.semantic
+        out = []
+        for i, lab in sem.objects.items():
+            m = sem.instance_ids == i
+            if m.sum() < 4:
+                continue
+            if lab.category in labels:
+                out.append(Detection(lab.category, 0.9, m))
+            if lab.category == "stool" and "chair" in labels and self.frames % 2 == 0:
+                out.append(Detection("chair", 0.9, m))
+        return out
+
+
+def _world():
+    from openfmnav.mapping.synthetic import Box, BoxWorld
+
+    boxes = [
+        Box(3.9, 4.1, 0.0, 2.5),  # wall x = 4 with a door at y 2.5-3.5
+        Box(3.9, 4.1, 3.5, 6.0),
+        Box(6.5, 7.0, 4.5, 5.0, 0.0, 0.8, "chair"),
+        Box(2.5, 2.9, 1.0, 1.4, 0.0, 0.6, "stool"),  # the look-alike, near the start
+    ]
+    return BoxWorld(0.0, 8.0, 0.0, 6.0, boxes=boxes)
+
+
+@pytest.mark.parametrize("verify", [False, True])
+def test_fbe_with_verification_rejects_a_persistent_false_positive(verify):
+    from openfmnav.baselines import FBEAgent
+    from openfmnav.config import Config
+    from openfmnav.mapping.synthetic import BoxWorldEnv
+    from openfmnav.types import Action
+
+    cfg = Config(agent=AgentConfig(verification=verify))
+    env = BoxWorldEnv(_world(), Pose(1.0, 1.0, 0.0))
+    agent = FBEAgent(Confuser(), cfg)
+    obs, _ = env.reset()
+    agent.reset("find a chair", target_categories=["chair"])
+    last = None
+    for _ in range(400):
+        action, last = agent.act(obs)
+        obs, _, term, trunc, _ = env.step(action)
+        if term or trunc or action is Action.STOP:
+            break
+    assert last is not None and last.action is Action.STOP
+    if not verify:
+        # Without verification it stops at the stool (the look-alike seen as a chair).
+        assert env.distance_to_box(3) < 1.0 and env.distance_to_box(2) > 2.0
+        assert agent.episode_record()["verification"] is None
+        return
+    assert env.distance_to_box(2) < 1.0  # at the real chair
+    rec = agent.episode_record()["verification"]
+    rejected = [c for c in rec["candidates"] if c["status"] == "rejected"]
+    assert rejected and math.hypot(rejected[0]["xy"][0] - 2.7, rejected[0]["xy"][1] - 1.2) < 0.6
+    assert any(e["to"] == "rejected" for e in rec["events"])
+    assert any(c["status"] == "confirmed" for c in rec["candidates"])

@@ -8,7 +8,8 @@ embedded simulator out.
   :class:`openfmnav.eval.runner.RunSpec`).
 
 Ablations (the paper's Table 2): ``discovery`` (no DiscoverVLM), ``scoring`` (no frontier
-rating: nearest frontier), ``cot`` (no chain-of-thought in any role).
+rating: nearest frontier), ``cot`` (no chain-of-thought in any role); also ``verification`` (no
+target verification before STOP).
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ def add_agent_arguments(p: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME",
-        help="ablation of openfmnav: discovery, scoring or cot (repeatable)",
+        help="ablation of openfmnav: discovery, scoring, cot or verification (repeatable)",
     )
     p.add_argument("--config", help="YAML config file (default: offline defaults)")
     p.add_argument(
