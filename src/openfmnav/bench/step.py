@@ -8,6 +8,8 @@ ids (untimed, as a model's time is not the navigation core's). Each step times
 
 * ``mapping``: ``VSSM.update`` (depth projection, carving, score fusion),
 * ``frontiers``: ``find_frontiers`` (every step, the worst case; agents call it less often),
+* ``verification``: ``TargetVerifier.update`` with every label a goal (the worst case; only
+  with ``agent.verification`` on, as for the openfmnav agent by default),
 * ``planning``: ``Planner.act`` (collision check, reused or recomputed FMM field, action),
 * ``naive_planning``: what the public OpenFMNav code does instead of ``planning``: inflate the
   480 × 480 local window around the agent and run fast marching over all of it at 5 cm, every
@@ -34,6 +36,7 @@ from openfmnav.planning import PointGoal
 from openfmnav.planning.fmm import geodesic_distance, inflate
 from openfmnav.planning.planner import Planner
 from openfmnav.types import Action, CameraIntrinsics, Detection, Observation, Pose
+from openfmnav.verification import make_verifier, verification_enabled
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -146,8 +149,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     planner = Planner(cfg.planner, hfov_deg=cfg.sim.hfov_deg)
     # Ask for what an agent's prompt holds: the paper's prior objects plus the world's labels.
     labels = sorted(set(cfg.agent.prior_objects) | {b.label for b in world.boxes if b.label})
+    verifier = make_verifier(cfg.agent) if verification_enabled(cfg.agent, "openfmnav") else None
+    if verifier is not None:
+        verifier.reset(labels)
     times: dict[str, list[float]] = {
         "mapping": [],
+        "verification": [],
         "frontiers": [],
         "planning": [],
         "step": [],
@@ -162,6 +169,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         dets = _detections(obs)
         t0 = time.perf_counter()
         vssm.update(obs, dets, labels=labels)
+        tv = time.perf_counter()
+        if verifier is not None:
+            verifier.update(obs, dets, t)
+            times["verification"].append((time.perf_counter() - tv) * 1e3)
         t1 = time.perf_counter()
         frontiers = find_frontiers(vssm, obs.pose, cfg.exploration)
         t2 = time.perf_counter()
@@ -176,7 +187,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             res = planner.act(vssm, obs, goal)
         t3 = time.perf_counter()
         replans += int(res.replanned)
-        times["mapping"].append((t1 - t0) * 1e3)
+        times["mapping"].append((tv - t0) * 1e3)
         times["frontiers"].append((t2 - t1) * 1e3)
         times["planning"].append((t3 - t2) * 1e3)
         times["step"].append((t3 - t0) * 1e3)
@@ -208,10 +219,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     }
     if times["naive_planning"]:
         p = result["parts"]
+        ver = times["verification"] or [0.0] * len(times["mapping"])
         naive_step = [
-            m + f + n
-            for m, f, n in zip(
-                times["mapping"], times["frontiers"], times["naive_planning"], strict=True
+            m + v + f + n
+            for m, v, f, n in zip(
+                times["mapping"], ver, times["frontiers"], times["naive_planning"], strict=True
             )
         ]
         p["naive_step"] = _stats(naive_step)
