@@ -590,7 +590,15 @@ class OpenFMNavAgent:
                 continue
             if self.goal.kind == "object" and action == Action.STOP and self.verifier is not None:
                 # Close-range re-check before committing to the object.
-                verdict = self.verifier.check_stop(self.goal.label or "", self.goal.xy, self._t)
+                vlm = getattr(self.roles, "verifier", None)
+                label = self.goal.label or ""
+                ask = None
+                if vlm is not None:
+
+                    def ask(box: Any, vlm: Any = vlm, label: str = label) -> Any:
+                        return vlm.verify(obs, label, box)
+
+                verdict = self.verifier.check_stop(label, self.goal.xy, self._t, ask)
                 extra["verify_stop"] = verdict.record()
                 if verdict.kind == "reject":
                     self._pending_reason = "object_rejected"

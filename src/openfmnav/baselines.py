@@ -51,6 +51,8 @@ class FBEAgent:
         Score for "on the map" (default ``config.agent.detection_threshold``, 0.55).
     initial_scan : bool
         Turn a full circle before the first frontier.
+    vlm : Verifier or None
+        Optional VerifyVLM asked at a STOP when verification is on.
     """
 
     name = "fbe"
@@ -62,8 +64,10 @@ class FBEAgent:
         *,
         threshold: float | None = None,
         initial_scan: bool = True,
+        vlm: Any | None = None,
     ) -> None:
         self.config = config or Config()
+        self.vlm = vlm
         self.perceiver = perceiver
         self.threshold = (
             self.config.agent.detection_threshold if threshold is None else float(threshold)
@@ -235,8 +239,15 @@ class FBEAgent:
             verdict = None
             if res.action is Action.STOP and self.verifier is not None:
                 x, y = self.vssm.grid.cell_to_world(obj.cells[:, 0], obj.cells[:, 1])
+                vlm = self.vlm
+                ask = None
+                if vlm is not None:
+
+                    def ask(box: Any, vlm: Any = vlm, label: str = obj.label) -> Any:
+                        return vlm.verify(obs, label, box)
+
                 verdict = self.verifier.check_stop(
-                    obj.label, (float(np.mean(x)), float(np.mean(y))), self._t
+                    obj.label, (float(np.mean(x)), float(np.mean(y))), self._t, ask
                 )
                 extra["verify_stop"] = verdict.record()
                 if verdict.kind == "look":

@@ -215,6 +215,10 @@ class FoundationConfig:
     discover: RoleConfig = field(default_factory=lambda: RoleConfig(backend="oracle"))
     percept: RoleConfig = field(default_factory=lambda: RoleConfig(backend="oracle"))
     reason: RoleConfig = field(default_factory=lambda: RoleConfig(backend="embedding"))
+    # Optional VerifyVLM (yes/no on a candidate's crop before STOP): none | openai | oracle. The
+    # oracle is wrong on a non-target with probability max(0.3, false_positive_rate) and on a
+    # target with max(0.1, miss_rate), so it cannot stand in for ground truth.
+    verify: RoleConfig = field(default_factory=lambda: RoleConfig(backend="none"))
     # SQLite response cache for model replies ("" = no cache).
     cache_path: str = ""
     # Longer instructions are truncated to this many characters (with a warning).

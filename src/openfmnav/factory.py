@@ -148,7 +148,7 @@ def make_agent(
 
     if name == "fbe":
         roles = roles if roles is not None else make_roles(config)
-        return baselines.FBEAgent(roles.perceiver, config)
+        return baselines.FBEAgent(roles.perceiver, config, vlm=getattr(roles, "verifier", None))
     return baselines.RandomAgent(seed=config.agent.seed, max_steps=config.sim.max_steps)
 
 

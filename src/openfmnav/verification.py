@@ -33,7 +33,7 @@ looks at ``observation.semantic``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,6 +49,10 @@ MAX_POINTS = 400
 MIN_EXPECTED_PX = 150.0
 #: Extra association distance (m) beyond the candidate's and the detection's radii.
 ASSOCIATE_M = 0.4
+#: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
+#: a target 10% and "yes" to a look-alike 30% of the time.
+VLM_YES = math.log(0.9 / 0.3)
+VLM_NO = math.log(0.1 / 0.7)
 
 
 @dataclass
@@ -87,6 +91,8 @@ class Candidate:
     last_close_hit_step: int = -1
     rechecks: int = 0
     lookalikes_seen: set[str] = field(default_factory=set)
+    last_box: tuple[float, float, float, float] | None = None  # in the last view that hit
+    vlm: list[dict[str, Any]] = field(default_factory=list)  # VerifyVLM answers
 
     def record(self) -> dict[str, Any]:
         """JSON-able summary."""
@@ -101,6 +107,7 @@ class Candidate:
             "lookalike_views": self.lookalike_views,
             "lookalikes_seen": sorted(self.lookalikes_seen),
             "first_step": self.first_step,
+            "vlm": list(self.vlm),
         }
 
 
@@ -133,6 +140,7 @@ class _Placed:
     distance_m: float
     pixels: int
     score: float
+    box_xyxy: tuple[float, float, float, float]
 
 
 def place_detection(det: Detection, obs: Observation) -> _Placed | None:
@@ -156,6 +164,9 @@ def place_detection(det: Detection, obs: Observation) -> _Placed | None:
     spread = np.hypot(x - mx, y - my)
     radius = float(np.clip(np.percentile(spread, 80), 0.15, 1.5))
     dist = math.hypot(mx - obs.pose.x_m, my - obs.pose.y_m)
+    box = det.box_xyxy
+    if box is None:
+        box = (float(cc.min()), float(rr.min()), float(cc.max() + 1), float(rr.max() + 1))
     return _Placed(
         " ".join(det.label.lower().split()),
         (mx, my),
@@ -164,6 +175,7 @@ def place_detection(det: Detection, obs: Observation) -> _Placed | None:
         dist,
         npix,
         float(det.score),
+        tuple(float(v) for v in box),  # type: ignore[arg-type]
     )
 
 
@@ -346,6 +358,7 @@ class TargetVerifier:
                 best.radius_m = max(best.radius_m, p.radius_m)
                 best.size_px_m2 = max(best.size_px_m2, p.pixels * p.distance_m**2)
             touched.add(best.id)
+            best.last_box = p.box_xyxy
             best.hits += 1
             best.last_hit_step = step
             if p.distance_m <= self.config.verify_close_m:
@@ -404,12 +417,21 @@ class TargetVerifier:
         cand = self.candidate_at(label, xy)
         return cand is not None and cand.status == "rejected"
 
-    def check_stop(self, label: str, xy: tuple[float, float], step: int) -> StopVerdict:
+    def check_stop(
+        self,
+        label: str,
+        xy: tuple[float, float],
+        step: int,
+        ask: Callable[[tuple[float, float, float, float]], Any] | None = None,
+    ) -> StopVerdict:
         """The close-range re-check when the planner would STOP at the object at ``xy``.
 
         ``"stop"``: confirmed and detected in this very view. ``"look"``: not yet decided, look
         again. ``"reject"``: the evidence is against it (or it stayed undecided and negative
         after ``verify_max_rechecks`` looks); the candidate is marked rejected.
+
+        ``ask`` (optional VerifyVLM): ``ask(box_xyxy) -> Verdict`` on this view's crop of a
+        confirmed candidate; its answer is one more piece of evidence (see :data:`VLM_YES`).
         """
         cand = self.candidate_at(label, xy)
         if cand is None:
@@ -417,6 +439,20 @@ class TargetVerifier:
         seen_now = cand.last_hit_step == step
         if cand.status == "rejected":
             return StopVerdict("reject", "rejected", cand.id, cand.llr)
+        if cand.status == "confirmed" and seen_now and ask is not None and cand.last_box:
+            answer = ask(cand.last_box)
+            conf = float(answer.confidence)
+            delta = conf * (VLM_YES if answer.is_target else VLM_NO)
+            cand.vlm.append(
+                {"step": step, "yes": bool(answer.is_target), "confidence": round(conf, 3)}
+            )
+            self._add(cand, delta, step, f"vlm:{'yes' if answer.is_target else 'no'}")
+            if cand.status == "rejected":
+                return StopVerdict("reject", "vlm_no", cand.id, cand.llr)
+            if cand.llr < self.config.verify_accept_llr:
+                cand.status = "candidate"  # needs more views before the next STOP
+                cand.rechecks += 1
+                return StopVerdict("look", "vlm_no", cand.id, cand.llr)
         if cand.status == "confirmed" and seen_now:
             return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
         if cand.rechecks >= self.config.verify_max_rechecks:

@@ -39,6 +39,7 @@ def test_default_roles_are_offline_and_follow_the_protocols(encoder, make_obs):
         "discover": 1,
         "percept": 1,
         "reason": 1,
+        "verify": 0,  # the optional VerifyVLM role (backend none by default)
         "total": 4,
     }
     roles.reset(seed=7)

@@ -20,8 +20,8 @@ from openfmnav.foundation.backends.embedding import (
     EmbeddingReasoner,
     TextEncoder,
 )
-from openfmnav.foundation.backends.oracle import OraclePerceiver, OracleSeer
-from openfmnav.foundation.roles import Discoverer, Perceiver, Proposer, Reasoner
+from openfmnav.foundation.backends.oracle import OraclePerceiver, OracleSeer, OracleVerifier
+from openfmnav.foundation.roles import Discoverer, Perceiver, Proposer, Reasoner, Verifier
 from openfmnav.foundation.usage import UsageBook
 
 log = logging.getLogger(__name__)
@@ -32,6 +32,7 @@ ROLE_CHOICES: dict[str, tuple[str, ...]] = {
     "discover": ("oracle", "openai", "none"),
     "percept": ("oracle", "grounded_sam", "none"),
     "reason": ("embedding", "openai", "none"),
+    "verify": ("none", "oracle", "openai"),
 }
 
 
@@ -43,6 +44,8 @@ class Roles:
     ----------
     proposer, discoverer, perceiver, reasoner
         Implementations of the protocols in :mod:`openfmnav.foundation.roles`.
+    verifier : Verifier or None
+        The optional VerifyVLM (``foundation.verify.backend``; None for ``none``).
     usage : UsageBook
         Per-role calls, tokens, cost, cache hits, fallbacks; ``usage.snapshot()`` at the end of
         an episode, ``reset()`` before the next one.
@@ -54,11 +57,12 @@ class Roles:
     reasoner: Reasoner
     usage: UsageBook = field(default_factory=UsageBook)
     closers: list[Any] = field(default_factory=list, repr=False)
+    verifier: Verifier | None = None
 
     def reset(self, seed: int | None = None) -> None:
         """Start an episode: zero the usage records and reseed the oracle's error generators."""
         self.usage.reset()
-        for role in (self.proposer, self.discoverer, self.perceiver, self.reasoner):
+        for role in (self.proposer, self.discoverer, self.perceiver, self.reasoner, self.verifier):
             reset = getattr(role, "reset", None)
             if callable(reset):
                 reset(seed)
@@ -172,4 +176,13 @@ def build_roles(
     else:
         reasoner = UniformReasoner(book["reason"])
 
-    return Roles(proposer, discoverer, perceiver, reasoner, book, closers)
+    v = cfg.verify
+    verifier: Verifier | None = None
+    if v.backend == "oracle":
+        verifier = OracleVerifier(v, book["verify"])
+    elif v.backend == "openai":
+        from openfmnav.foundation.backends.openai_backend import OpenAIVerifier
+
+        verifier = OpenAIVerifier(v, book["verify"], cache=cache)
+
+    return Roles(proposer, discoverer, perceiver, reasoner, book, closers, verifier)

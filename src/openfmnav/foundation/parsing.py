@@ -275,3 +275,29 @@ def parse_discovery(
     proposals = parse_targets(props_raw if isinstance(props_raw, list) else [], vocab)
     thought = extract_thought(reply)
     return tuple(names), proposals, thought
+
+
+def parse_verdict(reply: str | None) -> tuple[bool, float]:
+    """VerifyVLM's ``{"answer": "yes"|"no", "confidence": c}`` as ``(is_target, confidence)``.
+
+    ``answer`` may also be a JSON boolean; a missing or unreadable confidence is 0.5, and it is
+    clipped to [0, 1].
+
+    Raises
+    ------
+    ReplyError
+        If the reply holds no JSON object or no yes/no answer.
+    """
+    data = extract_json(reply)
+    if not isinstance(data, Mapping):
+        raise ReplyError("the reply was not a JSON object with an answer")
+    answer = data.get("answer", data.get("is_target"))
+    if isinstance(answer, bool):
+        yes = answer
+    elif isinstance(answer, str) and normalize(answer) in ("yes", "no", "true", "false"):
+        yes = normalize(answer) in ("yes", "true")
+    else:
+        raise ReplyError(f'"answer" must be "yes" or "no", got {answer!r}')
+    conf = _as_float(data.get("confidence"))
+    conf = 0.5 if conf is None else min(1.0, max(0.0, conf))
+    return yes, conf

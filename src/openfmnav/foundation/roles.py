@@ -45,6 +45,16 @@ class Scores:
     fallback: str | None = None
 
 
+@dataclass(frozen=True)
+class Verdict:
+    """VerifyVLM's answer about one candidate: is the object in the crop the target?"""
+
+    is_target: bool
+    confidence: float = 0.5  # in [0, 1]
+    thought: str = ""
+    fallback: str | None = None
+
+
 @dataclass
 class Usage:
     """Calls, tokens and estimated cost of one role, accumulated over an episode."""
@@ -78,6 +88,18 @@ class Perceiver(Protocol):
 @runtime_checkable
 class Reasoner(Protocol):
     def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores: ...
+
+
+@runtime_checkable
+class Verifier(Protocol):
+    """VerifyVLM (optional role): yes or no, with a confidence, on the image crop of a candidate.
+
+    ``box_xyxy`` is the candidate's box in ``observation.rgb`` (pixels, x0, y0, x1, y1).
+    """
+
+    def verify(
+        self, observation: Observation, label: str, box_xyxy: tuple[float, float, float, float]
+    ) -> Verdict: ...
 
 
 def object_prompt(labels: Sequence[str]) -> str:

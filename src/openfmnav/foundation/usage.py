@@ -20,7 +20,7 @@ from typing import Any
 
 from openfmnav.foundation.roles import Usage
 
-ROLE_NAMES: tuple[str, ...] = ("propose", "discover", "percept", "reason")
+ROLE_NAMES: tuple[str, ...] = ("propose", "discover", "percept", "reason", "verify")
 
 
 def add_error(usage: Usage, kind: str) -> None:

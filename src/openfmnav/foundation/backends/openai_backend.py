@@ -32,9 +32,10 @@ from openfmnav.foundation.parsing import (
     parse_discovery,
     parse_proposal,
     parse_scores,
+    parse_verdict,
 )
 from openfmnav.foundation.prompting import Prompt, quote, render, repair_message
-from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage
+from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage, Verdict
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.usage import add_error
 from openfmnav.foundation.vocabulary import load_vocabulary
@@ -361,3 +362,41 @@ class OpenAIDiscoverer(_OpenAIRole):
         self.usage.fallbacks += 1
         log.warning("DiscoverVLM reply unusable (%s); fallback: nothing discovered", error)
         return Discovery(fallback=f"discover: reply unusable ({error}); nothing discovered")
+
+
+def crop_box(
+    rgb: np.ndarray, box_xyxy: tuple[float, float, float, float], margin: float = 0.15
+) -> np.ndarray:
+    """The part of ``rgb`` (H, W, 3) inside ``box_xyxy`` (pixels) widened by ``margin`` of its
+    size on each side, clipped to the image (at least 1 × 1 pixel)."""
+    h, w = rgb.shape[:2]
+    x0, y0, x1, y1 = (float(v) for v in box_xyxy)
+    mx, my = margin * max(1.0, x1 - x0), margin * max(1.0, y1 - y0)
+    c0, c1 = int(max(0, np.floor(x0 - mx))), int(min(w, np.ceil(x1 + mx)))
+    r0, r1 = int(max(0, np.floor(y0 - my))), int(min(h, np.ceil(y1 + my)))
+    c1, r1 = max(c1, min(w, c0 + 1)), max(r1, min(h, r0 + 1))
+    return rgb[r0:r1, c0:c1]
+
+
+class OpenAIVerifier(_OpenAIRole):
+    """VerifyVLM on an OpenAI-compatible server: the candidate's crop (base64 PNG) and its name.
+
+    Fallback, when the reply cannot be used after one repair: a "no" with confidence 0 (no
+    evidence either way) with ``fallback`` set.
+    """
+
+    def verify(
+        self, observation: Observation, label: str, box_xyxy: tuple[float, float, float, float]
+    ) -> Verdict:
+        prompt = render("verify", self.config.chain_of_thought, label=quote(label))
+        png = encode_png(crop_box(observation.rgb, box_xyxy))
+        parsed, error = _ask(self.client, prompt, lambda r: (parse_verdict(r), r), image_png=png)
+        if parsed is not None:
+            (yes, conf), reply = parsed
+            from openfmnav.foundation.parsing import extract_thought
+
+            thought = extract_thought(reply) if self.config.chain_of_thought else ""
+            return Verdict(yes, conf, thought)
+        self.usage.fallbacks += 1
+        log.warning("VerifyVLM reply unusable (%s); fallback: no evidence", error)
+        return Verdict(False, 0.0, fallback=f"verify: reply unusable ({error}); no evidence")

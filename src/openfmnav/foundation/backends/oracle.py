@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from openfmnav.config import RoleConfig
-from openfmnav.foundation.roles import Usage
+from openfmnav.foundation.roles import Usage, Verdict
 from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
 from openfmnav.types import Detection, ObjectLabel, Observation, SemanticFrame
 
@@ -180,3 +180,66 @@ class OracleSeer:
                 continue
             out.setdefault(self.vocab.canonical(frame.objects[inst].category), None)
         return list(out)
+
+
+#: Least error rates of :class:`OracleVerifier`: a "yes" for a non-target, a "no" for a target.
+VERIFY_NONTARGET_ERROR = 0.3
+VERIFY_TARGET_ERROR = 0.1
+
+
+class OracleVerifier:
+    """VerifyVLM from simulator ground truth, fooled as often as a real model may be.
+
+    The object in the box is the instance with most pixels inside it. For a non-target (what
+    the detector mistook for the target) it answers "yes" with probability
+    ``max(0.3, config.false_positive_rate)``; for a target it answers "no" with
+    ``max(0.1, config.miss_rate)``. Confidence is drawn from [0.6, 0.95] either way, so it
+    cannot stand in for ground truth.
+    """
+
+    def __init__(
+        self,
+        config: RoleConfig | None = None,
+        usage: Usage | None = None,
+        *,
+        vocabulary: Vocabulary | None = None,
+    ) -> None:
+        self.config = config or RoleConfig(backend="oracle")
+        self.usage = usage if usage is not None else Usage()
+        self.vocab = vocabulary or load_vocabulary()
+        self.rng = np.random.default_rng(self.config.seed + 2)
+
+    def reset(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng((self.config.seed if seed is None else seed) + 2)
+
+    def verify(
+        self, observation: Observation, label: str, box_xyxy: tuple[float, float, float, float]
+    ) -> Verdict:
+        frame = _semantic(observation)
+        self.usage.calls += 1
+        ids = np.asarray(frame.instance_ids)
+        h, w = ids.shape
+        x0, y0, x1, y1 = (int(round(float(v))) for v in box_xyxy)
+        sub = ids[max(0, y0) : min(h, max(y1, y0 + 1)), max(0, x0) : min(w, max(x1, x0 + 1))]
+        sub = sub[sub >= 0]
+        truth = False
+        if sub.size:
+            uniq, counts = np.unique(sub, return_counts=True)
+            inst = int(uniq[int(np.argmax(counts))])
+            have = frame.objects.get(inst)
+            try:
+                want = parse_label(label, self.vocab)
+            except ValueError:
+                want = None
+            truth = (
+                have is not None
+                and want is not None
+                and self.vocab.canonical(have.category) == want.category
+                and attributes_match(want, have)
+            )
+        if truth:
+            wrong = max(VERIFY_TARGET_ERROR, self.config.miss_rate)
+        else:
+            wrong = max(VERIFY_NONTARGET_ERROR, self.config.false_positive_rate)
+        answer = truth != bool(self.rng.random() < wrong)
+        return Verdict(answer, float(self.rng.uniform(0.6, 0.95)))
