@@ -256,3 +256,51 @@ def test_fbe_with_verification_rejects_a_persistent_false_positive(verify):
     assert rejected and math.hypot(rejected[0]["xy"][0] - 2.7, rejected[0]["xy"][1] - 1.2) < 0.6
     assert any(e["to"] == "rejected" for e in rec["events"])
     assert any(c["status"] == "confirmed" for c in rec["candidates"])
+
+
+def test_openfmnav_agent_rejects_the_lookalike_and_stops_at_the_chair():
+    from types import SimpleNamespace
+
+    from openfmnav.agent import OpenFMNavAgent
+    from openfmnav.config import Config
+    from openfmnav.factory import make_nav_parts
+    from openfmnav.foundation.roles import Discovery, Proposal, Scores
+    from openfmnav.mapping.synthetic import BoxWorldEnv
+    from openfmnav.types import Action, TargetObject
+
+    class Roles(SimpleNamespace):
+        pass
+
+    roles = Roles(
+        proposer=SimpleNamespace(propose=lambda text: Proposal((TargetObject("chair"),))),
+        discoverer=SimpleNamespace(discover=lambda *a: Discovery()),
+        perceiver=Confuser(),
+        reasoner=SimpleNamespace(score=lambda g, t, d: Scores(tuple(0.5 for _ in d))),
+    )
+
+    def run(verification):
+        cfg = Config(
+            agent=AgentConfig(
+                discover_frequency=0.0, prior_objects=("chair",), verification=verification
+            )
+        )
+        agent = OpenFMNavAgent(roles, cfg.agent, nav=make_nav_parts(cfg))
+        env = BoxWorldEnv(_world(), Pose(1.0, 1.0, 0.0))
+        obs, _ = env.reset()
+        agent.reset("find a chair")
+        action = None
+        for _ in range(400):
+            action, _info = agent.act(obs)
+            obs, _, term, trunc, _ = env.step(action)
+            if term or trunc or action is Action.STOP:
+                break
+        return agent, env, action
+
+    agent, env, action = run(False)  # Algorithm 1: stops at the stool seen as a chair
+    assert action is Action.STOP and env.distance_to_box(3) < 1.0
+    agent, env, action = run(None)  # default: verification on
+    assert action is Action.STOP and env.distance_to_box(2) < 1.0
+    rec = agent.episode_record()
+    assert rec["verification"]["rejected"] >= 1
+    assert any(g["reason"] == "object_rejected" for g in rec["goal_changes"])
+    assert "stool" in agent.verifier.extra_labels()
