@@ -111,22 +111,39 @@ def test_no_negative_evidence_out_of_view_or_behind_something():
     assert v.candidates[0].llr == llr and v.candidates[0].misses == 0
 
 
-def test_a_lookalike_at_the_same_place_counts_against():
-    v = verifier()
-    v.reset(["couch"])
-    assert "armchair" in v.extra_labels()
+def test_a_lookalike_at_the_same_place_demands_more_evidence():
     o, m = frame()
-    v.update(o, [det(m, "couch")], 0)
-    plain = v.candidates[0].llr
+    plain, alike = verifier(), verifier()
+    plain.reset(["couch"])
+    alike.reset(["couch"])
+    assert "armchair" in alike.extra_labels() and "couch" not in alike.extra_labels()
+    for t in range(5):
+        plain.update(o, [det(m, "couch")], t)
+        alike.update(o, [det(m, "couch"), det(m, "armchair")], t)
+    # Same evidence, but the one also seen as an armchair needs verify_lookalike_weight more.
+    assert plain.candidates[0].llr == pytest.approx(alike.candidates[0].llr)
+    assert plain.candidates[0].status == "confirmed"
+    assert alike.candidates[0].status == "candidate"
+    assert alike.candidates[0].lookalikes_seen == {"armchair"}
+    for t in range(5, 8):
+        alike.update(o, [det(m, "couch"), det(m, "armchair")], t)
+    assert alike.candidates[0].status == "confirmed"
+    # An armchair seen as "couch" in half of the views and as "armchair" in all: rejected.
     w = verifier()
     w.reset(["couch"])
-    w.update(o, [det(m, "couch"), det(m, "armchair")], 0)
-    assert w.candidates[0].llr == pytest.approx(plain - 1.0)
-    assert w.candidates[0].lookalikes_seen == {"armchair"}
-    # An armchair seen as "couch" in half of the views and as "armchair" in all: rejected.
-    for t in range(1, 8):
+    for t in range(12):
         w.update(o, [det(m, "couch"), det(m, "armchair")] if t % 2 else [det(m, "armchair")], t)
     assert w.candidates[0].status == "rejected"
+
+
+def test_a_detection_overlapping_two_candidates_is_no_miss_for_either():
+    v = verifier()
+    v.reset(["couch"])
+    o, m = frame()
+    v.update(o, [det(m, "couch")], 0)
+    v.candidates.append(dataclasses.replace(v.candidates[0], id=1, xy=(2.3, 0.1)))
+    v.update(o, [det(m, "couch")], 1)
+    assert [c.misses for c in v.candidates] == [0, 0]
 
 
 def test_close_range_recheck_before_stop():

@@ -280,8 +280,8 @@ class AgentConfig:
     # A missed view is negative evidence only within this distance (farther the detector may
     # just not see it).
     verify_view_m: float = field(default=3.5, metadata=bounds(0.1, 20.0))
-    # Log-likelihood subtracted per view in which a look-alike category is detected at the
-    # candidate's place.
+    # Extra log-likelihood a candidate needs for confirmation once a look-alike category was
+    # detected at its place; also subtracted per view that saw only the look-alike there.
     verify_lookalike_weight: float = field(default=1.0, metadata=bounds(0.0, 50.0))
     # At most this many extra looks at a STOP before deciding on the evidence so far.
     verify_max_rechecks: int = field(default=4, metadata=bounds(0, 100))

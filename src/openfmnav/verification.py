@@ -12,15 +12,17 @@ detected under the wrong label again and again. :class:`TargetVerifier` keeps on
 * **negative evidence**: a view in which the candidate is in the picture, within
   ``verify_view_m``, not hidden behind something nearer (depth), large enough to be seen, and
   not detected adds ``log((1 - p_t) / (1 - p_l))`` (a miss weighs more than a hit);
-* a view in which a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`) is
-  detected at the candidate's place subtracts ``verify_lookalike_weight``;
+* once a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`) is detected
+  at the candidate's place, confirmation needs ``verify_lookalike_weight`` more (a true couch
+  may be taken for an armchair too); a view in which only the look-alike is detected there,
+  not the goal label, also subtracts ``verify_lookalike_weight``;
 * views closer than ``verify_close_m`` count ``verify_close_weight`` times.
 
 This is Wald's sequential probability ratio test between "a target" and "a look-alike": the
 candidate is **confirmed** at ``LLR >= verify_accept_llr`` and **rejected** at
 ``LLR <= verify_reject_llr``. A rejected candidate is remembered (the agent does not go there
 again) and revived only if later views bring its LLR back to the accept threshold. The LLR is
-clamped to one threshold span beyond either bound so old evidence cannot make it deaf.
+clamped 0.5 below the reject bound so that old evidence cannot make it deaf.
 
 :meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
 at a confirmed candidate detected in the stopping view itself; otherwise it looks again (up to
@@ -220,9 +222,10 @@ class TargetVerifier:
             )
         self.hit_llr = math.log(pt / pl)
         self.miss_llr = math.log((1.0 - pt) / (1.0 - pl))
-        span = config.verify_accept_llr - config.verify_reject_llr
-        self._lo = config.verify_reject_llr - span
-        self._hi = config.verify_accept_llr + span
+        # Clamp: evidence never sinks far below the reject bound (a target rejected after a run
+        # of misses comes back after a few clear views) nor far above the accept bound.
+        self._lo = config.verify_reject_llr - 0.5
+        self._hi = config.verify_accept_llr + config.verify_lookalike_weight + 2.0
         self.reset([])
 
     # ------------------------------------------------------------------ episode
@@ -259,7 +262,7 @@ class TargetVerifier:
         old = cand.status
         if cand.llr <= cfg.verify_reject_llr and old != "rejected":
             cand.status = "rejected"
-        elif cand.llr >= cfg.verify_accept_llr and old != "confirmed":
+        elif cand.llr >= self.accept_llr(cand) and old != "confirmed":
             cand.status = "confirmed"
         if cand.status == old:
             return None
@@ -278,6 +281,12 @@ class TargetVerifier:
         }
         self.events.append(event)
         return event
+
+    def accept_llr(self, cand: Candidate) -> float:
+        """The evidence ``cand`` needs to be confirmed: ``verify_accept_llr``, plus
+        ``verify_lookalike_weight`` once a look-alike was detected at its place."""
+        extra = self.config.verify_lookalike_weight if cand.lookalike_views else 0.0
+        return self.config.verify_accept_llr + extra
 
     def _near(self, cand: Candidate, p: _Placed) -> float:
         return math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1]) - (
@@ -324,6 +333,14 @@ class TargetVerifier:
         placed = [p for p in (place_detection(d, obs) for d in detections) if p is not None]
         events: list[dict[str, Any]] = []
         touched: set[int] = set()
+        # Candidates overlapped by a detection of their label this frame: no miss for them even
+        # if the detection went to a neighbour (one large object may hold two candidates).
+        covered = {
+            c.id
+            for c in self.candidates
+            for p in placed
+            if p.label == c.label and self._near(c, p) <= 0.0
+        }
         # Positive evidence: each goal-label detection goes to the nearest candidate of its
         # label (or makes a new one).
         for p in placed:
@@ -374,19 +391,23 @@ class TargetVerifier:
                 if p.label in look_of.get(cand.label, ()) and self._near(cand, p) <= 0.0
             }
             if near_look:
+                # Seen as a look-alike too (a true couch may also be taken for an armchair):
+                # that raises the bar for confirmation (accept_llr). Seen only as the
+                # look-alike, not as the goal, is evidence against.
                 cand.lookalike_views += 1
                 cand.lookalikes_seen |= near_look
-                e = self._add(
-                    cand,
-                    -self.config.verify_lookalike_weight,
-                    step,
-                    f"lookalike:{','.join(sorted(near_look))}",
-                )
-                if e:
-                    events.append(e)
+                if cand.id not in touched:
+                    e = self._add(
+                        cand,
+                        -self.config.verify_lookalike_weight,
+                        step,
+                        f"lookalike:{','.join(sorted(near_look))}",
+                    )
+                    if e:
+                        events.append(e)
         # Negative evidence: in view, not detected.
         for cand in self.candidates:
-            if cand.id in touched or cand.label not in goals:
+            if cand.id in touched or cand.id in covered or cand.label not in goals:
                 continue
             if not self._in_view(cand, obs):
                 continue
