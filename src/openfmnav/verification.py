@@ -22,7 +22,8 @@ This is Wald's sequential probability ratio test between "a target" and "a look-
 candidate is **confirmed** at ``LLR >= verify_accept_llr`` and **rejected** at
 ``LLR <= verify_reject_llr``. A rejected candidate is remembered (the agent does not go there
 again) and revived only if later views bring its LLR back to the accept threshold. The LLR is
-clamped 0.5 below the reject bound so that old evidence cannot make it deaf.
+clamped 0.5 below the reject bound (a wrongly rejected target can come back) and 8 above the
+accept bound.
 
 :meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
 at a confirmed candidate detected in the stopping view itself; otherwise it looks again (up to
@@ -225,7 +226,9 @@ class TargetVerifier:
         # Clamp: evidence never sinks far below the reject bound (a target rejected after a run
         # of misses comes back after a few clear views) nor far above the accept bound.
         self._lo = config.verify_reject_llr - 0.5
-        self._hi = config.verify_accept_llr + config.verify_lookalike_weight + 2.0
+        # Above, room for the evidence of many views: a target confirmed over 20 views is not
+        # thrown away after three close misses (close masks are cut by the image edge).
+        self._hi = config.verify_accept_llr + config.verify_lookalike_weight + 8.0
         self.reset([])
 
     # ------------------------------------------------------------------ episode
@@ -477,7 +480,7 @@ class TargetVerifier:
         if cand.status == "confirmed" and seen_now:
             return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
         if cand.rechecks >= self.config.verify_max_rechecks:
-            if cand.llr > 0.0 and cand.last_hit_step >= step - 1:
+            if cand.llr > 0.0:
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
