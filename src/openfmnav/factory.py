@@ -8,7 +8,8 @@ embedded simulator out.
   :class:`openfmnav.eval.runner.RunSpec`).
 
 Ablations (the paper's Table 2): ``discovery`` (no DiscoverVLM), ``scoring`` (no frontier
-rating: nearest frontier), ``cot`` (no chain-of-thought in any role).
+rating: nearest frontier), ``cot`` (no chain-of-thought in any role); also ``verification`` (no
+target verification before STOP).
 """
 
 from __future__ import annotations
@@ -147,7 +148,7 @@ def make_agent(
 
     if name == "fbe":
         roles = roles if roles is not None else make_roles(config)
-        return baselines.FBEAgent(roles.perceiver, config)
+        return baselines.FBEAgent(roles.perceiver, config, vlm=getattr(roles, "verifier", None))
     return baselines.RandomAgent(seed=config.agent.seed, max_steps=config.sim.max_steps)
 
 
