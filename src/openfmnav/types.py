@@ -145,9 +145,14 @@ class ObjectLabel:
 
 @dataclass(frozen=True)
 class TargetObject(ObjectLabel):
-    """An object the agent is looking for (a proposal), with an optional reason."""
+    """An object the agent is looking for (a proposal), with an optional reason.
+
+    ``score`` in [0, 1] ranks the proposals of one instruction (1: named in it or the best
+    match); it is not compared for equality, so a target is the same object whatever its rank.
+    """
 
     reason: str = ""
+    score: float = field(default=1.0, compare=False)
 
 
 @dataclass(frozen=True, eq=False)

@@ -14,16 +14,25 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
+from openfmnav.foundation.instruction import Relation
 from openfmnav.types import Detection, Observation, TargetObject
 
 
 @dataclass(frozen=True)
 class Proposal:
-    """ProposeLLM's answer: the objects that could satisfy the instruction, and its reasoning."""
+    """ProposeLLM's answer: the objects that could satisfy the instruction, and its reasoning.
+
+    ``objects`` are ranked, best first, each with a ``score`` in [0, 1] and a ``reason``.
+    ``confidence`` in [0, 1] says how well the instruction could be read at all (low for
+    non-English text, emoji or gibberish); ``context`` holds the relations the instruction gives
+    (``"the lamp next to the sofa"``: lamp next to couch), which are never targets.
+    """
 
     objects: tuple[TargetObject, ...]
     thought: str = ""
     fallback: str | None = None  # set when the reply could not be used and a fallback was taken
+    confidence: float = 1.0
+    context: tuple[Relation, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from openfmnav.config import RoleConfig
+from openfmnav.foundation.instruction import ParsedInstruction, parse_instruction
 from openfmnav.foundation.roles import Proposal, Scores, Usage
 from openfmnav.foundation.text import clean_instruction, parse_description
 from openfmnav.foundation.vocabulary import (
@@ -56,6 +57,8 @@ _THOUGHT_WEIGHT = 0.9
 _ROOM_WEIGHT = 0.7
 # A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
 _MIN_PROPOSAL_SCORE = 0.35
+# Similarity gap to the best need match over which a proposal's score falls from 1 to 0.
+_SCORE_SPREAD = 0.2
 
 _FIND_VERB = re.compile(
     r"\b(?:find|locate|look for|search for|go to|navigate to|take me to|bring me to|"
@@ -172,22 +175,37 @@ class NeedRanker:
 
     The score of an object is ``0.7 * best use-phrase similarity + 0.3 * similarity to its full
     sentence``: sharp on a use that is spelt out ("wash your hands") and still sensible on a need
-    phrased differently.
+    phrased differently. Every comma-separated use phrase is embedded on its own; the phrase and
+    sentence matrices are built once per ranker (the encoder caches the texts per process).
     """
 
     def __init__(self, encoder: TextEncoder, vocabulary: Vocabulary) -> None:
         self.encoder = encoder
         self.vocab = vocabulary
         self._phrases, self._owner = _use_phrases(vocabulary)
+        self._matrices: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _vectors(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._matrices is None:
+            self._matrices = (
+                self.encoder.encode(self._phrases),
+                self.encoder.encode([e.sentence for e in self.vocab.entries]),
+            )
+        return self._matrices
 
     def vocabulary_scores(self, text: str) -> np.ndarray:
         """(len(vocabulary),) float, one score per vocabulary entry, in vocabulary order."""
-        q = self.encoder.encode([text])[0]
-        p = self.encoder.encode(self._phrases) @ q
-        best = np.full(len(self.vocab.entries), -1.0)
-        np.maximum.at(best, self._owner, p)
-        s = self.encoder.encode([e.sentence for e in self.vocab.entries]) @ q
-        return 0.7 * best + 0.3 * s
+        return self.vocabulary_scores_many([text])[0]
+
+    def vocabulary_scores_many(self, texts: Sequence[str]) -> np.ndarray:
+        """(len(texts), len(vocabulary)) float: :meth:`vocabulary_scores` for many texts."""
+        phrases, sentences = self._vectors()
+        q = self.encoder.encode(list(texts))  # (T, D)
+        p = q @ phrases.T  # (T, phrases)
+        best = np.full((len(texts), len(self.vocab.entries)), -1.0)
+        for row in range(len(texts)):
+            np.maximum.at(best[row], self._owner, p[row])
+        return 0.7 * best + 0.3 * (q @ sentences.T)
 
     def candidate_scores(self, text: str, names: Sequence[str]) -> np.ndarray:
         """Scores of arbitrary object ``names`` (known or not) for the need ``text``."""
@@ -273,7 +291,7 @@ class EmbeddingProposer:
         return keep
 
     def propose(self, instruction: str) -> Proposal:
-        """Objects that satisfy ``instruction``; see the class docstring.
+        """Ranked objects that satisfy ``instruction``; see the class docstring.
 
         Raises
         ------
@@ -282,34 +300,96 @@ class EmbeddingProposer:
         """
         text = clean_instruction(instruction, self.max_instruction_chars)
         self.usage.calls += 1
-        named = named_objects(text, self.vocab)
-        norm = normalize(text)
-        if named and (_FIND_VERB.search(norm) or not _PERSONAL.search(norm)):
-            objects = tuple(named)
-            listed = ", ".join(o.text for o in objects)
-            thought = f"The instruction names what to find directly: {listed}."
-        elif named:
-            # An activity that names an object ("I want to read a book"): the object first,
-            # then what else serves the activity ("bookshelf").
-            have = {o.category for o in named}
-            extra = [
-                TargetObject(name, {}, self._reason(name))
-                for name, _s in self.rank_needs(text)
-                if name not in have
-            ]
-            objects = tuple([*named, *extra][: max(self.config.top_k, len(named))])
-            listed = ", ".join(o.text for o in objects)
+        parsed = parse_instruction(text, self.vocab)
+        k = self.config.top_k
+        if parsed.confidence < self.config.min_confidence:
             thought = (
-                f"The instruction names {named[0].text} for an activity; serving it: {listed}."
+                f"The instruction could not be read (confidence {parsed.confidence:.2f}: "
+                "mostly words that are not English), so nothing is proposed."
             )
+            return Proposal(
+                objects=(),
+                thought=thought if self.config.chain_of_thought else "",
+                confidence=parsed.confidence,
+            )
+        ranked: list[TargetObject] = []
+        if parsed.targets:
+            for m in parsed.targets:
+                reason = "named in the instruction"
+                if m.negated:
+                    reason += "; not " + " ".join(m.negated.values())
+                ranked.append(TargetObject(m.category, dict(m.attributes), reason, 1.0))
+            if parsed.need:
+                # An activity that names an object ("I want to read a book"): the object first,
+                # then what else serves the activity ("bookshelf").
+                have = {o.category for o in ranked}
+                for name, s in self.rank_scored(parsed.need, k):
+                    if name not in have:
+                        ranked.append(TargetObject(name, {}, self._reason(name), 0.8 * s))
+            ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed)
+            listed = ", ".join(o.text for o in ranked)
+            thought = f"The instruction names what to find: {listed}."
         else:
-            ranked = self.rank_needs(text)
-            objects = tuple(TargetObject(name, {}, self._reason(name)) for name, _score in ranked)
-            listed = "; ".join(f"{o.category}: {o.reason}" for o in objects)
-            thought = f"No object is named, so find what serves the need. {listed}."
+            need = parsed.need or normalize(text)
+            for name, s in self.rank_scored(need, k):
+                ranked.append(TargetObject(name, {}, self._reason(name), s))
+            ranked = self._with_places(ranked, False, parsed)
+            listed = "; ".join(f"{o.category}: {o.reason}" for o in ranked)
+            thought = f"No object is named, so find what serves the need {need!r}. {listed}."
+        cap = max(k, len(parsed.targets))
+        objects = tuple(ranked[:cap])
         if not self.config.chain_of_thought:
             thought = ""
-        return Proposal(objects=objects, thought=thought)
+        return Proposal(
+            objects=objects,
+            thought=thought,
+            confidence=parsed.confidence,
+            context=parsed.context,
+        )
+
+    def rank_scored(self, need: str, k: int) -> list[tuple[str, float]]:
+        """The ``k`` vocabulary objects that best serve ``need``, each with a score in [0, 1].
+
+        The best object scores 1; another scores ``1 - (best - s) / _SCORE_SPREAD`` (clipped),
+        so an object within the proposal margin of the best keeps most of the score.
+        """
+        scores = self.ranker.vocabulary_scores(need)
+        order = np.argsort(-scores, kind="stable")[:k]
+        best = float(scores[order[0]])
+        return [
+            (
+                self.vocab.entries[int(i)].name,
+                round(float(np.clip(1.0 - (best - float(scores[i])) / _SCORE_SPREAD, 0, 1)), 3),
+            )
+            for i in order
+        ]
+
+    def _with_places(
+        self, ranked: list[TargetObject], asked: bool, parsed: ParsedInstruction
+    ) -> list[TargetObject]:
+        """Add where each small (or asked-about) object is kept, right after it, and re-rank.
+
+        ``asked``: the instruction asks where a thing is or is kept ("where are the plates?");
+        then its places serve as well as the thing itself (first when the place is what is
+        asked for: "where do I keep my shoes?").
+        """
+        out: dict[str, TargetObject] = {}
+        for o in ranked:
+            key = o.text
+            if key not in out or out[key].score < o.score:
+                out[key] = o
+            entry = self.vocab.get(o.category)
+            if entry is None or not entry.kept_in:
+                continue
+            if not (asked or entry.kind == "small"):
+                continue
+            lead = 1.0 if parsed.place_asked else 0.9 if asked else 0.8
+            for j, place in enumerate(entry.kept_in[:3]):
+                s = round(o.score * lead * (1.0 - 0.1 * j), 3)
+                if place not in out or out[place].score < s:
+                    out[place] = TargetObject(place, {}, f"where {o.category} is kept", s)
+        # Stable sort: equal scores keep the order above (the named thing before its places).
+        return sorted(out.values(), key=lambda o: -o.score)
 
     def _reason(self, name: str) -> str:
         entry = self.vocab.get(name)
