@@ -150,10 +150,16 @@ _FRAME = re.compile(
     r"(?:(?:something|somewhere|a place|anything|a thing|some place|an object|a spot)\s+"
     r"(?:to|for|i can|where i can|that can|that|which can|in which i can|on which i can)?\s*)?"
 )
+# A bare noun phrase names its object even without a verb: "the mug that is red".
+_NOUN_PHRASE = re.compile(
+    r"^(?:the|a|an|my|our|that|this)\s+(?:(?:" + _ATTR_RE + r")\s+)*([a-z]+(?:\s+[a-z]+)?)"
+    r"(?=\s+(?:that|which|in|on|made|with|next|near|by|over|under|from|not)\b|$)"
+)
 _OPEN_SET = re.compile(
     r"\b(?:find|locate|look for|search for|go to|navigate to|take me to|bring me to|"
     r"where (?:do|does|can|should|would) (?:i|we|you|one) (?:put|keep|store|find|leave)|"
-    r"where is|where's|where are|show me)\s+(?:the|a|an|my|some|any)?\s*([a-z][a-z ]{0,40}?)"
+    r"where'd you put|where did you put|where is|where's|where are|show me)"
+    r"\s+(?:(?:the|a|an|my|some|any)\s+)?([a-z][a-z ]{0,40}?)"
     r"(?=\s+(?:in|on|at|near|next|by|from|with|that|which|please|for|to)\b|$)"
 )
 _NOT_A_THING = {
@@ -533,7 +539,9 @@ def parse_instruction(
     if confidence >= 0.5:
         # Text mostly in other words ("je cherche une chaise") is not "corrected" into English.
         norm, typos = _correct_typos(norm, vocabulary, lex)
-    # "red colored chair" -> "red chair"; "blue and big bed" -> "blue big bed".
+    # "dark green" -> "green"; "red colored chair" -> "red chair"; "blue and big bed" -> "blue
+    # big bed".
+    norm = re.sub(rf"\b(?:dark|light|bright|pale|deep)\s+({_ATTR_RE})\b", r"\1", norm)
     norm = re.sub(rf"\b({_ATTR_RE}) colou?red\b", r"\1", norm)
     norm = re.sub(rf"\b({_ATTR_RE}),? and ({_ATTR_RE})\b", r"\1 \2", norm)
 
@@ -630,7 +638,7 @@ def parse_instruction(
     personal = bool(_PERSONAL.search(norm))
     finding = bool(_FIND_VERB.search(norm))
     if not mentions:
-        m = _OPEN_SET.search(norm)
+        m = _OPEN_SET.search(norm) or _NOUN_PHRASE.match(norm)
         phrase = m.group(1).strip() if m else ""
         words = phrase.split()
         if (
@@ -646,6 +654,9 @@ def parse_instruction(
             except ValueError:
                 label = None
             if label is not None and label.category not in _DETERMINERS:
+                if m is not None:
+                    extra = _post_attributes(norm[m.end(1) :])
+                    label = type(label)(label.category, {**extra, **label.attributes})
                 mentions.append(
                     Mention(
                         label.category,
@@ -683,10 +694,24 @@ def parse_instruction(
     )
 
 
+_PLURAL_ONLY = {
+    "scissors",
+    "glasses",
+    "tweezers",
+    "pliers",
+    "pants",
+    "jeans",
+    "headphones",
+    "tongs",
+}
+
+
 def _singular(phrase: str) -> str:
     """Crude English singular of a phrase's last word ("plates" -> "plate", "boxes" -> "box")."""
     *head, last = phrase.split()
-    if re.search(r"(?:s|x|z|ch|sh)es$", last):
+    if last in _PLURAL_ONLY:
+        pass
+    elif re.search(r"(?:s|x|z|ch|sh)es$", last):
         last = last[:-2]
     elif last.endswith("ies") and len(last) > 4:
         last = last[:-3] + "y"
