@@ -240,6 +240,8 @@ class OpenFMNavAgent:
         # (label, xy, until step): objects the planner found unreachable, retried later.
         self._blocked_instances: list[tuple[str, tuple[float, float], int]] = []
         self._proposed_labels: set[str] = set()
+        self.chosen: dict[str, Any] = {}  # why the current object goal was chosen
+        self._proposal_confidence = 1.0
         self._pending_reason: str | None = None
         self._no_frontier_steps = 0
         self.decisions: list[dict[str, Any]] = []
@@ -295,6 +297,7 @@ class OpenFMNavAgent:
         self.proposals = list(proposal.objects)
         self.thought = str(proposal.thought or "")
         self._proposal_fallback = proposal.fallback
+        self._proposal_confidence = float(getattr(proposal, "confidence", 1.0))
         if proposal.fallback:
             self.fallback_counts[f"propose:{proposal.fallback}"] += 1
         if not self.proposals:
@@ -451,13 +454,24 @@ class OpenFMNavAgent:
         """The map instance to go to: a proposal with score ≥ threshold, not set aside.
 
         The ProposeLLM's own proposals come before those the DiscoverVLM added during the
-        episode (the instruction-level reasoning is trusted over a judgement on one frame);
-        within each group the nearest instance (straight line) wins.
+        episode (the instruction-level reasoning is trusted over a judgement on one frame).
+        Within each group the largest ``proposal score - proposal_distance_weight * distance``
+        wins (straight-line metres; equal scores: the nearest). A proposal scoring below
+        ``proposal_commit_fraction`` of the best proposal is passed over while frontiers remain
+        and fewer than ``proposal_patience_steps`` steps have passed. The choice is kept in
+        ``self.chosen`` (label, rank, score, reason) for the record.
         """
         thr = self.config.detection_threshold
-        best: tuple[int, float, str, Any] | None = None
+        cfg = self.config
+        rank = self._proposal_rank()
+        top = max((s for _r, s, _why in rank.values()), default=1.0)
+        patient = self._t < cfg.proposal_patience_steps and self._no_frontier_steps == 0
+        best: tuple[int, float, float, str, Any] | None = None
         for label in self.proposal_labels():
             tier = 0 if label in self._proposed_labels else 1
+            _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
+            if tier == 0 and patient and score < cfg.proposal_commit_fraction * top:
+                continue
             for inst in self.vssm.instances(label, thr):
                 cx, cy = (float(v) for v in inst.center_xy)
                 if any(
@@ -466,9 +480,25 @@ class OpenFMNavAgent:
                 ):
                     continue
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
-                if best is None or (tier, d) < (best[0], best[1]):
-                    best = (tier, d, label, inst)
-        return None if best is None else (best[2], best[3])
+                value = -(score - cfg.proposal_distance_weight * d)
+                if best is None or (tier, value, d) < (best[0], best[1], best[2]):
+                    best = (tier, value, d, label, inst)
+        if best is None:
+            return None
+        r, score, why = rank.get(
+            best[3], (len(rank), 1.0, "seen, and it can serve the instruction")
+        )
+        self.chosen = {"label": best[3], "rank": r, "score": round(score, 3), "reason": why}
+        return best[3], best[4]
+
+    def _proposal_rank(self) -> dict[str, tuple[int, float, str]]:
+        """Label -> (rank from 0, score, reason) of the proposals, best-ranked kept per label."""
+        out: dict[str, tuple[int, float, str]] = {}
+        for i, p in enumerate(self.proposals):
+            key = _norm(_label_text(p))
+            if key and key not in out:
+                out[key] = (i, float(getattr(p, "score", 1.0)), str(getattr(p, "reason", "")))
+        return out
 
     def _set_goal(self, goal: _Goal | None, extra: dict[str, Any]) -> None:
         old = self.goal
@@ -481,6 +511,8 @@ class OpenFMNavAgent:
             "reason": goal.reason if goal else (self._pending_reason or "none"),
             "previous": old.kind if old else None,
         }
+        if goal is not None and goal.kind == "object" and self.chosen:
+            change["chosen"] = dict(self.chosen)
         self.goal_changes.append(change)
         extra["goal_change"] = change
 
@@ -745,9 +777,12 @@ class OpenFMNavAgent:
                     "attributes": dict(getattr(p, "attributes", {}) or {}),
                     "text": _label_text(p),
                     "reason": getattr(p, "reason", ""),
+                    "score": float(getattr(p, "score", 1.0)),
                 }
                 for p in self.proposals
             ],
+            "proposal_confidence": self._proposal_confidence,
+            "chosen": dict(self.chosen) or None,
             "thought": self.thought,
             "discovered": list(self.discovered),
             "discoveries": self.discoveries,
