@@ -111,7 +111,7 @@ _QUESTION_START = re.compile(
 _PERSONAL = re.compile(r"\b(?:i|i'm|im|i'd|i've|i'll|we|we're|me|my|our|us)\b")
 _WHERE_KEPT = re.compile(
     r"\b(?:where\s+(?:is|are|do|does|did|can|could|should|would|'s|re|might)\b|"
-    r"where's|wheres|place for|place to (?:put|keep|store)|kept|stored|put away|belong)"
+    r"where's|wheres|where'd|place for|place to (?:put|keep|store)|kept|stored|put away|belong)"
 )
 # "where do I put / keep / store X", "the place for X": the place itself is asked for.
 _PLACE_ASKED = re.compile(
@@ -126,7 +126,7 @@ _POST_ATTR = re.compile(
     r"^\s*(?:that|which|who|,)?\s*(?:is|are|'s|s|was|looks|appears)?\s*(?:in|painted|colou?red|"
     r"of|with)?\s*(?:the\s+|a\s+)?(?:colou?r\s+)?(" + _ATTR_RE + r")\b(?:\s+" + _FILLER_ATTR + r")?"
 )
-_POST_AND = re.compile(r"^\s*(?:and|,)\s*(" + _ATTR_RE + r")\b")
+_POST_AND = re.compile(r"^\s*(?:and|,)?\s*(" + _ATTR_RE + r")\b")
 _MADE_OF = re.compile(r"^\s*(?:that\s+is\s+|which\s+is\s+)?made\s+(?:of|from|out of)\s+(\w+)")
 # "the red one", "the one that is big", "one in blue": attributes with no noun.
 _ORPHAN = re.compile(
@@ -502,8 +502,11 @@ def _is_plural(norm: str, start: int, end: int, vocabulary: Vocabulary, name: st
     if entry is not None and normalize(word) in {
         normalize(s) for s in (entry.name, *entry.synonyms)
     }:
-        # A synonym that itself ends in s ("glasses") is not evidence of a plural.
-        return False
+        # A synonym is plural only as another key plus s ("chairs"), not by its own s ("glasses").
+        w = normalize(word)
+        return any(
+            vocabulary.get(w[: -len(cut)]) is not None for cut in ("es", "s") if w.endswith(cut)
+        )
     return word.endswith("s") and not word.endswith("ss")
 
 
