@@ -37,7 +37,7 @@ def test_needs_give_commonsense_objects(proposer, instruction, expected):
     p = proposer.propose(instruction)
     cats = {o.category for o in p.objects}
     assert expected <= cats, (instruction, cats)
-    assert 1 <= len(p.objects) <= 3
+    assert 1 <= len(p.objects) <= 5  # ranked top_k = 5 (was at most 3)
     assert p.thought and p.fallback is None
 
 
@@ -173,3 +173,34 @@ def test_reasoner_reads_the_room_from_all_objects_not_the_vaguest_one(reasoner):
     assert couch[3] < 0.2, couch
     stove = reasoner.score("stove", "", areas).values
     assert max(range(4), key=lambda i: stove[i]) == 3 and stove[0] < 0.1, stove
+
+
+def test_proposals_are_ranked_with_scores_and_confidence(proposer):
+    p = proposer.propose("I need something to lie down on")
+    assert 2 <= len(p.objects) <= 5
+    scores = [o.score for o in p.objects]
+    assert scores == sorted(scores, reverse=True) and scores[0] == 1.0
+    assert all(0.0 <= s <= 1.0 for s in scores) and all(o.reason for o in p.objects)
+    assert p.confidence == 1.0
+
+
+def test_find_me_something_is_a_need_not_a_category(proposer):
+    p = proposer.propose("Find me something to sit on")
+    cats = [o.category for o in p.objects]
+    assert "me something to sit" not in cats
+    assert {"chair", "couch", "armchair", "bench", "stool"} & set(cats[:3])
+
+
+def test_post_nominal_attribute_and_relation_context(proposer):
+    p = proposer.propose("the bed that is blue")
+    assert (p.objects[0].category, dict(p.objects[0].attributes)) == ("bed", {"color": "blue"})
+    q = proposer.propose("the lamp next to the sofa")
+    assert [o.category for o in q.objects] == ["lamp"]  # the sofa is context, not a target
+    assert [(r.relation, r.anchor) for r in q.context] == [("next to", "couch")]
+
+
+@pytest.mark.parametrize("text", ["Je cherche une chaise", "asdkj qwelk zzxp", "🛋️🛋️"])
+def test_unreadable_text_is_not_answered_confidently(proposer, text):
+    p = proposer.propose(text)
+    assert p.confidence < 0.3
+    assert p.objects == ()

@@ -15,9 +15,14 @@ def test_single_instruction_text_and_json(encoder, capsys):
     rec = json.loads(capsys.readouterr().out)
     assert rec["instruction"] == "find the red chair"
     assert rec["objects"] == [
-        {"category": "chair", "attributes": {"color": "red"}, "reason": "named in the instruction"}
+        {
+            "category": "chair",
+            "attributes": {"color": "red"},
+            "reason": "named in the instruction",
+            "score": 1.0,
+        }
     ]
-    assert set(rec) == {"instruction", "objects", "thought"}
+    assert set(rec) == {"instruction", "objects", "thought", "confidence"}
 
 
 def test_file_gives_one_json_object_per_line(encoder, tmp_path, capsys):
@@ -31,7 +36,9 @@ def test_file_gives_one_json_object_per_line(encoder, tmp_path, capsys):
         "I want to watch a movie",
     ]
     assert {"bed", "couch"} <= {o["category"] for o in recs[0]["objects"]}
-    assert [o["category"] for o in recs[1]["objects"]] == ["tv"]
+    # Ranked proposals (top_k = 5): the tv first, then weaker candidates with lower scores.
+    assert recs[1]["objects"][0]["category"] == "tv"
+    assert all(o["score"] < 1.0 for o in recs[1]["objects"][1:])
     assert all(r["thought"] == "" for r in recs)
 
 
@@ -62,3 +69,14 @@ def test_help_lists_options(flag, capsys):
     with pytest.raises(SystemExit):
         main(["propose", "--help"])
     assert flag in capsys.readouterr().out
+
+
+def test_json_carries_scores_confidence_and_warns_when_low(encoder, capsys):
+    assert main(["propose", "the lamp next to the sofa", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["confidence"] == 1.0 and rec["objects"][0]["score"] == 1.0
+    assert rec["context"] == [{"target": "lamp", "relation": "next to", "anchor": "couch"}]
+    assert main(["propose", "Je cherche une chaise", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["confidence"] < 0.5
+    assert "low confidence" in captured.err

@@ -18,6 +18,10 @@ from pathlib import Path
 from typing import Any
 
 
+# Below this reading confidence the CLI warns (the text is mostly not English words).
+LOW_CONFIDENCE = 0.5
+
+
 def register(sub: Any) -> None:
     p = sub.add_parser(
         "propose",
@@ -58,11 +62,22 @@ def record(instruction: str, proposal: Any) -> dict[str, Any]:
     out: dict[str, Any] = {
         "instruction": instruction,
         "objects": [
-            {"category": o.category, "attributes": dict(o.attributes), "reason": o.reason}
+            {
+                "category": o.category,
+                "attributes": dict(o.attributes),
+                "reason": o.reason,
+                "score": float(getattr(o, "score", 1.0)),
+            }
             for o in proposal.objects
         ],
         "thought": proposal.thought,
+        "confidence": float(getattr(proposal, "confidence", 1.0)),
     }
+    context = getattr(proposal, "context", ())
+    if context:
+        out["context"] = [
+            {"target": r.target, "relation": r.relation, "anchor": r.anchor} for r in context
+        ]
     if proposal.fallback:
         out["fallback"] = proposal.fallback
     return out
@@ -106,6 +121,12 @@ def run(args: argparse.Namespace) -> int:
                 status = 2
                 continue
             rec = record(text, proposal)
+            if rec["confidence"] < LOW_CONFIDENCE:
+                print(
+                    f"openfmnav propose: warning: low confidence ({rec['confidence']:.2f}) "
+                    f"reading {text[:40]!r}: the offline models read English only",
+                    file=sys.stderr,
+                )
             if args.json:
                 print(json.dumps(rec, ensure_ascii=False))
             else:

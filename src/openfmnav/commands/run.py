@@ -109,11 +109,15 @@ def pick_episode(
     house = env.load_house(seed, size)
     if targets is not None:
         wanted, source = set(targets), "given with --targets"
+        objs = [o for o in house.objects if o.category in wanted]
     else:
         agent.reset(instruction)
-        wanted = {p.category for p in getattr(agent, "proposals", [])}
+        proposals = list(getattr(agent, "proposals", []))
+        check_simulable(instruction, proposals)
+        wanted = {p.category for p in proposals}
         source = "from the proposals"
-    objs = [o for o in house.objects if o.category in wanted]
+        # A red chair is not any chair: an object counts when it has every attribute asked for.
+        objs = [o for o in house.objects if any(matches(o, p) for p in proposals)]
     if not objs:
         raise ValueError(
             f"{house.scene_id} has no object of the categories {source} "
@@ -147,6 +151,39 @@ def pick_episode(
         info={"geodesic_distance": start[2]},
     )
     return ep, f"{house.scene_id}, targets {source} ({', '.join(sorted(wanted))})"
+
+
+def matches(obj: Any, target: Any) -> bool:
+    """Whether simulator object ``obj`` is ``target``: same category, and every attribute it asks
+    for that the simulator models (colour) the same; unmodelled ones (material, size) pass."""
+    if obj.category != target.category:
+        return False
+    have = dict(getattr(obj, "attributes", {}) or {})
+    return all(have[k] == v for k, v in dict(target.attributes).items() if k in have)
+
+
+def check_simulable(instruction: str, proposals: list[Any]) -> None:
+    """Refuse an instruction none of whose proposals the simulator can ever contain.
+
+    Raises
+    ------
+    ValueError
+        Naming what the simulator can contain (``catalog.CATEGORIES`` and ``COLORS``).
+    """
+    from openfmnav.envs.sim import catalog
+
+    def possible(p: Any) -> bool:
+        colour = dict(p.attributes).get("color")
+        return p.category in catalog.CATEGORIES and (colour is None or colour in catalog.COLORS)
+
+    if proposals and any(possible(p) for p in proposals):
+        return
+    asked = ", ".join(getattr(p, "text", p.category) for p in proposals) or "nothing"
+    raise ValueError(
+        f"the simulator can never contain what {instruction!r} asks for ({asked}); it has "
+        f"the categories {', '.join(catalog.CATEGORIES)} in the colours "
+        f"{', '.join(catalog.COLORS)}"
+    )
 
 
 class _Recorder:
