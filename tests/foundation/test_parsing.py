@@ -137,3 +137,17 @@ def test_prompt_and_data_files_are_covered_by_package_data_globs():
     for f in files:
         rel = f.relative_to(pkg).as_posix()
         assert any(fnmatch.fnmatch(rel, g) for g in globs), rel
+
+
+def test_proposal_reply_with_ranked_scores_and_old_format():
+    from openfmnav.foundation.parsing import parse_proposal
+
+    objs, _t = parse_proposal(
+        '{"objects": [{"category": "knife", "score": 0.9, "reason": "cuts"},'
+        ' {"category": "drawer", "score": "0.5", "reason": "where knives are kept"}]}'
+    )
+    assert [(o.category, o.score) for o in objs] == [("knife", 0.9), ("drawer", 0.5)]
+    old, _t = parse_proposal('{"objects": [{"category": "bed", "reason": "sleep"}, "couch"]}')
+    assert [(o.category, o.score) for o in old] == [("bed", 1.0), ("couch", 1.0)]
+    (clipped,), _t = parse_proposal('{"objects": [{"category": "bed", "score": 7}]}')
+    assert clipped.score == 1.0

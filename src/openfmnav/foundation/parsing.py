@@ -203,7 +203,9 @@ def _target(item: Any, vocab: Vocabulary) -> TargetObject | None:
                 if isinstance(v, (str, int, float)) and normalize(str(v)):
                     attrs[normalize(str(k))] = normalize(str(v))
         reason = item.get("reason", "")
-        return TargetObject(label.category, attrs, str(reason) if reason else "")
+        score = _as_float(item.get("score", item.get("confidence", 1.0)))
+        score = 1.0 if score is None else min(1.0, max(0.0, score))
+        return TargetObject(label.category, attrs, str(reason) if reason else "", score)
     return None
 
 

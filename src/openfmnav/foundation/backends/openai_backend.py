@@ -34,6 +34,7 @@ from openfmnav.foundation.parsing import (
     parse_scores,
 )
 from openfmnav.foundation.prompting import Prompt, quote, render, repair_message
+from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.usage import add_error
@@ -284,9 +285,17 @@ class OpenAIProposer(_OpenAIRole):
         text = clean_instruction(instruction, self.max_instruction_chars)
         prompt = render("propose", self.config.chain_of_thought, instruction=quote(text))
         parsed, error = _ask(self.client, prompt, parse_proposal)
+        reading = parse_instruction(text, load_vocabulary())
         if parsed is not None:
             objects, thought = parsed
-            return Proposal(objects, thought if self.config.chain_of_thought else "")
+            # Ranked best first: a reply without scores keeps its order with equal scores.
+            objects = tuple(sorted(objects[: self.config.top_k], key=lambda o: -o.score))
+            return Proposal(
+                objects,
+                thought if self.config.chain_of_thought else "",
+                confidence=reading.confidence,
+                context=reading.context,
+            )
         from openfmnav.foundation.backends.embedding import named_objects
 
         self.usage.fallbacks += 1
@@ -294,6 +303,8 @@ class OpenAIProposer(_OpenAIRole):
         log.warning("ProposeLLM reply unusable (%s); fallback: objects named in the text", error)
         return Proposal(
             objects=named,
+            confidence=reading.confidence,
+            context=reading.context,
             thought="",
             fallback=f"propose: reply unusable ({error}); used the objects the instruction "
             f"names ({len(named)})",
