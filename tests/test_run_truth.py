@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from openfmnav.commands.run import check_simulable, matches
+from openfmnav.commands.run import check_simulable, target_matches
 from openfmnav.types import ObjectLabel, TargetObject
 
 
@@ -12,11 +12,11 @@ def test_attributes_are_respected():
     red = ObjectLabel("chair", {"color": "red"})
     blue = ObjectLabel("chair", {"color": "blue"})
     want = TargetObject("chair", {"color": "red"})
-    assert matches(red, want) and not matches(blue, want)
-    assert matches(blue, TargetObject("chair"))
+    assert target_matches(red, want) and not target_matches(blue, want)
+    assert target_matches(blue, TargetObject("chair"))
     # Material is not modelled by the simulator: it cannot rule an object out.
-    assert matches(red, TargetObject("chair", {"material": "wooden"}))
-    assert not matches(red, TargetObject("couch"))
+    assert target_matches(red, TargetObject("chair", {"material": "wooden"}))
+    assert not target_matches(red, TargetObject("couch"))
 
 
 def test_impossible_instructions_are_refused_with_what_can_exist():

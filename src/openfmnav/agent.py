@@ -332,7 +332,11 @@ class OpenFMNavAgent:
         return list(out)
 
     def _goal_text(self) -> str:
-        labels = self.proposal_labels()
+        # The Reasoner looks for the well-ranked proposals only (see _best_instance).
+        rank = self._proposal_rank()
+        top = max((sc for _r, sc, _w in rank.values()), default=1.0)
+        cut = self.config.proposal_commit_fraction * top
+        labels = [k for k in self.proposal_labels() if rank.get(k, (0, 1.0, ""))[1] >= cut]
         return ", ".join(labels) if labels else self._instruction
 
     def _fallback(self, fallbacks: list[str], name: str) -> None:
@@ -457,15 +461,15 @@ class OpenFMNavAgent:
         episode (the instruction-level reasoning is trusted over a judgement on one frame).
         Within each group the largest ``proposal score - proposal_distance_weight * distance``
         wins (straight-line metres; equal scores: the nearest). A proposal scoring below
-        ``proposal_commit_fraction`` of the best proposal is passed over while frontiers remain
-        and fewer than ``proposal_patience_steps`` steps have passed. The choice is kept in
+        ``proposal_commit_fraction`` of the best proposal is passed over while frontiers
+        remain. The choice is kept in
         ``self.chosen`` (label, rank, score, reason) for the record.
         """
         thr = self.config.detection_threshold
         cfg = self.config
         rank = self._proposal_rank()
         top = max((s for _r, s, _why in rank.values()), default=1.0)
-        patient = self._t < cfg.proposal_patience_steps and self._no_frontier_steps == 0
+        patient = self._no_frontier_steps == 0
         best: tuple[int, float, float, str, Any] | None = None
         for label in self.proposal_labels():
             tier = 0 if label in self._proposed_labels else 1
@@ -512,7 +516,7 @@ class OpenFMNavAgent:
             "previous": old.kind if old else None,
         }
         if goal is not None and goal.kind == "object" and self.chosen:
-            change["chosen"] = dict(self.chosen)
+            change["chosen"] = dict(self.chosen)  # type: ignore[assignment]
         self.goal_changes.append(change)
         extra["goal_change"] = change
 

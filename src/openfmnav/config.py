@@ -247,11 +247,10 @@ class AgentConfig:
     # many such steps.
     # Ranked proposals: among proposed objects on the map the agent goes to the one with the best
     # score - proposal_distance_weight * distance_m; a proposal scoring below
-    # proposal_commit_fraction of the best proposal is not gone to while frontiers remain,
-    # until proposal_patience_steps have passed (a better one may still be found).
+    # proposal_commit_fraction of the best proposal is neither gone to nor explored for while
+    # frontiers remain (a better one may still be found).
     proposal_distance_weight: float = field(default=0.02, metadata=bounds(0.0, 10.0))
     proposal_commit_fraction: float = field(default=0.6, metadata=bounds(0.0, 1.0))
-    proposal_patience_steps: int = field(default=150, metadata=bounds(0, 100000))
     no_frontier_stop_steps: int = field(default=24, metadata=bounds(1, 100000))
 
 

@@ -17,7 +17,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-
 # Below this reading confidence the CLI warns (the text is mostly not English words).
 LOW_CONFIDENCE = 0.5
 

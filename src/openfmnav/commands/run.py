@@ -117,7 +117,7 @@ def pick_episode(
         wanted = {p.category for p in proposals}
         source = "from the proposals"
         # A red chair is not any chair: an object counts when it has every attribute asked for.
-        objs = [o for o in house.objects if any(matches(o, p) for p in proposals)]
+        objs = [o for o in house.objects if any(target_matches(o, p) for p in proposals)]
     if not objs:
         raise ValueError(
             f"{house.scene_id} has no object of the categories {source} "
@@ -153,7 +153,7 @@ def pick_episode(
     return ep, f"{house.scene_id}, targets {source} ({', '.join(sorted(wanted))})"
 
 
-def matches(obj: Any, target: Any) -> bool:
+def target_matches(obj: Any, target: Any) -> bool:
     """Whether simulator object ``obj`` is ``target``: same category, and every attribute it asks
     for that the simulator models (colour) the same; unmodelled ones (material, size) pass."""
     if obj.category != target.category:

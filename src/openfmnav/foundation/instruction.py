@@ -605,22 +605,22 @@ def parse_instruction(
         relations.append(Relation(mentions[0].category, relation, anchor))
     # Rooms named after a relation are context too ("the towel in the bathroom").
     for room in rooms:
-        for m in re.finditer(
+        for hit in re.finditer(
             rf"\b({'|'.join(map(re.escape, _RELATIONS))})\s+(?:the\s+|my\s+|a\s+)?"
             rf"{re.escape(room)}\b",
             norm,
         ):
             target = mentions[0].category if mentions else ""
-            rel = Relation(target, m.group(1), room)
-            if rel not in relations:
-                relations.append(rel)
+            in_room = Relation(target, hit.group(1), room)
+            if in_room not in relations:
+                relations.append(in_room)
 
     # Attributes with no noun ("the red one", "the one that is big") go to a single target.
     orphan: dict[str, str] = {}
-    for m in _ORPHAN.finditer(norm):
-        word = next(g for g in m.groups() if g)
-        if not in_negation(m.start()) and not any(
-            a <= m.start(m.lastindex or 1) < b for a, b, _ in negated_spans
+    for om in _ORPHAN.finditer(norm):
+        word = next(g for g in om.groups() if g)
+        if not in_negation(om.start()) and not any(
+            a <= om.start(om.lastindex or 1) < b for a, b, _ in negated_spans
         ):
             kind, value = _attr(word)
             orphan.setdefault(kind, value)
@@ -641,8 +641,8 @@ def parse_instruction(
     personal = bool(_PERSONAL.search(norm))
     finding = bool(_FIND_VERB.search(norm))
     if not mentions:
-        m = _OPEN_SET.search(norm) or _NOUN_PHRASE.match(norm)
-        phrase = m.group(1).strip() if m else ""
+        found = _OPEN_SET.search(norm) or _NOUN_PHRASE.match(norm)
+        phrase = found.group(1).strip() if found else ""
         words = phrase.split()
         if (
             phrase
@@ -657,8 +657,8 @@ def parse_instruction(
             except ValueError:
                 label = None
             if label is not None and label.category not in _DETERMINERS:
-                if m is not None:
-                    extra = _post_attributes(norm[m.end(1) :])
+                if found is not None:
+                    extra = _post_attributes(norm[found.end(1) :])
                     label = type(label)(label.category, {**extra, **label.attributes})
                 mentions.append(
                     Mention(
@@ -667,7 +667,7 @@ def parse_instruction(
                         {},
                         phrase.endswith("s"),
                         vocabulary.get(label.category) is not None,
-                        m.span(1) if m else (0, 0),
+                        found.span(1) if found else (0, 0),
                     )
                 )
 

@@ -27,6 +27,7 @@ import numpy as np
 from openfmnav.config import RoleConfig
 from openfmnav.foundation.cache import ResponseCache, cache_key, image_sha256
 from openfmnav.foundation.errors import FoundationError
+from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.parsing import (
     ReplyError,
     parse_discovery,
@@ -34,7 +35,6 @@ from openfmnav.foundation.parsing import (
     parse_scores,
 )
 from openfmnav.foundation.prompting import Prompt, quote, render, repair_message
-from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.usage import add_error
