@@ -61,7 +61,8 @@ class VocabEntry:
     uses: str = ""
     plurals: tuple[str, ...] = ()
     # What sort of thing it is: "small" (hand-held), "appliance", "container", "furniture",
-    # "fixture" (built in: sink, toilet, shower) or "structure" (stairs, door, window).
+    # "fixture" (built in: sink, toilet, shower), "structure" (stairs, door, window, closets),
+    # "textile", "device" (electronics, powered gear), "decor" or "plant" (docs/vocabulary.md).
     kind: str = ""
     # Vocabulary names of the places this object is usually kept or found, most likely first
     # ("knife" -> drawer, kitchen counter): where to look for a thing too small to map.

@@ -1,0 +1,183 @@
+"""The packaged household vocabulary as data: size, one meaning per key, places that resolve."""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+
+import pytest
+
+from openfmnav.envs.sim.catalog import CATEGORIES
+from openfmnav.foundation.vocabulary import load_vocabulary, normalize
+
+KINDS = {
+    "small",
+    "appliance",
+    "container",
+    "furniture",
+    "fixture",
+    "structure",
+    "textile",
+    "device",
+    "decor",
+    "plant",
+}
+# The simulator's room kinds, then the extra rooms the data may name (docs/vocabulary.md);
+# "study" and "entrance" are kept only by the first 75 entries, whose rooms stay unchanged.
+ROOMS = {
+    "living room",
+    "kitchen",
+    "dining room",
+    "bedroom",
+    "bathroom",
+    "office",
+    "hallway",
+    "laundry room",
+    "gym",
+    "garage",
+    "closet",
+    "entryway",
+    "balcony",
+    "nursery",
+    "playroom",
+}
+LEGACY_ROOMS = {"study", "entrance"}
+# Rooms and uses of the first entries, as they were before the vocabulary grew: the embedding
+# reasoner's measured behaviour depends on them.
+PINNED = {
+    "chair": (
+        ("dining room", "office", "living room"),
+        "sit down, rest your legs, sit at a table or desk",
+    ),
+    "sink": (
+        ("bathroom", "kitchen"),
+        "wash your hands, wash your face, wash the dishes, get water from the tap, "
+        "brush your teeth",
+    ),
+    "refrigerator": (
+        ("kitchen",),
+        "get a cold drink, keep food cold, store milk and vegetables, find something to eat",
+    ),
+    "bookshelf": (("living room", "office", "study"), "find a book to read, store books"),
+    "shoe rack": (("hallway", "entrance"), "put on shoes, take off shoes before going out"),
+    "globe": (("office", "study"), "look at a map of the world, find a country"),
+}
+
+
+@pytest.fixture(scope="module")
+def raw() -> dict:
+    text = (
+        resources.files("openfmnav.foundation")
+        .joinpath("data", "vocabulary.json")
+        .read_text(encoding="utf-8")
+    )
+    return json.loads(text)
+
+
+@pytest.fixture(scope="module")
+def vocab():
+    return load_vocabulary()
+
+
+def test_size_unique_names_and_provenance(raw, vocab):
+    assert len(vocab.entries) >= 500
+    names = [e.name for e in vocab.entries]
+    assert len(names) == len(set(names))
+    assert all(n == normalize(n) for n in names), "names are stored normalized"
+    about = raw["about"]
+    assert "hand-written" in about and "2026-12-16" in about and "not copied" in about
+
+
+def test_no_key_is_shared_by_two_entries(vocab):
+    owner: dict[str, str] = {}
+    clashes = []
+    for e in vocab.entries:
+        for key in {normalize(k) for k in (e.name, *e.synonyms, *e.plurals)}:
+            if owner.setdefault(key, e.name) != e.name:
+                clashes.append((key, owner[key], e.name))
+    assert not clashes
+
+
+def test_every_plural_and_synonym_canonicalises_to_its_entry(vocab):
+    wrong = [
+        (key, e.name, vocab.canonical(key))
+        for e in vocab.entries
+        for key in (*e.plurals, *e.synonyms)
+        if vocab.canonical(key) != e.name
+    ]
+    assert not wrong
+    assert vocab.canonical("knives") == "knife"
+    assert vocab.canonical("Cutting Boards") == "cutting board"
+    assert vocab.canonical("chopping board") == "cutting board"
+
+
+def test_kinds_rooms_and_uses(vocab):
+    for e in vocab.entries:
+        assert e.kind in KINDS, (e.name, e.kind)
+        assert e.rooms and set(e.rooms) <= ROOMS | LEGACY_ROOMS, (e.name, e.rooms)
+        assert len(e.rooms) == len(set(e.rooms)), e.name
+        phrases = [p.strip() for p in e.uses.split(",")]
+        assert phrases and all(phrases), e.name
+    # Everyday things are described by several phrasings, not one word.
+    new = [e for e in vocab.entries if e.name not in PINNED and len(e.uses.split(",")) < 2]
+    assert len(new) < len(vocab.entries) // 10
+
+
+def test_kept_in_names_resolve_and_reach_the_simulator(vocab):
+    by_name = {e.name: e for e in vocab.entries}
+    for e in vocab.entries:
+        for place in e.kept_in:
+            assert place in by_name, (e.name, place)
+            assert place != e.name
+        assert len(e.kept_in) == len(set(e.kept_in)), e.name
+    # A small thing the simulator cannot show must say where to go for it: a simulator
+    # category, or only built-in places (a curtain hangs on a window).
+    sim = set(CATEGORIES)
+    for e in vocab.entries:
+        if e.kind not in {"small", "device", "textile", "container"} or e.name in sim:
+            continue
+        assert e.kept_in, e.name
+        built_in = all(by_name[p].kind in {"structure", "fixture"} for p in e.kept_in)
+        assert sim & set(e.kept_in) or built_in, (e.name, e.kept_in)
+    assert by_name["knife"].kept_in[0] == "kitchen drawer"
+    assert "counter" in by_name["knife"].kept_in
+
+
+def test_every_simulator_category_is_an_entry_under_its_own_name(vocab):
+    for cat in CATEGORIES:
+        entry = vocab.get(cat)
+        assert entry is not None and entry.name == cat, cat
+        assert vocab.canonical(cat) == cat
+
+
+def test_first_entries_keep_their_rooms_uses_and_synonyms(vocab):
+    for name, (rooms, uses) in PINNED.items():
+        e = vocab.get(name)
+        assert e is not None and e.rooms == rooms and e.uses == uses, name
+    # Old synonyms still mean what they meant.
+    for key, name in {
+        "sofa": "couch",
+        "television": "tv",
+        "fridge": "refrigerator",
+        "table": "dining table",
+        "cupboard": "cabinet",
+        "iron": "ironing board",
+        "bin": "trashcan",
+    }.items():
+        assert vocab.canonical(key) == name, key
+
+
+def test_new_keys_do_not_hijack_everyday_phrases(vocab):
+    # Bare verbs and generic words are no keys: these sentences name no object.
+    for text in [
+        "I need to wash my hands",
+        "I want to watch a movie",
+        "My clothes are dirty",
+        "I am thirsty and want a cold drink",
+        "I saw something in the kitchen",
+        "tie it with a ring",
+        "I need something to cut food into smaller pieces",
+    ]:
+        assert vocab.mentions(text) == [], text
+    got = [n for _s, _e, n in vocab.mentions("grab the cutting board and a knife")]
+    assert got == ["cutting board", "knife"]
