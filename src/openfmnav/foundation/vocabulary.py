@@ -127,14 +127,18 @@ class Vocabulary:
             Character spans in ``normalize(text)``, non-overlapping, in reading order.
         """
         norm = normalize(text)
-        keys = sorted(self._index, key=len, reverse=True)
+        # One alternation of every key, longest first, compiled once per vocabulary (a pattern
+        # per key recompiled on each call took seconds with 600 entries). Scanning left to right,
+        # the longest key starting at a position wins; matches never overlap.
+        pattern = self.__dict__.get("_mentions_re")
+        if pattern is None:
+            keys = sorted(self._index, key=len, reverse=True)
+            alternation = "|".join(re.escape(k) for k in keys)
+            pattern = re.compile(rf"(?<![a-z0-9])({alternation})(?:e?s)?(?![a-z0-9])")
+            object.__setattr__(self, "_mentions_re", pattern)
         taken: list[tuple[int, int, str]] = []
-        for key in keys:
-            for m in re.finditer(rf"(?<![a-z0-9]){re.escape(key)}(?:e?s)?(?![a-z0-9])", norm):
-                s, e = m.span()
-                if any(s < te and ts < e for ts, te, _ in taken):
-                    continue
-                taken.append((s, e, self._index[key]))
+        for m in pattern.finditer(norm):
+            taken.append((m.start(), m.end(), self._index[m.group(1)]))
         return sorted(taken)
 
 
