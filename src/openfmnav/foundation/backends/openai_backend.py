@@ -27,6 +27,7 @@ import numpy as np
 from openfmnav.config import RoleConfig
 from openfmnav.foundation.cache import ResponseCache, cache_key, image_sha256
 from openfmnav.foundation.errors import FoundationError
+from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.parsing import (
     ReplyError,
     parse_discovery,
@@ -291,9 +292,17 @@ class OpenAIProposer(_OpenAIRole):
         text = clean_instruction(instruction, self.max_instruction_chars)
         prompt = render("propose", self.config.chain_of_thought, instruction=quote(text))
         parsed, error = _ask(self.client, prompt, parse_proposal)
+        reading = parse_instruction(text, load_vocabulary())
         if parsed is not None:
             objects, thought = parsed
-            return Proposal(objects, thought if self.config.chain_of_thought else "")
+            # Ranked best first: a reply without scores keeps its order with equal scores.
+            objects = tuple(sorted(objects[: self.config.top_k], key=lambda o: -o.score))
+            return Proposal(
+                objects,
+                thought if self.config.chain_of_thought else "",
+                confidence=reading.confidence,
+                context=reading.context,
+            )
         from openfmnav.foundation.backends.embedding import named_objects
 
         self.usage.fallbacks += 1
@@ -301,6 +310,8 @@ class OpenAIProposer(_OpenAIRole):
         log.warning("ProposeLLM reply unusable (%s); fallback: objects named in the text", error)
         return Proposal(
             objects=named,
+            confidence=reading.confidence,
+            context=reading.context,
             thought="",
             fallback=f"propose: reply unusable ({error}); used the objects the instruction "
             f"names ({len(named)})",
