@@ -42,6 +42,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from openfmnav.config import AgentConfig
+from openfmnav.sensors import FaultWatch
 from openfmnav.types import Action, Observation, Pose, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
@@ -226,6 +227,7 @@ class OpenFMNavAgent:
             if verification_enabled(self.config, "openfmnav", ablations)
             else None
         )
+        self.sensors = FaultWatch.from_config(self.config)
         self._episode = 0
         self._instruction = ""
         self._started = False
@@ -236,6 +238,7 @@ class OpenFMNavAgent:
     # ------------------------------------------------------------------ episode state
     def _clear(self) -> None:
         self._t = 0
+        self.sensors.reset()
         self.vssm = None
         self.proposals: list[TargetObject] = []
         self.thought = ""
@@ -388,6 +391,7 @@ class OpenFMNavAgent:
         t = self._t
         fallbacks: list[str] = []
         extra: dict[str, Any] = {}
+        faults = self.sensors.check(observation, t)  # raises under the "raise" policy
         pose = observation.pose
         self.trajectory.append((pose.x_m, pose.y_m, pose.yaw_rad))
         if self.vssm is None:
@@ -428,6 +432,9 @@ class OpenFMNavAgent:
 
         # 3. Goal: a proposed object on the map, else a frontier.
         action = self._choose_and_plan(observation, fallbacks, extra)
+        if self.sensors.stops(faults):
+            action = Action.STOP  # a blind or lost robot stops rather than wander
+            extra["stopped_for"] = faults
 
         self.actions.append(int(action))
         goal = self.goal
@@ -440,6 +447,7 @@ class OpenFMNavAgent:
             collision=bool(extra.get("collision", False)),
             fallbacks=fallbacks,
             extra=extra,
+            faults=faults,
         )
         self.last_step = info
         self._t += 1
@@ -854,6 +862,7 @@ class OpenFMNavAgent:
             "usage": self.usage(),
             "fallbacks": dict(sorted(self.fallback_counts.items())),
             "verification": self.verifier.record() if self.verifier is not None else None,
+            "sensor_faults": self.sensors.record(),
         }
 
 

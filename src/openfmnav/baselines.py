@@ -24,6 +24,7 @@ from openfmnav.exploration import Frontier, find_frontiers, frontier_is_open
 from openfmnav.foundation.roles import Perceiver
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
+from openfmnav.sensors import FaultWatch
 from openfmnav.types import Action, Observation, StepInfo
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
@@ -73,6 +74,7 @@ class FBEAgent:
             self.config.agent.detection_threshold if threshold is None else float(threshold)
         )
         self.initial_scan = initial_scan
+        self.sensors = FaultWatch.from_config(self.config.agent)
         self.planner = Planner(self.config.planner, hfov_deg=self.config.sim.hfov_deg)
         self.verifier: TargetVerifier | None = (
             make_verifier(self.config.agent)
@@ -103,6 +105,7 @@ class FBEAgent:
         self.vssm: VSSM | None = None
         self.planner.reset()
         self._t = 0
+        self.sensors.reset()
         self._goal: ObjectGoal | PointGoal | None = None
         self._goal_kind = ""
         self._goal_frontier: Frontier | None = None
@@ -177,6 +180,7 @@ class FBEAgent:
         """One step: perceive targets, map, pick the goal, plan."""
         obs = observation
         fallbacks: list[str] = []
+        faults = self.sensors.check(obs, self._t)  # raises under the "raise" policy
         if self.vssm is None:
             self.vssm = VSSM(self.config.map, center_xy=obs.pose.xy)
         detections = []
@@ -201,6 +205,9 @@ class FBEAgent:
         self.vssm.update(obs, detections, labels=self.targets)
 
         action, mode, result = self._decide(obs, fallbacks, extra)
+        if self.sensors.stops(faults):
+            action, mode = Action.STOP, "sensor_fault"  # blind or lost: stop, do not wander
+            extra["stopped_for"] = faults
         if result is not None and result.collision:
             self._collisions += 1
         # No STOP at the step limit: the environment ends the episode there, and a STOP the
@@ -230,6 +237,7 @@ class FBEAgent:
             collision=bool(result.collision) if result is not None else False,
             fallbacks=fallbacks,
             extra=extra,
+            faults=faults,
         )
         self._t += 1
         return action, info
@@ -340,6 +348,7 @@ class FBEAgent:
             "map_labels": labels,
             "stop_reason": self._stop_reason,
             "verification": self.verifier.record() if self.verifier is not None else None,
+            "sensor_faults": self.sensors.record(),
         }
 
 

@@ -346,15 +346,22 @@ class AgentConfig:
     # the agent from crossing the house for a slightly better score (measured on houses outside
     # the benchmark splits: 84% -> 92% success on 25 large-house episodes; README).
     frontier_distance_weight: float = field(default=0.03, metadata=bounds(0.0, 10.0))
-    # With no frontier and no object goal the agent turns in place; it calls STOP after this
-    # many such steps.
     # Ranked proposals: among proposed objects on the map the agent goes to the one with the best
     # score - proposal_distance_weight * distance_m; a proposal scoring below
     # proposal_commit_fraction of the best proposal is neither gone to nor explored for while
     # frontiers remain (a better one may still be found).
     proposal_distance_weight: float = field(default=0.02, metadata=bounds(0.0, 10.0))
     proposal_commit_fraction: float = field(default=0.6, metadata=bounds(0.0, 1.0))
+    # With no frontier and no object goal the agent turns in place; it calls STOP after this
+    # many such steps.
     no_frontier_stop_steps: int = field(default=24, metadata=bounds(1, 100000))
+    # Sensor faults (openfmnav.sensors): a depth frame with under 1% valid pixels
+    # dead_depth_steps times in a row is a dead depth camera (facing a wall closer than the
+    # minimum range lasts a few turns, not 20); a pose moving more than max_pose_jump_m in one
+    # step is an odometry jump. sensor_fault: warn (log and go on), stop (call STOP), raise.
+    sensor_fault: str = field(default="stop", metadata=choices("warn", "stop", "raise"))
+    dead_depth_steps: int = field(default=20, metadata=bounds(1, 100000))
+    max_pose_jump_m: float = field(default=1.0, metadata=bounds(0.01, 1000.0))
     # Target verification (openfmnav.verification): evidence per candidate fused over views, a
     # STOP only at a confirmed candidate seen again at close range, rejected ones remembered.
     # None: on for openfmnav, off for fbe; true/false force it for either.

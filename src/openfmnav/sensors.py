@@ -14,12 +14,16 @@ Units the API takes (see :class:`~openfmnav.types.Observation`): depth in metres
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from openfmnav.types import Observation
+
+log = logging.getLogger(__name__)
 
 #: Fault names, as recorded in ``StepInfo.faults`` and the episode record.
 DEPTH_DEAD = "depth_dead"
@@ -92,3 +96,60 @@ class SensorMonitor:
                 faults.append(POSE_JUMP)
         self._last_xy = xy
         return faults
+
+
+class FaultWatch:
+    """A :class:`SensorMonitor` with the agent's fault policy and an account for the record.
+
+    Parameters
+    ----------
+    policy : {"warn", "stop", "raise"}
+        What a fault does: ``warn`` logs it once per kind and goes on, ``stop`` makes the agent
+        call STOP at that step, ``raise`` raises :class:`SensorFault`.
+    monitor : SensorMonitor
+    """
+
+    def __init__(self, policy: str = "stop", monitor: SensorMonitor | None = None) -> None:
+        if policy not in FAULT_POLICIES:
+            raise ValueError(
+                f"sensor fault policy {policy!r} is not one of {', '.join(FAULT_POLICIES)}"
+            )
+        self.policy = policy
+        self.monitor = monitor if monitor is not None else SensorMonitor()
+        self.reset()
+
+    @classmethod
+    def from_config(cls, config: Any) -> FaultWatch:
+        """From an :class:`~openfmnav.config.AgentConfig` (``sensor_fault`` and thresholds)."""
+        return cls(
+            str(config.sensor_fault),
+            SensorMonitor(
+                dead_depth_steps=int(config.dead_depth_steps),
+                max_pose_jump_m=float(config.max_pose_jump_m),
+            ),
+        )
+
+    def reset(self) -> None:
+        self.monitor.reset()
+        self.first_step: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+
+    def check(self, observation: Observation, step: int) -> list[str]:
+        """Faults at this step (recorded; logged the first time; raised under ``raise``)."""
+        faults = self.monitor.check(observation)
+        for fault in faults:
+            self.counts[fault] = self.counts.get(fault, 0) + 1
+            if fault not in self.first_step:
+                self.first_step[fault] = step
+                log.warning("sensor fault at step %d: %s (policy %s)", step, fault, self.policy)
+        if faults and self.policy == "raise":
+            raise SensorFault(f"sensor fault at step {step}: {', '.join(faults)}")
+        return faults
+
+    def stops(self, faults: list[str]) -> bool:
+        """Whether these faults end the episode (policy ``stop``)."""
+        return bool(faults) and self.policy == "stop"
+
+    def record(self) -> dict[str, Any]:
+        """JSON-able account: policy, first step and number of steps of each fault."""
+        return {"policy": self.policy, "first_step": dict(self.first_step), "steps": self.counts}
