@@ -473,7 +473,14 @@ class EmbeddingReasoner:
         out: dict[str, float] = {}
         for name in goal_objects(goal, self.vocab):
             out.setdefault(name, 1.0)
-        if not out and goal.strip():
+        if out and all(self.vocab.get(name) is not None for name in out):
+            # A goal that names known objects is the whole goal. The thought adds objects only
+            # when the goal names none (or only objects the vocabulary does not know): the
+            # offline proposer's thought quotes each proposal's uses, which name other things
+            # ("coffee beans: ... the coffee machine"); taken as goals they made a kitchen the
+            # best place to lie down.
+            return list(out.items())
+        if goal.strip():
             for name, _s in self._proposer.rank_needs(goal):
                 out.setdefault(name, 1.0)
         if thought.strip():
