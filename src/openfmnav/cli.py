@@ -22,7 +22,6 @@ import sys
 from collections.abc import Sequence
 
 from openfmnav import __version__
-from openfmnav.foundation.errors import FoundationError
 from openfmnav.redact import RedactingFilter, redact_text, terminal_safe
 
 COMMANDS: tuple[str, ...] = (
@@ -84,6 +83,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+
+    # Imported after parsing: the foundation package is not needed for --help.
+    from openfmnav.foundation.errors import FoundationError
 
     def error(exc: BaseException, code: int) -> int:
         text = terminal_safe(redact_text(str(exc)))
