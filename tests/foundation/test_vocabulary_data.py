@@ -181,3 +181,22 @@ def test_new_keys_do_not_hijack_everyday_phrases(vocab):
         assert vocab.mentions(text) == [], text
     got = [n for _s, _e, n in vocab.mentions("grab the cutting board and a knife")]
     assert got == ["cutting board", "knife"]
+
+
+def test_everyday_entries_have_several_use_phrasings(raw, vocab):
+    # The proposer matches an instruction against each use phrase, so an everyday object needs
+    # 6-15 phrasings of the needs it serves. Exempt (docs/vocabulary.md): the first 75 entries,
+    # whose uses are pinned because measured behaviour depends on them; they are the first 75
+    # objects of the file.
+    first = {o["name"] for o in raw["objects"][:75]}
+    assert set(PINNED) <= first and "knife" not in first
+    short = []
+    for e in vocab.entries:
+        if e.name in first:
+            continue
+        phrases = [p.strip() for p in e.uses.split(",")]
+        if not 6 <= len(phrases) <= 15:
+            short.append((e.name, len(phrases)))
+        assert len({p.lower() for p in phrases}) == len(phrases), e.name
+        assert all(" " in p for p in phrases), (e.name, "no bare one-word use phrases")
+    assert not short
