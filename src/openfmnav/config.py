@@ -324,6 +324,10 @@ class FoundationConfig:
     verify: RoleConfig = field(default_factory=lambda: RoleConfig(backend="none"))
     # SQLite response cache for model replies ("" = no cache).
     cache_path: str = ""
+    # Folder where the embedding backends keep the vocabulary's phrase embeddings between runs
+    # (an .npz keyed by model and vocabulary text): "auto" = $XDG_CACHE_HOME/openfmnav or
+    # ~/.cache/openfmnav, "" = no disk cache, else a path. Unwritable = no caching.
+    embedding_cache_dir: str = "auto"
     # Longer instructions are truncated to this many characters (with a warning).
     max_instruction_chars: int = field(default=2000, metadata=bounds(16, 10**7))
 

@@ -20,6 +20,7 @@ from openfmnav.foundation.backends.embedding import (
     EmbeddingReasoner,
     TextEncoder,
 )
+from openfmnav.foundation.backends.embedding_store import resolve_cache_dir
 from openfmnav.foundation.backends.oracle import OraclePerceiver, OracleSeer, OracleVerifier
 from openfmnav.foundation.roles import Discoverer, Perceiver, Proposer, Reasoner, Verifier
 from openfmnav.foundation.usage import UsageBook
@@ -123,12 +124,17 @@ def build_roles(
         cache = ResponseCache(cfg.cache_path)
         closers.append(cache)
     max_chars = cfg.max_instruction_chars
+    store = resolve_cache_dir(cfg.embedding_cache_dir)
 
     p = cfg.propose
     proposer: Proposer
     if p.backend == "embedding":
         proposer = EmbeddingProposer(
-            p, book["propose"], encoder=encoder, max_instruction_chars=max_chars
+            p,
+            book["propose"],
+            encoder=encoder,
+            max_instruction_chars=max_chars,
+            cache_dir=store,
         )
     elif p.backend == "openai":
         from openfmnav.foundation.backends.openai_backend import OpenAIProposer
@@ -143,7 +149,7 @@ def build_roles(
         judge_cfg = cfg.propose if cfg.propose.backend == "embedding" else RoleConfig()
         discoverer = SeeAndJudgeDiscoverer(
             OracleSeer(d),
-            EmbeddingJudge(judge_cfg, encoder=encoder),
+            EmbeddingJudge(judge_cfg, encoder=encoder, cache_dir=store),
             book["discover"],
             chain_of_thought=d.chain_of_thought,
         )
@@ -168,7 +174,7 @@ def build_roles(
     r = cfg.reason
     reasoner: Reasoner
     if r.backend == "embedding":
-        reasoner = EmbeddingReasoner(r, book["reason"], encoder=encoder)
+        reasoner = EmbeddingReasoner(r, book["reason"], encoder=encoder, cache_dir=store)
     elif r.backend == "openai":
         from openfmnav.foundation.backends.openai_backend import OpenAIReasoner
 

@@ -18,7 +18,8 @@ blue"``, ``"the lamp next to the sofa"`` or ``"I got mud all over my fingers"`` 
   German, Italian and Portuguese function words). Non-English text, emoji and gibberish score low.
 
 Typos are corrected against the vocabulary's names and synonyms with :mod:`difflib` (a word
-that is itself an English word is never corrected: ``"hair"`` stays ``"hair"``).
+that is itself an English word is never corrected: ``"hair"`` stays ``"hair"``); only words
+unknown to the lexicon are fuzzed, against the keys whose length allows a match.
 
 The parser is rule based, English only, and deliberately conservative: what it cannot read it
 reports with a low confidence instead of guessing.
@@ -393,14 +394,19 @@ def english_lexicon() -> frozenset[str]:
     return frozenset(words - _FOREIGN)
 
 
-_VOCAB_WORDS: dict[int, tuple[Vocabulary, frozenset[str], tuple[str, ...]]] = {}
+# Per-vocabulary derived data, keyed by id() and checked by identity (a Vocabulary holds a dict,
+# so it is not hashable for functools caches): (vocabulary, words, fuzzy keys by length, rooms).
+_VOCAB_WORDS: dict[
+    int, tuple[Vocabulary, frozenset[str], dict[int, tuple[str, ...]], tuple[str, ...]]
+] = {}
 
 
-def _vocab_words(vocabulary: Vocabulary) -> tuple[frozenset[str], tuple[str, ...]]:
-    """(every word of the vocabulary's keys and uses, single-word keys for fuzzy matching)."""
+def _vocab_data(
+    vocabulary: Vocabulary,
+) -> tuple[frozenset[str], dict[int, tuple[str, ...]], tuple[str, ...]]:
     hit = _VOCAB_WORDS.get(id(vocabulary))
     if hit is not None and hit[0] is vocabulary:
-        return hit[1], hit[2]
+        return hit[1], hit[2], hit[3]
     words: set[str] = set()
     keys: list[str] = []
     for e in vocabulary.entries:
@@ -412,17 +418,48 @@ def _vocab_words(vocabulary: Vocabulary) -> tuple[frozenset[str], tuple[str, ...
         words.update(normalize(e.uses).split())
         for r in e.rooms:
             words.update(normalize(r).split())
-    out = (frozenset(words), tuple(dict.fromkeys(keys)))
+    by_len: dict[int, list[str]] = {}
+    for k in dict.fromkeys(keys):
+        by_len.setdefault(len(k), []).append(k)
+    rooms = {normalize(r) for e in vocabulary.entries for r in e.rooms}
+    rooms.update({"bathroom", "kitchen", "bedroom", "living room", "garage", "hallway", "hall"})
+    out = (
+        frozenset(words),
+        {n: tuple(v) for n, v in by_len.items()},
+        tuple(sorted(rooms, key=len, reverse=True)),
+    )
     if len(_VOCAB_WORDS) > 8:
         _VOCAB_WORDS.clear()
     _VOCAB_WORDS[id(vocabulary)] = (vocabulary, *out)
     return out
 
 
+def _vocab_words(vocabulary: Vocabulary) -> tuple[frozenset[str], dict[int, tuple[str, ...]]]:
+    """(every word of the vocabulary's keys and uses, single-word keys by length)."""
+    words, keys, _rooms = _vocab_data(vocabulary)
+    return words, keys
+
+
+def _close_key(word: str, keys_by_len: Mapping[int, tuple[str, ...]], cutoff: float) -> str | None:
+    """The best single-word key with difflib ratio >= ``cutoff``, or None.
+
+    Same answer as ``difflib.get_close_matches(word, keys, 1, cutoff)`` over all keys, but only
+    keys whose length allows the ratio are compared: ratio = 2M / (len(a) + len(b)) with
+    M <= min(len(a), len(b)), so ratio >= cutoff needs 2 min / (len(a) + len(b)) >= cutoff.
+    """
+    n = len(word)
+    cands: list[str] = []
+    for m in sorted(keys_by_len):
+        if 2 * min(n, m) >= cutoff * (n + m):
+            cands.extend(keys_by_len[m])
+    # get_close_matches breaks score ties by the string itself, not by list order, so the
+    # filtered list gives the same answer as the full one.
+    close = difflib.get_close_matches(word, cands, 1, cutoff)
+    return close[0] if close else None
+
+
 def _rooms(vocabulary: Vocabulary) -> tuple[str, ...]:
-    rooms = {normalize(r) for e in vocabulary.entries for r in e.rooms}
-    rooms.update({"bathroom", "kitchen", "bedroom", "living room", "garage", "hallway", "hall"})
-    return tuple(sorted(rooms, key=len, reverse=True))
+    return _vocab_data(vocabulary)[2]
 
 
 def readability(text: str, vocabulary: Vocabulary, lexicon: frozenset[str] | None = None) -> float:
@@ -446,7 +483,7 @@ def readability(text: str, vocabulary: Vocabulary, lexicon: frozenset[str] | Non
         base = tok.split("'")[0]
         if base in lex or base in vwords:
             good += 1.0
-        elif len(base) >= 4 and difflib.get_close_matches(base, keys, 1, 0.8):
+        elif len(base) >= 4 and _close_key(base, keys, 0.8):
             good += 0.5  # a likely typo of a household word: half readable
     return good / total if total else 0.0
 
@@ -460,12 +497,13 @@ def _correct_typos(
     attrs = tuple(_ATTR_KIND)
     for w in norm.split():
         if len(w) >= 4 and w not in lexicon and w not in vwords and w.isalpha():
-            close = difflib.get_close_matches(w, keys, 1, 0.8) or difflib.get_close_matches(
-                w, attrs, 1, 0.85
-            )
-            if close:
-                fixes.append((w, close[0]))
-                out.append(close[0])
+            fix = _close_key(w, keys, 0.8)
+            if fix is None:
+                close = difflib.get_close_matches(w, attrs, 1, 0.85)
+                fix = close[0] if close else None
+            if fix is not None:
+                fixes.append((w, fix))
+                out.append(fix)
                 continue
         out.append(w)
     return " ".join(out), tuple(fixes)
