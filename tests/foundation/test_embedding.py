@@ -204,3 +204,30 @@ def test_unreadable_text_is_not_answered_confidently(proposer, text):
     p = proposer.propose(text)
     assert p.confidence < 0.3
     assert p.objects == ()
+
+
+@pytest.mark.parametrize(
+    ("instruction", "fix", "thing"),
+    [
+        ("the toilet is clogged again", "plunger", "toilet"),
+        ("the plant is looking really dry", "watering can", "plant"),
+    ],
+)
+def test_problem_with_a_named_thing_proposes_the_fix_first(proposer, instruction, fix, thing):
+    cats = [o.category for o in proposer.propose(instruction).objects]
+    assert fix in cats and thing in cats, cats
+    assert cats.index(fix) < cats.index(thing), cats
+
+
+@pytest.mark.parametrize(
+    ("instruction", "expected"),
+    [
+        ("I want to watch the game tonight", "tv"),
+        ("I need to throw this wrapper away", "trashcan"),
+        ("it's time to put the baby to bed", "crib"),
+        ("where do you keep cleaning stuff", "cleaning supplies"),
+    ],
+)
+def test_filled_data_gaps(proposer, instruction, expected):
+    cats = [o.category for o in proposer.propose(instruction).objects]
+    assert expected in cats, cats

@@ -160,3 +160,24 @@ def test_readability_bounds() -> None:
     assert readability("", V) == 0.0
     assert readability("find the chair", V) == 1.0
     assert 0.0 < readability("find la silla", V) < 1.0
+
+
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ("the toilet is clogged again", True),
+        ("the plant is looking really dry", True),
+        ("my back hurts in this chair", True),
+        ("the bed that is blue", False),  # a relative clause describes the thing
+        ("the table made of wood", False),
+        ("find the toilet", False),
+        ("where is the plant?", False),
+        ("is the toilet clogged?", False),
+    ],
+)
+def test_problem_with_a_named_thing_keeps_the_thing_and_reads_the_need(text, problem) -> None:
+    p = parse_instruction(text, V)
+    assert p.problem is problem, text
+    assert p.targets  # the thing is still named
+    if problem:
+        assert p.need

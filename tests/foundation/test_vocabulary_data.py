@@ -153,7 +153,10 @@ def test_every_simulator_category_is_an_entry_under_its_own_name(vocab):
 def test_first_entries_keep_their_rooms_uses_and_synonyms(vocab):
     for name, (rooms, uses) in PINNED.items():
         e = vocab.get(name)
-        assert e is not None and e.rooms == rooms and e.uses == uses, name
+        # Rooms unchanged; use phrases may only be appended (issue 9): the original phrases
+        # are kept, in order, as a prefix.
+        assert e is not None and e.rooms == rooms, name
+        assert e.uses == uses or e.uses.startswith(uses + ", "), name
     # Old synonyms still mean what they meant.
     for key, name in {
         "sofa": "couch",

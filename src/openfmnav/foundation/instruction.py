@@ -110,6 +110,13 @@ _QUESTION_START = re.compile(
     r"^(?:where|what|which|who|how|is|are|can|could|would|do|does|will|should)\b"
 )
 _PERSONAL = re.compile(r"\b(?:i|i'm|im|i'd|i've|i'll|we|we're|me|my|our|us)\b")
+# A statement of a problem or state about a named thing ("the toilet is clogged", "the plant is
+# looking dry", "my back hurts in this chair"): what fixes it is wanted, not the thing itself.
+_PROBLEM = re.compile(
+    r"\b(?:is|are|was|were|'s|has|have|got|gone|looks?|looking|seems?|says|needs|keeps|"
+    r"won't|wont|can't|cant|isn't|isnt|hurts?|broke|burned|burnt|spilled)\b"
+)
+_REL_CLAUSE = re.compile(r"\b(?:that|which|who)\s+(?:is|are|'s|was|were|looks?)\b")
 _WHERE_KEPT = re.compile(
     r"\b(?:where\s+(?:is|are|do|does|did|can|could|should|would|'s|re|might)\b|"
     r"where's|wheres|where'd|place for|place to (?:put|keep|store)|kept|stored|put away|belong)"
@@ -331,6 +338,9 @@ class ParsedInstruction:
     sentences: int = 1
     typos: tuple[tuple[str, str], ...] = ()
     confidence: float = 1.0
+    # A statement of a problem with a named thing ("the toilet is clogged"): the need's objects
+    # (a plunger) rank before the named ones.
+    problem: bool = False
 
     @property
     def names_object(self) -> bool:
@@ -711,8 +721,17 @@ def parse_instruction(
 
     where_kept = bool(mentions) and bool(_WHERE_KEPT.search(norm))
     place_asked = bool(mentions) and bool(_PLACE_ASKED.search(norm))
+    problem = (
+        bool(mentions)
+        and not finding
+        and not where_kept
+        and not question
+        and not imperative
+        and bool(_PROBLEM.search(norm))
+        and not _REL_CLAUSE.search(norm)
+    )
     need = ""
-    if not mentions or (personal and not finding and not where_kept):
+    if not mentions or problem or (personal and not finding and not where_kept):
         fixed = dict(typos)
         need = _strip_frame(
             [" ".join(fixed.get(w, w) for w in normalize(p).split()) for p in pieces]
@@ -732,6 +751,7 @@ def parse_instruction(
         sentences=sentences,
         typos=typos,
         confidence=round(confidence, 3),
+        problem=problem,
     )
 
 

@@ -407,14 +407,22 @@ class EmbeddingProposer:
                 ranked.append(TargetObject(m.category, dict(m.attributes), reason, 1.0))
             if parsed.need:
                 # An activity that names an object ("I want to read a book"): the object first,
-                # then what else serves the activity ("bookshelf").
+                # then what else serves the activity ("bookshelf"). A problem with a named thing
+                # ("the toilet is clogged"): what fixes it first (plunger), then the thing.
                 have = {o.category for o in ranked}
-                for name, s in self.rank_scored(parsed.need, k):
-                    if name not in have:
-                        ranked.append(TargetObject(name, {}, self._reason(name), 0.8 * s))
+                lead = 1.0 if parsed.problem else 0.8
+                extra = [
+                    TargetObject(name, {}, self._reason(name), lead * s)
+                    for name, s in self.rank_scored(parsed.need, k)
+                    if name not in have
+                ]
+                ranked = [*extra, *ranked] if parsed.problem else [*ranked, *extra]
             ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed)
             listed = ", ".join(o.text for o in ranked)
-            thought = f"The instruction names what to find: {listed}."
+            if parsed.problem:
+                thought = f"The instruction states a problem ({parsed.need!r}): {listed}."
+            else:
+                thought = f"The instruction names what to find: {listed}."
         else:
             need = parsed.need or normalize(text)
             for name, s in self.rank_scored(need, k):
