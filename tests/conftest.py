@@ -1,0 +1,20 @@
+"""Test-wide settings: nothing is written to the user's cache folder."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _private_cache_home(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Point ``$XDG_CACHE_HOME`` at a temporary folder for the whole session.
+
+    ``foundation.embedding_cache_dir`` defaults to ``auto`` (``$XDG_CACHE_HOME/openfmnav``), so
+    tests that build roles from the default config keep their phrase embeddings there (shared by
+    the session's tests, subprocesses included) instead of in ``~/.cache``.
+    """
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("xdg-cache")))
+        yield
