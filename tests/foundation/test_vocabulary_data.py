@@ -153,7 +153,10 @@ def test_every_simulator_category_is_an_entry_under_its_own_name(vocab):
 def test_first_entries_keep_their_rooms_uses_and_synonyms(vocab):
     for name, (rooms, uses) in PINNED.items():
         e = vocab.get(name)
-        assert e is not None and e.rooms == rooms and e.uses == uses, name
+        # Rooms unchanged; use phrases may only be appended (issue 9): the original phrases
+        # are kept, in order, as a prefix.
+        assert e is not None and e.rooms == rooms, name
+        assert e.uses == uses or e.uses.startswith(uses + ", "), name
     # Old synonyms still mean what they meant.
     for key, name in {
         "sofa": "couch",
@@ -181,3 +184,22 @@ def test_new_keys_do_not_hijack_everyday_phrases(vocab):
         assert vocab.mentions(text) == [], text
     got = [n for _s, _e, n in vocab.mentions("grab the cutting board and a knife")]
     assert got == ["cutting board", "knife"]
+
+
+def test_everyday_entries_have_several_use_phrasings(raw, vocab):
+    # The proposer matches an instruction against each use phrase, so an everyday object needs
+    # 6-15 phrasings of the needs it serves. Exempt (docs/vocabulary.md): the first 75 entries,
+    # whose uses are pinned because measured behaviour depends on them; they are the first 75
+    # objects of the file.
+    first = {o["name"] for o in raw["objects"][:75]}
+    assert set(PINNED) <= first and "knife" not in first
+    short = []
+    for e in vocab.entries:
+        if e.name in first:
+            continue
+        phrases = [p.strip() for p in e.uses.split(",")]
+        if not 6 <= len(phrases) <= 15:
+            short.append((e.name, len(phrases)))
+        assert len({p.lower() for p in phrases}) == len(phrases), e.name
+        assert all(" " in p for p in phrases), (e.name, "no bare one-word use phrases")
+    assert not short
