@@ -46,6 +46,9 @@ def test_a_stop_on_the_last_allowed_step_is_a_timeout():
     assert categorize(_rec(called_stop=True, steps=499)) == "detection"
 
 
+MODE_KEYS = ("mode", "first_step", "last_step", "goal")
+
+
 def _stop_at(nearby, *, modes=(("object", 0, 89, "chair"),), target_categories=("chair",), **kw):
     return _rec(
         steps=90,
@@ -53,7 +56,8 @@ def _stop_at(nearby, *, modes=(("object", 0, 89, "chair"),), target_categories=(
         metrics={"distance_to_goal_m": 6.0},
         target_categories=list(target_categories),
         final_nearby=nearby,
-        modes=[list(m) for m in modes],
+        # As the runner writes them: named objects.
+        modes=[dict(zip(MODE_KEYS, m, strict=True)) for m in modes],
         **kw,
     )
 
@@ -72,6 +76,11 @@ def test_detection_failures_split_by_what_the_agent_stopped_at():
     # A stop that was no object decision (no frontier left) is not a detector error.
     gave_up = _stop_at([lamp], modes=(("frontier", 0, 80, None), ("none", 81, 89, None)))
     assert detection_kind(gave_up) == "other"
+    legacy = {**gave_up, "modes": [list(m.values()) for m in gave_up["modes"]]}  # older records
+    assert detection_kind(legacy) == "other"
+    assert detection_kind({**_stop_at([lamp]), "modes": [["object", 0, 89, "chair"]]}) == (
+        "false_positive"
+    )
     assert detection_kind(_stop_at(None)) == "other"  # older records: no ground truth
     # Timed out after a target was in view: within 3 m is a miss, only farther is "other".
     assert detection_kind(_rec(target_first_seen_step=50, target_seen_near_step=80)) == (

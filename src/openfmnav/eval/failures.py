@@ -92,7 +92,10 @@ def detection_kind(record: Mapping[str, Any], *, near_m: float = 1.0) -> str | N
         return "missed_in_view" if record.get("target_seen_near_step") is not None else "other"
     nearby = record.get("final_nearby")
     modes = record.get("modes") or []
-    if nearby is None or (modes and modes[-1][0] != "object"):
+    last = modes[-1] if modes else None
+    # Modes are named objects ({"mode": ...}); records written before were [mode, ...] lists.
+    last_mode = last.get("mode") if isinstance(last, Mapping) else (last[0] if last else None)
+    if nearby is None or (last is not None and last_mode != "object"):
         return "other"  # no ground truth, or a stop that was no object decision (gave up)
     from openfmnav.foundation.profiles import lookalikes
 
