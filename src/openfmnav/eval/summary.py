@@ -260,6 +260,25 @@ def _grid(lines: list[list[str]]) -> list[str]:
     return out
 
 
+def summary_cells(s: Mapping[str, Any]) -> list[str]:
+    """One run's cells of the main table (after its name), as text: episodes, SR [CI], SR
+    within 1 m, SPL [CI], SoftSPL, distance to target [CI], LLM calls per episode, Reasoner
+    calls per scheduled call. Shared by the text table and the HTML report."""
+    m = s.get("metrics") or {}
+    models = s.get("models") or {}
+    ratio = models.get("reason_calls_vs_schedule")
+    return [
+        str(s.get("n", 0)),
+        _fmt_rate(m.get("success", {})),
+        _fmt_rate(m.get("success_1m", {})).split(" ")[0],
+        _fmt_mean(m.get("spl", {})),
+        _fmt_mean(m.get("soft_spl", {})),
+        _fmt_mean(m.get("distance_to_goal_m", {}), 2),
+        f"{models.get('language_calls_per_episode', 0):.1f}" if models else "-",
+        f"{ratio:.2f}" if isinstance(ratio, (int, float)) else "-",
+    ]
+
+
 def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     """Text tables of several runs: the paper's Table 1/2 shape with 95% intervals, then
     success and SPL per episode kind and the failure categories.
@@ -284,22 +303,7 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     ]
     lines = [header]
     for name, s in rows:
-        m = s.get("metrics") or {}
-        models = s.get("models") or {}
-        ratio = models.get("reason_calls_vs_schedule")
-        lines.append(
-            [
-                name,
-                str(s.get("n", 0)),
-                _fmt_rate(m.get("success", {})),
-                _fmt_rate(m.get("success_1m", {})).split(" ")[0],
-                _fmt_mean(m.get("spl", {})),
-                _fmt_mean(m.get("soft_spl", {})),
-                _fmt_mean(m.get("distance_to_goal_m", {}), 2),
-                f"{models.get('language_calls_per_episode', 0):.1f}" if models else "-",
-                f"{ratio:.2f}" if isinstance(ratio, (int, float)) else "-",
-            ]
-        )
+        lines.append([name, *summary_cells(s)])
     kinds = [k for k in KIND_NAMES if any(k in (s.get("by_kind") or {}) for _, s in rows)]
     kinds += sorted({k for _, s in rows for k in (s.get("by_kind") or {})} - set(kinds))
     header2 = ["run"]

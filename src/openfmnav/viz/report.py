@@ -28,9 +28,8 @@ import numpy as np
 from openfmnav.eval.summary import (
     FAILURE_NAMES,
     KIND_NAMES,
-    _fmt_mean,
-    _fmt_rate,
     run_name,
+    summary_cells,
     wilson_interval,
 )
 from openfmnav.viz.map import START, TRAJECTORY
@@ -134,19 +133,7 @@ def _summary_tables(runs: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     )
     rows = []
     for name, s in runs:
-        m = s.get("metrics") or {}
-        models = s.get("models") or {}
-        ratio = models.get("reason_calls_vs_schedule")
-        cells = [
-            str(s.get("n", 0)),
-            _fmt_rate(m.get("success", {})),
-            _fmt_rate(m.get("success_1m", {})).split(" ")[0],
-            _fmt_mean(m.get("spl", {})),
-            _fmt_mean(m.get("soft_spl", {})),
-            _fmt_mean(m.get("distance_to_goal_m", {}), 2),
-            f"{models.get('language_calls_per_episode', 0):.1f}" if models else "-",
-            f"{ratio:.2f}" if isinstance(ratio, (int, float)) else "-",
-        ]
+        cells = summary_cells(s)
         rows.append(
             f"<tr><td>{_e(name)}</td>" + "".join(f'<td class="num">{_e(c)}</td>' for c in cells)
         )
