@@ -1,0 +1,56 @@
+"""The OpenFMNav agent: the paper's Algorithm 1, composed from injected parts.
+
+The agent never imports a simulator. A robot (or the evaluation harness) drives it with::
+
+    agent.reset("I'm exhausted, I need to lie down")
+    while True:
+        action, info = agent.act(observation)   # observation: openfmnav.types.Observation
+        ...
+
+One step of :meth:`OpenFMNavAgent.act` (Algorithm 1 of Kuang et al. 2024):
+
+1. with probability ``discover_frequency`` (σ, seeded generator) ask the Discoverer for new
+   objects and new proposals;
+2. prompt = prior ∪ proposed ∪ discovered objects; the Perceiver detects them and the VSSM is
+   updated with the detections;
+3. if a proposed object is on the map with score ≥ ``detection_threshold`` the goal is that
+   object and the planner stops in front of it;
+4. otherwise every ``reason_interval`` (δ) steps the frontiers are described and scored by the
+   Reasoner and the best one becomes the goal; in between the goal is kept. The goal is replaced
+   early when it is reached, explored, vanished or unreachable (recorded as the decision's
+   ``reason``).
+
+Everything the agent does that is not the plain method (a reply that did not parse, no frontier,
+an unreachable goal, ...) is named in :attr:`StepInfo.fallbacks` and counted in
+:meth:`OpenFMNavAgent.episode_record`.
+
+Model-call economy: the Reasoner is not called when the set of frontier descriptions is the same
+as at its last call, or a part of it (a frontier was set aside); the scores of that call are
+reused (``reason_skipped`` in the record). Replies are also cached on disk by the roles.
+"""
+
+from openfmnav.agent.core import OpenFMNavAgent
+from openfmnav.agent.parts import (
+    ABLATIONS,
+    OBJECT_RETRY_STEPS,
+    REACHED_RADIUS_M,
+    UNREACHABLE_RADIUS_M,
+    Agent,
+    MapLike,
+    NavParts,
+    PlannerLike,
+    reset_accepts_seed,
+)
+
+__all__ = [
+    "ABLATIONS",
+    "OBJECT_RETRY_STEPS",
+    "REACHED_RADIUS_M",
+    "UNREACHABLE_RADIUS_M",
+    "Agent",
+    "MapLike",
+    "NavParts",
+    "OpenFMNavAgent",
+    "PlannerLike",
+    "reset_accepts_seed",
+]

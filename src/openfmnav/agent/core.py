@@ -1,0 +1,289 @@
+"""The OpenFMNav agent class: reset, one step of Algorithm 1 and discovery.
+
+The method as a whole is described in :mod:`openfmnav.agent`; goal selection is in
+:mod:`openfmnav.agent.goals`, frontier choice in :mod:`openfmnav.agent.reasoning` and the
+episode record in :mod:`openfmnav.agent.record`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import Counter
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from openfmnav.agent.goals import GoalMixin
+from openfmnav.agent.parts import ABLATIONS, NavParts, _Goal, _label_text, _norm
+from openfmnav.agent.record import RecordMixin
+from openfmnav.config import AgentConfig
+from openfmnav.sensors import FaultWatch
+from openfmnav.types import Action, Observation, StepInfo, TargetObject
+from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
+
+log = logging.getLogger(__name__)
+
+
+class OpenFMNavAgent(GoalMixin, RecordMixin):
+    """OpenFMNav (Algorithm 1) with injected foundation roles and navigation parts.
+
+    Parameters
+    ----------
+    roles
+        Object with ``proposer``, ``discoverer``, ``perceiver`` and ``reasoner`` (see
+        :mod:`openfmnav.foundation.roles`), e.g. :class:`openfmnav.foundation.Roles`; usage is
+        read from ``roles.snapshot()`` when present and reset with ``roles.reset(seed)``.
+    config : AgentConfig
+        The loop's hyperparameters (σ, δ, the detection threshold, prior objects, seed).
+    nav : NavParts
+        Map, frontiers and planner.
+    ablations : sequence of str
+        Subset of :data:`ABLATIONS`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ablation name.
+    """
+
+    def __init__(
+        self,
+        roles: Any,
+        config: AgentConfig | None = None,
+        *,
+        nav: NavParts,
+        ablations: Sequence[str] = (),
+    ) -> None:
+        self.roles = roles
+        self.config = config if config is not None else AgentConfig()
+        self.nav = nav
+        bad = [a for a in ablations if a not in ABLATIONS]
+        if bad:
+            raise ValueError(f"unknown ablation {bad[0]!r} (allowed: {', '.join(ABLATIONS)})")
+        self.ablations = frozenset(ablations)
+        self.verifier: TargetVerifier | None = (
+            make_verifier(self.config)
+            if verification_enabled(self.config, "openfmnav", ablations)
+            else None
+        )
+        self.sensors = FaultWatch.from_config(self.config)
+        self._episode = 0
+        self._instruction = ""
+        self._started = False
+        self._rng = np.random.default_rng(self.config.seed)
+        self.vssm: Any = None
+        self._clear()
+
+    # ------------------------------------------------------------------ episode state
+    def _clear(self) -> None:
+        self._t = 0
+        self.sensors.reset()
+        self.vssm = None
+        self.proposals: list[TargetObject] = []
+        self.thought = ""
+        self.discovered: list[str] = []
+        self.goal: _Goal | None = None
+        self._last_reason_step: int | None = None
+        self._last_descriptions: tuple[str, ...] | None = None
+        self._last_scores: dict[str, float] = {}
+        self._blocked_xy: list[tuple[float, float, float]] = []  # (x, y, radius) set aside
+        # (label, xy, until step): objects the planner found unreachable, retried later.
+        self._blocked_instances: list[tuple[str, tuple[float, float], int]] = []
+        self._proposed_labels: set[str] = set()
+        self.chosen: dict[str, Any] = {}  # why the current object goal was chosen
+        self._proposal_confidence = 1.0
+        self._pending_reason: str | None = None
+        self._no_frontier_steps = 0
+        self.decisions: list[dict[str, Any]] = []
+        self.discoveries: list[dict[str, Any]] = []
+        self.goal_changes: list[dict[str, Any]] = []
+        self.actions: list[int] = []
+        self.fallback_counts: Counter[str] = Counter()
+        self.reason_calls = 0
+        self.reason_skipped = 0
+        self.discover_calls = 0
+        self.perceive_calls = 0
+        self.last_step: StepInfo | None = None
+        self.frontiers: list[Any] = []  # the frontiers of the last decision (for pictures)
+        self.trajectory: list[tuple[float, float, float]] = []
+
+    def reset(
+        self,
+        instruction: str,
+        *,
+        target_categories: Sequence[str] | None = None,
+        seed: int | None = None,
+    ) -> None:
+        """Start an episode: propose objects for ``instruction`` (once per episode).
+
+        Parameters
+        ----------
+        instruction : str
+            Free-form instruction or an object category.
+        target_categories : sequence of str, optional
+            Ignored: OpenFMNav gets only the instruction (baselines use it).
+        seed : int, optional
+            Seeds the discovery draws; default ``config.seed`` plus the episode count.
+
+        Raises
+        ------
+        ValueError
+            If ``instruction`` is empty or whitespace.
+        """
+        del target_categories  # OpenFMNav only reads the instruction.
+        if not isinstance(instruction, str) or not instruction.strip():
+            raise ValueError(f"instruction must be a non-empty string, got {instruction!r}")
+        self._clear()
+        self._instruction = instruction.strip()
+        self._rng = np.random.default_rng(
+            self.config.seed + self._episode if seed is None else seed
+        )
+        self._episode += 1
+        self._reset_roles(seed)
+        planner_reset = getattr(self.nav.planner, "reset", None)
+        if callable(planner_reset):
+            planner_reset()
+        proposal = self.roles.proposer.propose(self._instruction)
+        self.proposals = list(proposal.objects)
+        self.thought = str(proposal.thought or "")
+        self._proposal_fallback = proposal.fallback
+        self._proposal_confidence = float(getattr(proposal, "confidence", 1.0))
+        if proposal.fallback:
+            self.fallback_counts[f"propose:{proposal.fallback}"] += 1
+        if not self.proposals:
+            # Nothing to look for: keep the instruction itself as the one proposal.
+            self.proposals = [TargetObject(category=self._instruction.lower())]
+            self.fallback_counts["propose:empty"] += 1
+        self._proposed_labels = set(self.proposal_labels())
+        if self.verifier is not None:
+            self.verifier.reset(self.proposal_labels())
+        self._started = True
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def instruction(self) -> str:
+        return self._instruction
+
+    @property
+    def step_count(self) -> int:
+        return self._t
+
+    def _reset_roles(self, seed: int | None) -> None:
+        """Zero the roles' usage records (and reseed the oracle) for a new episode."""
+        fn = getattr(self.roles, "reset", None)
+        if callable(fn):
+            fn(seed)
+            return
+        fn = getattr(self.roles, "reset_usage", None)
+        if callable(fn):
+            fn()
+
+    # ------------------------------------------------------------------ one step
+    def act(self, observation: Observation) -> tuple[Action, StepInfo]:
+        """Algorithm 1, one iteration. Returns the action and its :class:`StepInfo`.
+
+        Raises
+        ------
+        RuntimeError
+            If called before :meth:`reset`.
+        """
+        if not self._started:
+            raise RuntimeError("OpenFMNavAgent.act called before reset(instruction)")
+        t = self._t
+        fallbacks: list[str] = []
+        extra: dict[str, Any] = {}
+        faults = self.sensors.check(observation, t)  # raises under the "raise" policy
+        pose = observation.pose
+        self.trajectory.append((pose.x_m, pose.y_m, pose.yaw_rad))
+        if self.vssm is None:
+            self.vssm = self.nav.new_map(pose.xy)
+
+        # 1. Discovery, with probability σ per step.
+        sigma = self.config.discover_frequency
+        if "discovery" not in self.ablations and sigma > 0.0 and self._rng.random() < sigma:
+            self._discover(observation, fallbacks, extra)
+
+        # 2. Perception and mapping.
+        prompt = self.prompt()
+        known = {_norm(x) for x in self.vssm.labels}
+        for label in prompt:
+            if label not in known:
+                self.vssm.add_channel(label)
+        # Verification also asks for the goals' look-alikes; their detections are evidence
+        # about candidates only and do not enter the map.
+        extra_labels = []
+        if self.verifier is not None:
+            have = set(prompt)
+            extra_labels = [x for x in self.verifier.extra_labels() if x not in have]
+        detections = self.roles.perceiver.detect(observation, [*prompt, *extra_labels])
+        self.perceive_calls += 1
+        # The detector's confidence threshold (Grounding DINO's box threshold in the paper):
+        # weaker detections are not mapped, so repeated weak evidence (a red lamp asked for as
+        # "blue lamp") cannot add up to a confident map cell.
+        thr = self.config.detection_threshold
+        detections = [d for d in detections if d.score >= thr]
+        if self.verifier is not None:
+            events = self.verifier.update(observation, detections, self._t)
+            if events:
+                extra["verification"] = events
+            extras = set(extra_labels)
+            detections = [d for d in detections if _norm(d.label) not in extras]
+        self.vssm.update(observation, detections)
+        extra["detections"] = sorted({d.label for d in detections})
+
+        # 3. Goal: a proposed object on the map, else a frontier.
+        action = self._choose_and_plan(observation, fallbacks, extra)
+        if self.sensors.stops(faults):
+            action = Action.STOP  # a blind or lost robot stops rather than wander
+            extra["stopped_for"] = faults
+
+        self.actions.append(int(action))
+        goal = self.goal
+        info = StepInfo(
+            step=t,
+            action=action,
+            mode=goal.kind if goal else "none",
+            goal_xy=goal.xy if goal else None,
+            goal_label=goal.label if goal else None,
+            collision=bool(extra.get("collision", False)),
+            fallbacks=fallbacks,
+            extra=extra,
+            faults=faults,
+        )
+        self.last_step = info
+        self._t += 1
+        return action, info
+
+    def _discover(self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]) -> None:
+        d = self.roles.discoverer.discover(obs, self._instruction, self.prompt())
+        self.discover_calls += 1
+        if d.fallback:
+            self._fallback(fallbacks, f"discover:{d.fallback}")
+        new_obj = []
+        have = set(self.prompt())
+        for label in d.new_objects:
+            key = _norm(label)
+            if key and key not in have:
+                self.discovered.append(key)
+                have.add(key)
+                new_obj.append(key)
+        new_prop = []
+        current = set(self.proposal_labels())
+        for obj in d.new_proposals:
+            key = _norm(_label_text(obj))
+            if key and key not in current:
+                self.proposals.append(obj)
+                current.add(key)
+                new_prop.append(key)
+        if new_prop and self.verifier is not None:
+            self.verifier.set_goal_labels(self.proposal_labels())
+        entry = {
+            "step": self._t,
+            "new_objects": new_obj,
+            "new_proposals": new_prop,
+            "thought": d.thought,
+            "fallback": d.fallback,
+        }
+        self.discoveries.append(entry)
+        extra["discovery"] = entry

@@ -1,0 +1,185 @@
+"""Goal selection: the proposed object to go to, else a frontier; one planner step."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from openfmnav.agent.parts import OBJECT_RETRY_STEPS, REACHED_RADIUS_M, UNREACHABLE_RADIUS_M, _Goal
+from openfmnav.agent.reasoning import ReasoningMixin
+from openfmnav.types import Action, Observation, Pose
+
+
+class GoalMixin(ReasoningMixin):
+    """Which goal to pursue at this step (object or frontier) and the planner's action for it."""
+
+    def _best_instance(self, pose: Pose) -> tuple[str, Any] | None:
+        """The map instance to go to: a proposal with score ≥ threshold, not set aside.
+
+        The ProposeLLM's own proposals come before those the DiscoverVLM added during the
+        episode (the instruction-level reasoning is trusted over a judgement on one frame).
+        Within each group the largest ``proposal score - proposal_distance_weight * distance``
+        wins (straight-line metres; equal scores: the nearest). A proposal scoring below
+        ``proposal_commit_fraction`` of the best proposal is passed over while frontiers
+        remain. The choice is kept in
+        ``self.chosen`` (label, rank, score, reason) for the record.
+        """
+        thr = self.config.detection_threshold
+        cfg = self.config
+        rank = self._proposal_rank()
+        top = max((s for _r, s, _why in rank.values()), default=1.0)
+        patient = self._no_frontier_steps == 0
+        best: tuple[int, float, float, str, Any] | None = None
+        for label in self.proposal_labels():
+            tier = 0 if label in self._proposed_labels else 1
+            _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
+            if tier == 0 and patient and score < cfg.proposal_commit_fraction * top:
+                continue
+            for inst in self.vssm.instances(label, thr):
+                cx, cy = (float(v) for v in inst.center_xy)
+                if any(
+                    lab == label and math.hypot(cx - bx, cy - by) < 0.5 and self._t < until
+                    for lab, (bx, by), until in self._blocked_instances
+                ):
+                    continue
+                if self.verifier is not None and self.verifier.is_rejected(label, (cx, cy)):
+                    continue  # verification rejected it (a false or look-alike detection)
+                d = math.hypot(cx - pose.x_m, cy - pose.y_m)
+                value = -(score - cfg.proposal_distance_weight * d)
+                if best is None or (tier, value, d) < (best[0], best[1], best[2]):
+                    best = (tier, value, d, label, inst)
+        if best is None:
+            return None
+        r, score, why = rank.get(
+            best[3], (len(rank), 1.0, "seen, and it can serve the instruction")
+        )
+        self.chosen = {"label": best[3], "rank": r, "score": round(score, 3), "reason": why}
+        return best[3], best[4]
+
+    def _choose_and_plan(
+        self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]
+    ) -> Action:
+        pose = obs.pose
+        for _attempt in range(2):
+            found = self._best_instance(pose)
+            if found is not None:
+                label, inst = found
+                cxy = (float(inst.center_xy[0]), float(inst.center_xy[1]))
+                same = (
+                    self.goal is not None
+                    and self.goal.kind == "object"
+                    and self.goal.label == label
+                    and math.hypot(self.goal.xy[0] - cxy[0], self.goal.xy[1] - cxy[1]) < 0.5
+                )
+                if same:
+                    assert self.goal is not None
+                    self.goal.xy = cxy  # the instance may grow as more of it is seen
+                    self.goal.source = inst
+                    self.goal.nav = self.nav.object_goal(inst)
+                else:
+                    self._set_goal(
+                        _Goal(
+                            "object",
+                            cxy,
+                            label,
+                            self.nav.object_goal(inst),
+                            inst,
+                            self._t,
+                            "object_found",
+                        ),
+                        extra,
+                    )
+            elif self.goal is not None and self.goal.kind == "object":
+                rejected = self.verifier is not None and self.verifier.is_rejected(
+                    self.goal.label or "", self.goal.xy
+                )
+                self._pending_reason = "object_rejected" if rejected else "object_lost"
+                self._set_goal(None, extra)
+
+            if (
+                self.goal is None
+                and self.config.initial_scan
+                and self._last_reason_step is None
+                and self._t < self.nav.scan_steps
+            ):
+                # Look around once before the first frontier choice.
+                extra["scan"] = True
+                result = self.nav.planner.act(self.vssm, obs, None)
+                action = Action.parse(getattr(result, "action", result))
+                return action if action != Action.STOP else Action.TURN_LEFT
+            if self.goal is None or self.goal.kind == "frontier":
+                self._maybe_reason(obs, fallbacks, extra)
+
+            if self.goal is None:
+                return self._no_goal_action(obs, fallbacks)
+
+            self._no_frontier_steps = 0
+            result = self.nav.planner.act(self.vssm, obs, self.goal.nav)
+            action = Action.parse(getattr(result, "action", result))
+            if getattr(result, "collision", False):
+                extra["collision"] = True
+            extra["planner"] = {
+                "reached": bool(getattr(result, "reached", False)),
+                "unreachable": bool(getattr(result, "unreachable", False)),
+            }
+            if getattr(result, "unreachable", False):
+                self._fallback(fallbacks, f"{self.goal.kind}_unreachable")
+                if self.goal.kind == "object":
+                    self._blocked_instances.append(
+                        (self.goal.label or "", self.goal.xy, self._t + OBJECT_RETRY_STEPS)
+                    )
+                else:
+                    # Frontiers come back a little moved each time: set aside the whole area.
+                    self._blocked_xy.append((*self.goal.xy, UNREACHABLE_RADIUS_M))
+                self._pending_reason = f"{self.goal.kind}_unreachable"
+                self._set_goal(None, extra)
+                continue
+            if self.goal.kind == "object" and action == Action.STOP and self.verifier is not None:
+                # Close-range re-check before committing to the object.
+                vlm = getattr(self.roles, "verifier", None)
+                label = self.goal.label or ""
+                ask = None
+                if vlm is not None:
+
+                    def ask(box: Any, vlm: Any = vlm, label: str = label) -> Any:
+                        return vlm.verify(obs, label, box)
+
+                verdict = self.verifier.check_stop(label, self.goal.xy, self._t, ask)
+                extra["verify_stop"] = verdict.record()
+                if verdict.kind == "reject":
+                    self._pending_reason = "object_rejected"
+                    self._set_goal(None, extra)
+                    continue
+                if verdict.kind == "look":
+                    # Look again from here (the planner turns back to face it next step).
+                    return Action.TURN_LEFT
+            if self.goal.kind == "frontier" and (
+                action == Action.STOP or getattr(result, "reached", False)
+            ):
+                # A frontier is not the target: never stop there; choose the next one.
+                self._blocked_xy.append((*self.goal.xy, REACHED_RADIUS_M))
+                self._pending_reason = "frontier_reached"
+                self._set_goal(None, extra)
+                continue
+            return action
+        self._fallback(fallbacks, "replan_limit")
+        # No path to two goals in a row from here: the map may have closed in on the agent.
+        if self.nav.unstick is not None and self.nav.unstick(self.vssm, pose):
+            self._fallback(fallbacks, "unstick")
+            self._blocked_xy.clear()
+        return Action.TURN_LEFT
+
+    def _no_goal_action(self, obs: Observation, fallbacks: list[str]) -> Action:
+        """No object and no frontier: turn in place to see more; stop after two full turns.
+
+        The planner is still asked (with no goal) so that its collision and pose bookkeeping
+        sees every step.
+        """
+        self._no_frontier_steps += 1
+        if self._no_frontier_steps > self.config.no_frontier_stop_steps:
+            self._fallback(fallbacks, "no_frontier_stop")
+            return Action.STOP
+        self._fallback(fallbacks, "no_frontier_turn")
+        result = self.nav.planner.act(self.vssm, obs, None)
+        action = Action.parse(getattr(result, "action", result))
+        return action if action != Action.STOP else Action.TURN_LEFT

@@ -1,0 +1,147 @@
+"""The agent's contract and the navigation parts it is given (protocols, :class:`NavParts`).
+
+Also the small shared pieces of the agent package: the goal record, label helpers, the
+ablation names and the distances that set frontiers and objects aside.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+from openfmnav.types import Action, Observation, Pose, StepInfo
+
+# Around the goal of a frontier found unreachable (or reached), new frontiers are set aside.
+UNREACHABLE_RADIUS_M = 1.0
+REACHED_RADIUS_M = 0.5
+# An object the planner found unreachable is tried again after this many steps (the map
+# around it will have grown).
+OBJECT_RETRY_STEPS = 60
+
+ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot", "verification")
+"""Names accepted by ``OpenFMNavAgent(ablations=...)``:
+
+* ``discovery``: no DiscoverVLM calls (prompt = prior ∪ proposed).
+* ``scoring``: the Reasoner does not rate frontiers; the nearest frontier is taken (the
+  Reasoner protocol has no "choose one" call, so "w/o scoring" here means "w/o the rating
+  step": frontier choice falls back to geometry, everything else unchanged).
+* ``cot``: no chain-of-thought: the proposer's thought is not passed to the Reasoner (the
+  factory also turns ``chain_of_thought`` off in the roles' configs).
+* ``verification``: no target verification (:mod:`openfmnav.verification`): the agent stops
+  at the first proposed object on the map, as in Algorithm 1.
+"""
+
+
+@runtime_checkable
+class Agent(Protocol):
+    """What the evaluation harness (and a robot) drives. FBE and Random follow it too."""
+
+    def reset(self, instruction: str, *, target_categories: Sequence[str] | None = None) -> None:
+        """Start an episode. ``target_categories`` is only used by baselines that need it."""
+        ...
+
+    def act(self, observation: Observation) -> tuple[Action, StepInfo]:
+        """The next action for ``observation`` and what was decided at this step."""
+        ...
+
+    def episode_record(self) -> dict[str, Any]:
+        """JSON-able account of the episode so far (proposals, decisions, usage, fallbacks)."""
+        ...
+
+
+# ----------------------------------------------------------------------------------------------
+# The navigation parts the agent is given (structural types; the real ones are in
+# openfmnav.mapping, openfmnav.exploration and openfmnav.planning, wired in openfmnav.factory).
+
+
+class MapLike(Protocol):
+    """The part of :class:`openfmnav.mapping.VSSM` the agent uses."""
+
+    @property
+    def labels(self) -> Sequence[str]: ...
+
+    def add_channel(self, label: str) -> Any: ...
+
+    def update(self, observation: Observation, detections: Sequence[Any]) -> Any: ...
+
+    def instances(self, label: str, threshold: float) -> Sequence[Any]: ...
+
+
+class PlannerLike(Protocol):
+    """The part of :class:`openfmnav.planning.Planner` the agent uses."""
+
+    def reset(self) -> None: ...
+
+    def act(self, vssm: Any, observation: Observation, goal: Any) -> Any: ...
+
+
+@dataclass
+class NavParts:
+    """The map, frontier and planner pieces of the agent, injected so the loop stays testable.
+
+    Attributes
+    ----------
+    new_map : callable
+        ``new_map(center_xy) -> MapLike``: an empty VSSM centred on the first pose (world m).
+    find_frontiers : callable
+        ``find_frontiers(vssm, pose) -> list[Frontier]``; each frontier has ``goal_xy`` (world
+        m), ``distance_m``, ``description`` and ``cells`` ((N, 2) int (row, col) of the map).
+    planner : PlannerLike
+        ``act(vssm, observation, goal)`` returns a result with ``action``, ``reached`` and
+        ``unreachable``.
+    point_goal : callable
+        ``point_goal(frontier) -> goal`` as the planner expects it.
+    object_goal : callable
+        ``object_goal(instance) -> goal`` for a map instance (its cells).
+    frontier_open : callable or None
+        ``frontier_open(vssm, frontier) -> bool``: whether the frontier still borders unexplored
+        space. ``None`` means "assume it is open until the planner reports it reached".
+    scan_steps : int
+        Turns of a full circle (360° / turn angle), for ``AgentConfig.initial_scan``.
+    unstick : callable or None
+        ``unstick(vssm, pose) -> int``: forget collision evidence around the agent when the
+        planner finds no path to any goal from where it stands (the marks of earlier bumps can
+        close a doorway on the map); returns the number of cells cleared.
+    """
+
+    new_map: Callable[[tuple[float, float]], Any]
+    find_frontiers: Callable[[Any, Pose], Sequence[Any]]
+    planner: Any
+    point_goal: Callable[[Any], Any]
+    object_goal: Callable[[Any], Any]
+    frontier_open: Callable[[Any, Any], bool] | None = None
+    scan_steps: int = 12
+    unstick: Callable[[Any, Pose], int] | None = None
+
+
+@dataclass
+class _Goal:
+    kind: str  # "object" or "frontier"
+    xy: tuple[float, float]
+    label: str | None
+    nav: Any
+    source: Any  # the frontier or the map instance
+    since_step: int
+    reason: str
+
+
+def _label_text(obj: Any) -> str:
+    text = getattr(obj, "text", None)
+    if isinstance(text, str):
+        return text
+    return str(obj)
+
+
+def _norm(label: str) -> str:
+    return " ".join(str(label).lower().split()).strip(" .")
+
+
+def reset_accepts_seed(agent: Any) -> bool:
+    """Whether ``agent.reset`` takes a ``seed`` keyword (the harness passes one if so)."""
+    try:
+        params = inspect.signature(agent.reset).parameters
+    except (TypeError, ValueError):
+        return False
+    return "seed" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())

@@ -1,0 +1,81 @@
+"""The episode record of :class:`~openfmnav.agent.OpenFMNavAgent` (and per-role usage)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from openfmnav.agent.parts import _label_text
+from openfmnav.agent.state import AgentState
+from openfmnav.types import Action
+
+
+def _usage_dict(usage: Any) -> dict[str, Any]:
+    """A JSON-able view of one role's usage object (a dataclass or a mapping)."""
+    if usage is None:
+        return {}
+    if isinstance(usage, Mapping):
+        return {str(k): v for k, v in usage.items()}
+    fields = getattr(usage, "__dataclass_fields__", None)
+    if fields:
+        return {k: getattr(usage, k) for k in fields}
+    return {"value": str(usage)}
+
+
+class RecordMixin(AgentState):
+    """``usage`` and ``episode_record`` of the agent."""
+
+    def usage(self) -> dict[str, Any]:
+        """Per-role usage (calls, tokens, cost, cache hits, fallbacks) of this episode."""
+        for name in ("snapshot", "usage_snapshot"):
+            fn = getattr(self.roles, name, None)
+            if callable(fn):
+                snap = fn()
+                if isinstance(snap, Mapping):
+                    return {str(k): _usage_dict(v) for k, v in snap.items()}
+                return {"all": _usage_dict(snap)}
+        return {}
+
+    # ------------------------------------------------------------------ record
+    def episode_record(self) -> dict[str, Any]:
+        """JSON-able record of the episode: proposals, decisions, actions, usage, fallbacks."""
+        steps = self._t
+        interval = self.config.reason_interval
+        return {
+            "agent": "openfmnav",
+            "ablations": sorted(self.ablations),
+            "instruction": self._instruction,
+            "proposals": [
+                {
+                    "category": p.category,
+                    "attributes": dict(getattr(p, "attributes", {}) or {}),
+                    "text": _label_text(p),
+                    "reason": getattr(p, "reason", ""),
+                    "score": float(getattr(p, "score", 1.0)),
+                }
+                for p in self.proposals
+            ],
+            "proposal_confidence": self._proposal_confidence,
+            "chosen": dict(self.chosen) or None,
+            "thought": self.thought,
+            "discovered": list(self.discovered),
+            "discoveries": self.discoveries,
+            "decisions": self.decisions,
+            "goal_changes": self.goal_changes,
+            "actions": [Action(a).name for a in self.actions],
+            "steps": steps,
+            "calls": {
+                "reason": self.reason_calls,
+                "reason_skipped": self.reason_skipped,
+                "reason_schedule": math.ceil(steps / interval) if steps else 0,
+                "discover": self.discover_calls,
+                "discover_expected": round(steps * self.config.discover_frequency, 3),
+                "perceive": self.perceive_calls,
+                "propose": 1,
+            },
+            "usage": self.usage(),
+            "fallbacks": dict(sorted(self.fallback_counts.items())),
+            "verification": self.verifier.record() if self.verifier is not None else None,
+            "sensor_faults": self.sensors.record(),
+        }

@@ -1,0 +1,110 @@
+"""The agent's episode state (declared once for the mixins) and its shared helpers."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from openfmnav.agent.parts import NavParts, _Goal, _label_text, _norm
+from openfmnav.config import AgentConfig
+from openfmnav.sensors import FaultWatch
+from openfmnav.types import StepInfo, TargetObject
+from openfmnav.verification import TargetVerifier
+
+
+class AgentState:
+    """Fields of :class:`~openfmnav.agent.OpenFMNavAgent` (set in ``__init__`` and ``_clear``)."""
+
+    roles: Any
+    config: AgentConfig
+    nav: NavParts
+    ablations: frozenset[str]
+    verifier: TargetVerifier | None
+    sensors: FaultWatch
+    vssm: Any
+    _episode: int
+    _instruction: str
+    _started: bool
+    _rng: np.random.Generator
+    _t: int
+    proposals: list[TargetObject]
+    thought: str
+    discovered: list[str]
+    goal: _Goal | None
+    _last_reason_step: int | None
+    _last_descriptions: tuple[str, ...] | None
+    _last_scores: dict[str, float]
+    _blocked_xy: list[tuple[float, float, float]]
+    _blocked_instances: list[tuple[str, tuple[float, float], int]]
+    _proposed_labels: set[str]
+    chosen: dict[str, Any]
+    _proposal_confidence: float
+    _proposal_fallback: str | None
+    _pending_reason: str | None
+    _no_frontier_steps: int
+    decisions: list[dict[str, Any]]
+    discoveries: list[dict[str, Any]]
+    goal_changes: list[dict[str, Any]]
+    actions: list[int]
+    fallback_counts: Counter[str]
+    reason_calls: int
+    reason_skipped: int
+    discover_calls: int
+    perceive_calls: int
+    last_step: StepInfo | None
+    frontiers: list[Any]
+    trajectory: list[tuple[float, float, float]]
+
+    def proposal_labels(self) -> list[str]:
+        out: dict[str, None] = {}
+        for p in self.proposals:
+            out.setdefault(_norm(_label_text(p)), None)
+        return [k for k in out if k]
+
+    def prompt(self) -> list[str]:
+        """The object prompt p_t: proposed, then discovered, then prior objects (no repeats)."""
+        out: dict[str, None] = {}
+        for label in [*self.proposal_labels(), *self.discovered, *self.config.prior_objects]:
+            key = _norm(label)
+            if key:
+                out.setdefault(key, None)
+        return list(out)
+
+    def _goal_text(self) -> str:
+        # The Reasoner looks for the well-ranked proposals only (see _best_instance).
+        rank = self._proposal_rank()
+        top = max((sc for _r, sc, _w in rank.values()), default=1.0)
+        cut = self.config.proposal_commit_fraction * top
+        labels = [k for k in self.proposal_labels() if rank.get(k, (0, 1.0, ""))[1] >= cut]
+        return ", ".join(labels) if labels else self._instruction
+
+    def _fallback(self, fallbacks: list[str], name: str) -> None:
+        fallbacks.append(name)
+        self.fallback_counts[name] += 1
+
+    def _proposal_rank(self) -> dict[str, tuple[int, float, str]]:
+        """Label -> (rank from 0, score, reason) of the proposals, best-ranked kept per label."""
+        out: dict[str, tuple[int, float, str]] = {}
+        for i, p in enumerate(self.proposals):
+            key = _norm(_label_text(p))
+            if key and key not in out:
+                out[key] = (i, float(getattr(p, "score", 1.0)), str(getattr(p, "reason", "")))
+        return out
+
+    def _set_goal(self, goal: _Goal | None, extra: dict[str, Any]) -> None:
+        old = self.goal
+        self.goal = goal
+        change = {
+            "step": self._t,
+            "kind": goal.kind if goal else None,
+            "label": goal.label if goal else None,
+            "xy": [round(v, 3) for v in goal.xy] if goal else None,
+            "reason": goal.reason if goal else (self._pending_reason or "none"),
+            "previous": old.kind if old else None,
+        }
+        if goal is not None and goal.kind == "object" and self.chosen:
+            change["chosen"] = dict(self.chosen)  # type: ignore[assignment]
+        self.goal_changes.append(change)
+        extra["goal_change"] = change
