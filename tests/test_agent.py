@@ -76,19 +76,44 @@ class FakePlanner:
     def act(self, vssm, observation, goal):
         if goal is None:
             return type(
-                "R", (), {"action": Action.TURN_LEFT, "reached": False, "unreachable": False}
+                "R",
+                (),
+                {
+                    "action": Action.TURN_LEFT,
+                    "reached": False,
+                    "unreachable": False,
+                    "collision": False,
+                },
             )()
         self.goals.append(goal)
         kind, xy = goal
         if kind == "point" and xy in self.unreachable_xy:
             return type(
-                "R", (), {"action": Action.MOVE_FORWARD, "reached": False, "unreachable": True}
+                "R",
+                (),
+                {
+                    "action": Action.MOVE_FORWARD,
+                    "reached": False,
+                    "unreachable": True,
+                    "collision": False,
+                },
             )()
         obj_steps = sum(1 for g in self.goals if g[0] == "object")
         if kind == "object" and self.stop_after is not None and obj_steps >= self.stop_after:
-            return type("R", (), {"action": Action.STOP, "reached": True, "unreachable": False})()
+            return type(
+                "R",
+                (),
+                {"action": Action.STOP, "reached": True, "unreachable": False, "collision": False},
+            )()
         return type(
-            "R", (), {"action": Action.MOVE_FORWARD, "reached": False, "unreachable": False}
+            "R",
+            (),
+            {
+                "action": Action.MOVE_FORWARD,
+                "reached": False,
+                "unreachable": False,
+                "collision": False,
+            },
         )()
 
 
@@ -112,6 +137,7 @@ class FakeRoles:
         self.discoverer = self
         self.perceiver = self
         self.reasoner = self
+        self.verifier = None
 
     def reset(self, seed=None):
         self.reset_seeds.append(seed)
@@ -401,7 +427,14 @@ def test_unreachable_object_is_set_aside_then_retried():
     def unreachable_object(vssm, observation, goal):
         if goal is not None and goal[0] == "object":
             return type(
-                "R", (), {"action": Action.TURN_LEFT, "reached": False, "unreachable": True}
+                "R",
+                (),
+                {
+                    "action": Action.TURN_LEFT,
+                    "reached": False,
+                    "unreachable": True,
+                    "collision": False,
+                },
             )()
         return planner_act(vssm, observation, goal)
 

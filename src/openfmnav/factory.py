@@ -17,12 +17,17 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from openfmnav.agent import ABLATIONS, NavParts, OpenFMNavAgent
+from openfmnav.agent import ABLATIONS, FrontierLike, NavParts, OpenFMNavAgent
 from openfmnav.config import Config, config_from_dict
+
+if TYPE_CHECKING:
+    from openfmnav.exploration import Frontier
+    from openfmnav.mapping import VSSM
+    from openfmnav.types import Pose
 
 AGENTS: tuple[str, ...] = ("openfmnav", "fbe", "random")
 
@@ -84,17 +89,17 @@ def clear_blocked_near(vssm: Any, pose: Any, radius_m: float = 0.6) -> int:
     return cleared
 
 
-def make_nav_parts(config: Config) -> NavParts:
+def make_nav_parts(config: Config) -> NavParts[VSSM]:
     """VSSM, frontiers and the FMM planner of :mod:`openfmnav.mapping`,
     :mod:`openfmnav.exploration` and :mod:`openfmnav.planning`."""
-    from openfmnav.exploration import find_frontiers, frontier_is_open
+    from openfmnav.exploration import Frontier, find_frontiers, frontier_is_open
     from openfmnav.mapping import VSSM
     from openfmnav.planning import ObjectGoal, Planner, PointGoal
 
     planner = Planner(config.planner, hfov_deg=config.sim.hfov_deg)
     radius = config.planner.agent_radius_m
 
-    def frontiers(vssm: Any, pose: Any) -> list[Any]:
+    def frontiers(vssm: VSSM, pose: Pose) -> list[Frontier]:
         return find_frontiers(
             vssm,
             pose,
@@ -103,13 +108,18 @@ def make_nav_parts(config: Config) -> NavParts:
             threshold=config.agent.detection_threshold,
         )
 
+    def frontier_open(vssm: VSSM, frontier: FrontierLike) -> bool:
+        # The frontiers the agent holds are those ``frontiers`` above returned.
+        assert isinstance(frontier, Frontier)
+        return frontier_is_open(vssm, frontier)
+
     return NavParts(
         new_map=lambda center: VSSM(config.map, center_xy=center),
         find_frontiers=frontiers,
         planner=planner,
-        point_goal=lambda f: PointGoal(tuple(f.goal_xy)),
-        object_goal=ObjectGoal.from_instance,
-        frontier_open=frontier_is_open,
+        point_goal=lambda f: PointGoal((f.goal_xy[0], f.goal_xy[1])),
+        object_goal=lambda inst: ObjectGoal(inst.label, inst.cells),
+        frontier_open=frontier_open,
         scan_steps=max(1, round(360.0 / config.sim.turn_deg)),
         unstick=clear_blocked_near,
     )

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from openfmnav.agent.goals import GoalMixin
-from openfmnav.agent.parts import ABLATIONS, NavParts, _Goal, _label_text, _norm
+from openfmnav.agent.parts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text, _norm
 from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig
 from openfmnav.sensors import FaultWatch
@@ -25,7 +25,7 @@ from openfmnav.verification import TargetVerifier, make_verifier, verification_e
 log = logging.getLogger(__name__)
 
 
-class OpenFMNavAgent(GoalMixin, RecordMixin):
+class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
     """OpenFMNav (Algorithm 1) with injected foundation roles and navigation parts.
 
     Parameters
@@ -49,10 +49,10 @@ class OpenFMNavAgent(GoalMixin, RecordMixin):
 
     def __init__(
         self,
-        roles: Any,
+        roles: RolesLike,
         config: AgentConfig | None = None,
         *,
-        nav: NavParts,
+        nav: NavParts[MapT],
         ablations: Sequence[str] = (),
     ) -> None:
         self.roles = roles
@@ -72,7 +72,7 @@ class OpenFMNavAgent(GoalMixin, RecordMixin):
         self._instruction = ""
         self._started = False
         self._rng = np.random.default_rng(self.config.seed)
-        self.vssm: Any = None
+        self.vssm: MapT | None = None
         self._clear()
 
     # ------------------------------------------------------------------ episode state
@@ -141,14 +141,12 @@ class OpenFMNavAgent(GoalMixin, RecordMixin):
         )
         self._episode += 1
         self._reset_roles(seed)
-        planner_reset = getattr(self.nav.planner, "reset", None)
-        if callable(planner_reset):
-            planner_reset()
+        self.nav.planner.reset()
         proposal = self.roles.proposer.propose(self._instruction)
         self.proposals = list(proposal.objects)
         self.thought = str(proposal.thought or "")
         self._proposal_fallback = proposal.fallback
-        self._proposal_confidence = float(getattr(proposal, "confidence", 1.0))
+        self._proposal_confidence = float(proposal.confidence)
         if proposal.fallback:
             self.fallback_counts[f"propose:{proposal.fallback}"] += 1
         if not self.proposals:
@@ -171,13 +169,7 @@ class OpenFMNavAgent(GoalMixin, RecordMixin):
 
     def _reset_roles(self, seed: int | None) -> None:
         """Zero the roles' usage records (and reseed the oracle) for a new episode."""
-        fn = getattr(self.roles, "reset", None)
-        if callable(fn):
-            fn(seed)
-            return
-        fn = getattr(self.roles, "reset_usage", None)
-        if callable(fn):
-            fn()
+        self.roles.reset(seed)
 
     # ------------------------------------------------------------------ one step
     def act(self, observation: Observation) -> tuple[Action, StepInfo]:
@@ -206,10 +198,11 @@ class OpenFMNavAgent(GoalMixin, RecordMixin):
 
         # 2. Perception and mapping.
         prompt = self.prompt()
-        known = {_norm(x) for x in self.vssm.labels}
+        vssm = self._map()
+        known = {_norm(x) for x in vssm.labels}
         for label in prompt:
             if label not in known:
-                self.vssm.add_channel(label)
+                vssm.add_channel(label)
         # Verification also asks for the goals' look-alikes; their detections are evidence
         # about candidates only and do not enter the map.
         extra_labels = []
@@ -229,7 +222,7 @@ class OpenFMNavAgent(GoalMixin, RecordMixin):
                 extra["verification"] = events
             extras = set(extra_labels)
             detections = [d for d in detections if _norm(d.label) not in extras]
-        self.vssm.update(observation, detections)
+        vssm.update(observation, detections)
         extra["detections"] = sorted({d.label for d in detections})
 
         # 3. Goal: a proposed object on the map, else a frontier.

@@ -5,12 +5,18 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from openfmnav.agent.parts import OBJECT_RETRY_STEPS, REACHED_RADIUS_M, UNREACHABLE_RADIUS_M, _Goal
+from openfmnav.agent.parts import (
+    OBJECT_RETRY_STEPS,
+    REACHED_RADIUS_M,
+    UNREACHABLE_RADIUS_M,
+    MapT,
+    _Goal,
+)
 from openfmnav.agent.reasoning import ReasoningMixin
 from openfmnav.types import Action, Observation, Pose
 
 
-class GoalMixin(ReasoningMixin):
+class GoalMixin(ReasoningMixin[MapT]):
     """Which goal to pursue at this step (object or frontier) and the planner's action for it."""
 
     def _best_instance(self, pose: Pose) -> tuple[str, Any] | None:
@@ -35,7 +41,7 @@ class GoalMixin(ReasoningMixin):
             _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
             if tier == 0 and patient and score < cfg.proposal_commit_fraction * top:
                 continue
-            for inst in self.vssm.instances(label, thr):
+            for inst in self._map().instances(label, thr):
                 cx, cy = (float(v) for v in inst.center_xy)
                 if any(
                     lab == label and math.hypot(cx - bx, cy - by) < 0.5 and self._t < until
@@ -104,8 +110,8 @@ class GoalMixin(ReasoningMixin):
             ):
                 # Look around once before the first frontier choice.
                 extra["scan"] = True
-                result = self.nav.planner.act(self.vssm, obs, None)
-                action = Action.parse(getattr(result, "action", result))
+                result = self.nav.planner.act(self._map(), obs, None)
+                action = Action.parse(result.action)
                 return action if action != Action.STOP else Action.TURN_LEFT
             if self.goal is None or self.goal.kind == "frontier":
                 self._maybe_reason(obs, fallbacks, extra)
@@ -114,15 +120,15 @@ class GoalMixin(ReasoningMixin):
                 return self._no_goal_action(obs, fallbacks)
 
             self._no_frontier_steps = 0
-            result = self.nav.planner.act(self.vssm, obs, self.goal.nav)
-            action = Action.parse(getattr(result, "action", result))
-            if getattr(result, "collision", False):
+            result = self.nav.planner.act(self._map(), obs, self.goal.nav)
+            action = Action.parse(result.action)
+            if result.collision:
                 extra["collision"] = True
             extra["planner"] = {
-                "reached": bool(getattr(result, "reached", False)),
-                "unreachable": bool(getattr(result, "unreachable", False)),
+                "reached": bool(result.reached),
+                "unreachable": bool(result.unreachable),
             }
-            if getattr(result, "unreachable", False):
+            if result.unreachable:
                 self._fallback(fallbacks, f"{self.goal.kind}_unreachable")
                 if self.goal.kind == "object":
                     self._blocked_instances.append(
@@ -136,7 +142,7 @@ class GoalMixin(ReasoningMixin):
                 continue
             if self.goal.kind == "object" and action == Action.STOP and self.verifier is not None:
                 # Close-range re-check before committing to the object.
-                vlm = getattr(self.roles, "verifier", None)
+                vlm = self.roles.verifier
                 label = self.goal.label or ""
                 ask = None
                 if vlm is not None:
@@ -153,9 +159,7 @@ class GoalMixin(ReasoningMixin):
                 if verdict.kind == "look":
                     # Look again from here (the planner turns back to face it next step).
                     return Action.TURN_LEFT
-            if self.goal.kind == "frontier" and (
-                action == Action.STOP or getattr(result, "reached", False)
-            ):
+            if self.goal.kind == "frontier" and (action == Action.STOP or result.reached):
                 # A frontier is not the target: never stop there; choose the next one.
                 self._blocked_xy.append((*self.goal.xy, REACHED_RADIUS_M))
                 self._pending_reason = "frontier_reached"
@@ -164,7 +168,7 @@ class GoalMixin(ReasoningMixin):
             return action
         self._fallback(fallbacks, "replan_limit")
         # No path to two goals in a row from here: the map may have closed in on the agent.
-        if self.nav.unstick is not None and self.nav.unstick(self.vssm, pose):
+        if self.nav.unstick is not None and self.nav.unstick(self._map(), pose):
             self._fallback(fallbacks, "unstick")
             self._blocked_xy.clear()
         return Action.TURN_LEFT
@@ -180,6 +184,6 @@ class GoalMixin(ReasoningMixin):
             self._fallback(fallbacks, "no_frontier_stop")
             return Action.STOP
         self._fallback(fallbacks, "no_frontier_turn")
-        result = self.nav.planner.act(self.vssm, obs, None)
-        action = Action.parse(getattr(result, "action", result))
+        result = self.nav.planner.act(self._map(), obs, None)
+        action = Action.parse(result.action)
         return action if action != Action.STOP else Action.TURN_LEFT

@@ -7,11 +7,16 @@ ablation names and the distances that set frontiers and objects aside.
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar, runtime_checkable
 
-from openfmnav.types import Action, Observation, Pose, StepInfo
+import numpy as np
+
+from openfmnav.types import Action, Detection, Observation, Pose, StepInfo, TargetObject
+
+if TYPE_CHECKING:
+    from openfmnav.foundation.roles import Discoverer, Perceiver, Proposer, Reasoner, Verifier
 
 # Around the goal of a frontier found unreachable (or reached), new frontiers are set aside.
 UNREACHABLE_RADIUS_M = 1.0
@@ -56,41 +61,125 @@ class Agent(Protocol):
 # openfmnav.mapping, openfmnav.exploration and openfmnav.planning, wired in openfmnav.factory).
 
 
+class MapInstanceLike(Protocol):
+    """One object on the map (:class:`openfmnav.mapping.vssm.MapInstance`)."""
+
+    @property
+    def label(self) -> str: ...
+
+    @property
+    def center_xy(self) -> tuple[float, float]: ...
+
+    @property
+    def cells(self) -> np.ndarray: ...
+
+
 class MapLike(Protocol):
     """The part of :class:`openfmnav.mapping.VSSM` the agent uses."""
 
     @property
     def labels(self) -> Sequence[str]: ...
 
-    def add_channel(self, label: str) -> Any: ...
+    def add_channel(self, label: str) -> object: ...
 
-    def update(self, observation: Observation, detections: Sequence[Any]) -> Any: ...
+    def update(self, observation: Observation, detections: Sequence[Detection]) -> object: ...
 
-    def instances(self, label: str, threshold: float) -> Sequence[Any]: ...
+    def instances(self, label: str, threshold: float) -> Sequence[MapInstanceLike]: ...
 
 
-class PlannerLike(Protocol):
+class FrontierLike(Protocol):
+    """One frontier (:class:`openfmnav.exploration.Frontier`)."""
+
+    @property
+    def id(self) -> int: ...
+
+    @property
+    def goal_xy(self) -> tuple[float, float]: ...
+
+    @property
+    def distance_m(self) -> float: ...
+
+    @property
+    def description(self) -> str: ...
+
+    @property
+    def cells(self) -> np.ndarray: ...
+
+
+class PlanResultLike(Protocol):
+    """What the planner decided at one step (:class:`openfmnav.planning.PlanResult`)."""
+
+    @property
+    def action(self) -> Action: ...
+
+    @property
+    def reached(self) -> bool: ...
+
+    @property
+    def unreachable(self) -> bool: ...
+
+    @property
+    def collision(self) -> bool: ...
+
+
+MapT = TypeVar("MapT", bound=MapLike)
+MapT_contra = TypeVar("MapT_contra", bound=MapLike, contravariant=True)
+
+NavGoal = Any
+"""A goal as the planner expects it (``point_goal`` / ``object_goal`` make it; the agent only
+passes it back to ``planner.act``). Opaque to the agent, so not narrowed here."""
+
+
+class PlannerLike(Protocol[MapT_contra]):
     """The part of :class:`openfmnav.planning.Planner` the agent uses."""
 
     def reset(self) -> None: ...
 
-    def act(self, vssm: Any, observation: Observation, goal: Any) -> Any: ...
+    def act(
+        self, vssm: MapT_contra, observation: Observation, goal: NavGoal | None
+    ) -> PlanResultLike: ...
+
+
+class RolesLike(Protocol):
+    """The foundation roles the agent calls (:class:`openfmnav.foundation.Roles`)."""
+
+    @property
+    def proposer(self) -> Proposer: ...
+
+    @property
+    def discoverer(self) -> Discoverer: ...
+
+    @property
+    def perceiver(self) -> Perceiver: ...
+
+    @property
+    def reasoner(self) -> Reasoner: ...
+
+    @property
+    def verifier(self) -> Verifier | None: ...
+
+    def reset(self, seed: int | None = None) -> None: ...
+
+    def snapshot(self) -> Mapping[str, Any]: ...
 
 
 @dataclass
-class NavParts:
+class NavParts(Generic[MapT]):
     """The map, frontier and planner pieces of the agent, injected so the loop stays testable.
+
+    Generic in the map type: the frontier finder and the planner read more of the map than the
+    agent does (:class:`MapLike`), so the parts agree on one concrete map (the VSSM).
 
     Attributes
     ----------
     new_map : callable
-        ``new_map(center_xy) -> MapLike``: an empty VSSM centred on the first pose (world m).
+        ``new_map(center_xy) -> MapT``: an empty VSSM centred on the first pose (world m).
     find_frontiers : callable
         ``find_frontiers(vssm, pose) -> list[Frontier]``; each frontier has ``goal_xy`` (world
         m), ``distance_m``, ``description`` and ``cells`` ((N, 2) int (row, col) of the map).
     planner : PlannerLike
-        ``act(vssm, observation, goal)`` returns a result with ``action``, ``reached`` and
-        ``unreachable``.
+        ``act(vssm, observation, goal)`` returns a result with ``action``, ``reached``,
+        ``unreachable`` and ``collision``.
     point_goal : callable
         ``point_goal(frontier) -> goal`` as the planner expects it.
     object_goal : callable
@@ -106,14 +195,14 @@ class NavParts:
         close a doorway on the map); returns the number of cells cleared.
     """
 
-    new_map: Callable[[tuple[float, float]], Any]
-    find_frontiers: Callable[[Any, Pose], Sequence[Any]]
-    planner: Any
-    point_goal: Callable[[Any], Any]
-    object_goal: Callable[[Any], Any]
-    frontier_open: Callable[[Any, Any], bool] | None = None
+    new_map: Callable[[tuple[float, float]], MapT]
+    find_frontiers: Callable[[MapT, Pose], Sequence[FrontierLike]]
+    planner: PlannerLike[MapT]
+    point_goal: Callable[[FrontierLike], NavGoal]
+    object_goal: Callable[[MapInstanceLike], NavGoal]
+    frontier_open: Callable[[MapT, FrontierLike], bool] | None = None
     scan_steps: int = 12
-    unstick: Callable[[Any, Pose], int] | None = None
+    unstick: Callable[[MapT, Pose], int] | None = None
 
 
 @dataclass
@@ -121,17 +210,14 @@ class _Goal:
     kind: str  # "object" or "frontier"
     xy: tuple[float, float]
     label: str | None
-    nav: Any
-    source: Any  # the frontier or the map instance
+    nav: NavGoal
+    source: FrontierLike | MapInstanceLike
     since_step: int
     reason: str
 
 
-def _label_text(obj: Any) -> str:
-    text = getattr(obj, "text", None)
-    if isinstance(text, str):
-        return text
-    return str(obj)
+def _label_text(obj: TargetObject) -> str:
+    return obj.text
 
 
 def _norm(label: str) -> str:

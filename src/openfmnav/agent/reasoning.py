@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
-from openfmnav.agent.parts import _Goal
+from openfmnav.agent.parts import FrontierLike, MapT, _Goal
 from openfmnav.agent.state import AgentState
 from openfmnav.types import Observation, Pose
 
 
-class ReasoningMixin(AgentState):
+class ReasoningMixin(AgentState[MapT]):
     """Choose a frontier goal: when to ask the Reasoner, which frontiers, and their scores."""
 
     def _goal_frontier_gone(self) -> bool:
@@ -18,7 +18,7 @@ class ReasoningMixin(AgentState):
         goal = self.goal
         if goal is None or goal.kind != "frontier" or self.nav.frontier_open is None:
             return False
-        return not self.nav.frontier_open(self.vssm, goal.source)
+        return not self.nav.frontier_open(self._map(), cast("FrontierLike", goal.source))
 
     def _maybe_reason(self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]) -> None:
         """Choose a frontier goal every δ steps, or at once when there is no valid goal."""
@@ -63,7 +63,7 @@ class ReasoningMixin(AgentState):
             "goal": self._goal_text(),
             "frontiers": [
                 {
-                    "id": int(getattr(fr, "id", i)),
+                    "id": int(fr.id),
                     "goal_xy": [round(float(fr.goal_xy[0]), 3), round(float(fr.goal_xy[1]), 3)],
                     "distance_m": round(dist[i], 3),
                     "description": descriptions[i],
@@ -103,7 +103,7 @@ class ReasoningMixin(AgentState):
         straight-line distances and the planner's own path search decides (recorded). If every
         frontier was set aside earlier, the set-aside list is cleared once (recorded).
         """
-        found = list(self.nav.find_frontiers(self.vssm, pose))
+        found = list(self.nav.find_frontiers(self._map(), pose))
         if not found:
             return [], []
         dist = [float(f.distance_m) for f in found]

@@ -6,7 +6,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from openfmnav.agent.parts import _label_text
+from openfmnav.agent.parts import MapT, _label_text
 from openfmnav.agent.state import AgentState
 from openfmnav.types import Action
 
@@ -23,19 +23,12 @@ def _usage_dict(usage: Any) -> dict[str, Any]:
     return {"value": str(usage)}
 
 
-class RecordMixin(AgentState):
+class RecordMixin(AgentState[MapT]):
     """``usage`` and ``episode_record`` of the agent."""
 
     def usage(self) -> dict[str, Any]:
         """Per-role usage (calls, tokens, cost, cache hits, fallbacks) of this episode."""
-        for name in ("snapshot", "usage_snapshot"):
-            fn = getattr(self.roles, name, None)
-            if callable(fn):
-                snap = fn()
-                if isinstance(snap, Mapping):
-                    return {str(k): _usage_dict(v) for k, v in snap.items()}
-                return {"all": _usage_dict(snap)}
-        return {}
+        return {str(k): _usage_dict(v) for k, v in self.roles.snapshot().items()}
 
     # ------------------------------------------------------------------ record
     def episode_record(self) -> dict[str, Any]:
@@ -49,10 +42,10 @@ class RecordMixin(AgentState):
             "proposals": [
                 {
                     "category": p.category,
-                    "attributes": dict(getattr(p, "attributes", {}) or {}),
+                    "attributes": dict(p.attributes),
                     "text": _label_text(p),
-                    "reason": getattr(p, "reason", ""),
-                    "score": float(getattr(p, "score", 1.0)),
+                    "reason": p.reason,
+                    "score": float(p.score),
                 }
                 for p in self.proposals
             ],

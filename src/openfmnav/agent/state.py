@@ -3,27 +3,27 @@
 from __future__ import annotations
 
 from collections import Counter
-from typing import Any
+from typing import Any, Generic
 
 import numpy as np
 
-from openfmnav.agent.parts import NavParts, _Goal, _label_text, _norm
+from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text, _norm
 from openfmnav.config import AgentConfig
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
 
 
-class AgentState:
+class AgentState(Generic[MapT]):
     """Fields of :class:`~openfmnav.agent.OpenFMNavAgent` (set in ``__init__`` and ``_clear``)."""
 
-    roles: Any
+    roles: RolesLike
     config: AgentConfig
-    nav: NavParts
+    nav: NavParts[MapT]
     ablations: frozenset[str]
     verifier: TargetVerifier | None
     sensors: FaultWatch
-    vssm: Any
+    vssm: MapT | None
     _episode: int
     _instruction: str
     _started: bool
@@ -54,8 +54,14 @@ class AgentState:
     discover_calls: int
     perceive_calls: int
     last_step: StepInfo | None
-    frontiers: list[Any]
+    frontiers: list[FrontierLike]
     trajectory: list[tuple[float, float, float]]
+
+    def _map(self) -> MapT:
+        """The episode's map (made at the first :meth:`act`)."""
+        if self.vssm is None:
+            raise RuntimeError("the agent has no map before its first act()")
+        return self.vssm
 
     def proposal_labels(self) -> list[str]:
         out: dict[str, None] = {}
@@ -90,7 +96,7 @@ class AgentState:
         for i, p in enumerate(self.proposals):
             key = _norm(_label_text(p))
             if key and key not in out:
-                out[key] = (i, float(getattr(p, "score", 1.0)), str(getattr(p, "reason", "")))
+                out[key] = (i, float(p.score), str(p.reason))
         return out
 
     def _set_goal(self, goal: _Goal | None, extra: dict[str, Any]) -> None:
