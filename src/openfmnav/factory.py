@@ -21,11 +21,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from openfmnav.agent import ABLATIONS, FrontierLike, NavParts, OpenFMNavAgent
+from openfmnav.agent import ABLATIONS, Agent, FrontierLike, NavParts, OpenFMNavAgent, RolesLike
 from openfmnav.config import Config, config_from_dict
 
 if TYPE_CHECKING:
+    from openfmnav.envs.base import NavEnv
     from openfmnav.exploration import Frontier
+    from openfmnav.foundation.build import Roles
     from openfmnav.mapping import VSSM
     from openfmnav.types import Pose
 
@@ -57,7 +59,7 @@ def foundation_config(config: Config, ablations: Sequence[str] = ()) -> Any:
     return fc
 
 
-def make_roles(config: Config, ablations: Sequence[str] = ()) -> Any:
+def make_roles(config: Config, ablations: Sequence[str] = ()) -> Roles:
     """The four foundation roles for ``config`` (lazy: nothing loads before first use)."""
     from openfmnav.foundation import build_roles
 
@@ -130,8 +132,8 @@ def make_agent(
     config: Config | None = None,
     *,
     ablations: Sequence[str] = (),
-    roles: Any | None = None,
-) -> Any:
+    roles: RolesLike | None = None,
+) -> Agent:
     """An agent following :class:`openfmnav.agent.Agent`.
 
     Parameters
@@ -158,11 +160,11 @@ def make_agent(
 
     if name == "fbe":
         roles = roles if roles is not None else make_roles(config)
-        return baselines.FBEAgent(roles.perceiver, config, vlm=getattr(roles, "verifier", None))
+        return baselines.FBEAgent(roles.perceiver, config, vlm=roles.verifier)
     return baselines.RandomAgent(seed=config.agent.seed, max_steps=config.sim.max_steps)
 
 
-def make_env(config: Config | None = None) -> Any:
+def make_env(config: Config | None = None) -> NavEnv:
     """The embedded simulator (:class:`openfmnav.envs.sim.SimEnv`), with the sensor errors of
     ``foundation.percept.profile`` where ``sim.depth_noise_m`` / ``sim.pose_drift_m_per_m``
     are not set (:func:`openfmnav.foundation.profiles.resolve_sim`)."""

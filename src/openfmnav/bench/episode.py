@@ -51,14 +51,15 @@ def _absent_instruction(episode: Any) -> str:
 
 def _one(episode: Any, instruction: str, width: int, height: int, steps: int) -> dict[str, Any]:
     from openfmnav.config import Config, with_overrides
-    from openfmnav.factory import make_agent, make_env
+    from openfmnav.agent import OpenFMNavAgent
+    from openfmnav.factory import make_env, make_nav_parts, make_roles
     from openfmnav.types import Action
 
     cfg = with_overrides(
         Config(), {"sim.width_px": width, "sim.height_px": height, "sim.max_steps": steps}
     )
     t0 = time.perf_counter()
-    agent = make_agent("openfmnav", cfg)
+    agent = OpenFMNavAgent(make_roles(cfg), cfg.agent, nav=make_nav_parts(cfg))
     # Load the offline text model now so it is timed apart (once per process in an eval).
     agent.roles.proposer.propose(instruction)
     models_s = time.perf_counter() - t0

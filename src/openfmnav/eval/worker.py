@@ -27,12 +27,16 @@ import traceback
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from openfmnav.eval.failures import categorize
 from openfmnav.types import Action
+
+if TYPE_CHECKING:
+    from openfmnav.agent import Agent
+    from openfmnav.envs.base import NavEnv
 
 log = logging.getLogger(__name__)
 
@@ -191,7 +195,7 @@ def _true_pose(env: Any, obs: Any) -> Any:
     return pose if pose is not None and hasattr(pose, "x_m") else obs.pose
 
 
-def _reset_agent(agent: Any, meta: Mapping[str, Any], seed: int) -> None:
+def _reset_agent(agent: Agent, meta: Mapping[str, Any], seed: int) -> None:
     from openfmnav.agent import reset_accepts_seed
 
     kwargs: dict[str, Any] = {"target_categories": list(meta["target_categories"])}
@@ -204,8 +208,8 @@ StepCallback = Callable[[int, Any, Action, Any, Mapping[str, Any], Any], None]
 
 
 def run_episode(
-    env: Any,
-    agent: Any,
+    env: NavEnv,
+    agent: Agent,
     episode: Any,
     *,
     seed: int = 0,
