@@ -44,6 +44,13 @@ class KnownRoles:
         self.reasoner = self
         self.discoverer = self
         self.perceiver = oracle
+        self.verifier = None
+
+    def reset(self, seed=None):
+        pass
+
+    def snapshot(self):
+        return {}
 
     def propose(self, instruction):
         return Proposal((TargetObject("bed"),), "a bed is for lying down")

@@ -285,8 +285,7 @@ def test_openfmnav_agent_rejects_the_lookalike_and_stops_at_the_chair():
     from openfmnav.mapping.synthetic import BoxWorldEnv
     from openfmnav.types import Action, TargetObject
 
-    class Roles(SimpleNamespace):
-        pass
+    from openfmnav.foundation.build import Roles
 
     roles = Roles(
         proposer=SimpleNamespace(propose=lambda text: Proposal((TargetObject("chair"),))),

@@ -22,6 +22,7 @@ import numpy as np
 from openfmnav.config import Config
 from openfmnav.exploration import Frontier, find_frontiers, frontier_is_open
 from openfmnav.foundation.roles import Perceiver
+from openfmnav.labels import normalize_label
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
 from openfmnav.sensors import FaultWatch
@@ -31,10 +32,6 @@ from openfmnav.verification import TargetVerifier, make_verifier, verification_e
 log = logging.getLogger(__name__)
 
 _SCAN_STEPS = 12  # one full turn at 30 degrees per step
-
-
-def _norm(label: str) -> str:
-    return " ".join(str(label).split()).strip().lower()
 
 
 class FBEAgent:
@@ -98,9 +95,9 @@ class FBEAgent:
             reseed(seed)
         self.instruction = str(instruction)
         if target_categories:
-            targets = [_norm(t) for t in target_categories if _norm(t)]
+            targets = [normalize_label(t) for t in target_categories if normalize_label(t)]
         else:
-            targets = [_norm(instruction)] if _norm(instruction) else []
+            targets = [normalize_label(instruction)] if normalize_label(instruction) else []
         self.targets: list[str] = list(dict.fromkeys(targets))
         self.vssm: VSSM | None = None
         self.planner.reset()
@@ -200,7 +197,7 @@ class FBEAgent:
             if events:
                 extra["verification"] = events
             wanted = set(self.targets)
-            detections = [d for d in detections if _norm(d.label) in wanted]
+            detections = [d for d in detections if normalize_label(d.label) in wanted]
         self._detections += len(detections)
         self.vssm.update(obs, detections, labels=self.targets)
 

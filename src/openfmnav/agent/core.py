@@ -15,9 +15,10 @@ from typing import Any
 import numpy as np
 
 from openfmnav.agent.goals import GoalMixin
-from openfmnav.agent.parts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text, _norm
+from openfmnav.agent.parts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig
+from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import Action, Observation, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
@@ -199,7 +200,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         # 2. Perception and mapping.
         prompt = self.prompt()
         vssm = self._map()
-        known = {_norm(x) for x in vssm.labels}
+        known = {normalize_label(x) for x in vssm.labels}
         for label in prompt:
             if label not in known:
                 vssm.add_channel(label)
@@ -221,7 +222,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             if events:
                 extra["verification"] = events
             extras = set(extra_labels)
-            detections = [d for d in detections if _norm(d.label) not in extras]
+            detections = [d for d in detections if normalize_label(d.label) not in extras]
         vssm.update(observation, detections)
         extra["detections"] = sorted({d.label for d in detections})
 
@@ -256,7 +257,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         new_obj = []
         have = set(self.prompt())
         for label in d.new_objects:
-            key = _norm(label)
+            key = normalize_label(label)
             if key and key not in have:
                 self.discovered.append(key)
                 have.add(key)
@@ -264,7 +265,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         new_prop = []
         current = set(self.proposal_labels())
         for obj in d.new_proposals:
-            key = _norm(_label_text(obj))
+            key = normalize_label(_label_text(obj))
             if key and key not in current:
                 self.proposals.append(obj)
                 current.add(key)

@@ -220,10 +220,6 @@ def _label_text(obj: TargetObject) -> str:
     return obj.text
 
 
-def _norm(label: str) -> str:
-    return " ".join(str(label).lower().split()).strip(" .")
-
-
 def reset_accepts_seed(agent: Any) -> bool:
     """Whether ``agent.reset`` takes a ``seed`` keyword (the harness passes one if so)."""
     try:

@@ -7,8 +7,9 @@ from typing import Any, Generic
 
 import numpy as np
 
-from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text, _norm
+from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
+from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
@@ -66,14 +67,14 @@ class AgentState(Generic[MapT]):
     def proposal_labels(self) -> list[str]:
         out: dict[str, None] = {}
         for p in self.proposals:
-            out.setdefault(_norm(_label_text(p)), None)
+            out.setdefault(normalize_label(_label_text(p)), None)
         return [k for k in out if k]
 
     def prompt(self) -> list[str]:
         """The object prompt p_t: proposed, then discovered, then prior objects (no repeats)."""
         out: dict[str, None] = {}
         for label in [*self.proposal_labels(), *self.discovered, *self.config.prior_objects]:
-            key = _norm(label)
+            key = normalize_label(label)
             if key:
                 out.setdefault(key, None)
         return list(out)
@@ -94,7 +95,7 @@ class AgentState(Generic[MapT]):
         """Label -> (rank from 0, score, reason) of the proposals, best-ranked kept per label."""
         out: dict[str, tuple[int, float, str]] = {}
         for i, p in enumerate(self.proposals):
-            key = _norm(_label_text(p))
+            key = normalize_label(_label_text(p))
             if key and key not in out:
                 out[key] = (i, float(p.score), str(p.reason))
         return out

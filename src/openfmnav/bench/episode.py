@@ -50,8 +50,8 @@ def _absent_instruction(episode: Any) -> str:
 
 
 def _one(episode: Any, instruction: str, width: int, height: int, steps: int) -> dict[str, Any]:
-    from openfmnav.config import Config, with_overrides
     from openfmnav.agent import OpenFMNavAgent
+    from openfmnav.config import Config, with_overrides
     from openfmnav.factory import make_env, make_nav_parts, make_roles
     from openfmnav.types import Action
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 from openfmnav.foundation.instruction import Relation
+from openfmnav.labels import normalize_label
 from openfmnav.types import Detection, Observation, TargetObject
 
 
@@ -115,7 +116,7 @@ def object_prompt(labels: Sequence[str]) -> str:
     """Prompt for text-prompted detectors: ``"chair.bed.plant"`` (order kept, no repeats)."""
     seen: dict[str, None] = {}
     for label in labels:
-        text = " ".join(str(label).split()).strip(" .")
+        text = normalize_label(label)
         if text:
             seen.setdefault(text, None)
     return ".".join(seen)

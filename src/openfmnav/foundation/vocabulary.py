@@ -20,6 +20,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 
+from openfmnav.labels import normalize_label
 from openfmnav.types import ObjectLabel, TargetObject
 
 # Attribute words a proposal may carry, by attribute kind. Kept small and explicit: the oracle
@@ -145,8 +146,7 @@ class Vocabulary:
 def normalize(text: str) -> str:
     """Lower case, ``_``/``-`` to spaces, single spaces, no surrounding punctuation."""
     text = str(text).lower().replace("_", " ").replace("-", " ")
-    text = re.sub(r"[^a-z0-9' ]+", " ", text)
-    return " ".join(text.split())
+    return normalize_label(re.sub(r"[^a-z0-9' ]+", " ", text))
 
 
 @functools.lru_cache(maxsize=1)

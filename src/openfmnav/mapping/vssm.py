@@ -36,6 +36,7 @@ import cv2
 import numpy as np
 
 from openfmnav.config import MapConfig
+from openfmnav.labels import normalize_label
 from openfmnav.mapping.grid import Grid
 from openfmnav.mapping.projection import (
     FrameCells,
@@ -87,7 +88,7 @@ def _union(a: Box | None, b: Box) -> Box:
 def _normalise_label(label: str) -> str:
     if not isinstance(label, str):
         raise ValueError(f"label must be a string, got {label!r}")
-    text = " ".join(label.split()).strip().lower()
+    text = normalize_label(label)
     if not text:
         raise ValueError(f"label must not be empty, got {label!r}")
     return text
