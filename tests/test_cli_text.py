@@ -3,9 +3,10 @@
 import os
 import sys
 
+from toy_world import toy_episodes
+
 from openfmnav.cli import build_parser
 from openfmnav.eval.runner import RunSpec, evaluate
-from openfmnav.eval.toy import toy_episodes
 
 
 def test_help_is_plain_text_without_rst_backticks():
@@ -23,7 +24,7 @@ def test_compare_json_into_a_closed_pipe_exits_quietly(tmp_path, monkeypatch, ca
     from openfmnav.cli import main
 
     evaluate(
-        RunSpec(agent="toy", builder="openfmnav.eval.toy:build"),
+        RunSpec(agent="toy", builder="toy_world:build"),
         toy_episodes(4),
         tmp_path / "a",
         episodes_source="toy",

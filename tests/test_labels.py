@@ -11,7 +11,12 @@ from openfmnav.mapping import VSSM
 
 @pytest.mark.parametrize(
     ("raw", "key"),
-    [("bed", "bed"), ("  Potted\tPlant. ", "potted plant"), ("TV monitor", "tv monitor"), (".", "")],
+    [
+        ("bed", "bed"),
+        ("  Potted\tPlant. ", "potted plant"),
+        ("TV monitor", "tv monitor"),
+        (".", ""),
+    ],
 )
 def test_normalize_label_rule(raw, key):
     assert normalize_label(raw) == key

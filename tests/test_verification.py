@@ -281,11 +281,10 @@ def test_openfmnav_agent_rejects_the_lookalike_and_stops_at_the_chair():
     from openfmnav.agent import OpenFMNavAgent
     from openfmnav.config import Config
     from openfmnav.factory import make_nav_parts
+    from openfmnav.foundation.build import Roles
     from openfmnav.foundation.roles import Discovery, Proposal, Scores
     from openfmnav.mapping.synthetic import BoxWorldEnv
     from openfmnav.types import Action, TargetObject
-
-    from openfmnav.foundation.build import Roles
 
     roles = Roles(
         proposer=SimpleNamespace(propose=lambda text: Proposal((TargetObject("chair"),))),

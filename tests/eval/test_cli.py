@@ -2,9 +2,10 @@
 
 import json
 
+from toy_world import toy_episodes
+
 from openfmnav.cli import main
 from openfmnav.eval.runner import RunSpec, evaluate
-from openfmnav.eval.toy import toy_episodes
 
 
 def run_cli(argv, capsys):
@@ -45,7 +46,7 @@ def test_episode_file_that_does_not_parse(tmp_path, capsys):
 def test_out_dir_with_another_runs_records_is_refused(tmp_path, capsys):
     out = tmp_path / "run"
     evaluate(
-        RunSpec(agent="toy", builder="openfmnav.eval.toy:build"),
+        RunSpec(agent="toy", builder="toy_world:build"),
         toy_episodes(2),
         out,
         episodes_source="sim-val[:2]",
@@ -62,7 +63,7 @@ def test_out_dir_with_another_runs_records_is_refused(tmp_path, capsys):
 def test_compare_prints_one_table_of_several_runs(tmp_path, capsys):
     for name, n in (("a", 3), ("b", 6)):
         evaluate(
-            RunSpec(agent="toy", builder="openfmnav.eval.toy:build"),
+            RunSpec(agent="toy", builder="toy_world:build"),
             toy_episodes(n),
             tmp_path / name,
             episodes_source=f"toy{n}",

@@ -1,21 +1,33 @@
 """The Ray executor writes the same records as local workers (local Ray, 2 CPUs)."""
 
+import os
+from pathlib import Path
+
 import pytest
+from toy_world import ToyEpisode, toy_episodes
 
 from openfmnav.eval.records import read_records
 from openfmnav.eval.runner import RunSpec, evaluate
-from openfmnav.eval.toy import ToyEpisode, toy_episodes
 
 
 @pytest.mark.slow
 @pytest.mark.integration
 def test_ray_run_matches_the_local_run_and_records_a_crash(tmp_path):
     ray = pytest.importorskip("ray")
-    spec = RunSpec(agent="toy", builder="openfmnav.eval.toy:build", seed=1)
+    spec = RunSpec(agent="toy", builder="toy_world:build", seed=1)
     eps = toy_episodes(5)
     eps.append(ToyEpisode("toy-crash", "crash", goal_x_m=1.0))
     local = evaluate(spec, eps, tmp_path / "local", episodes_source="t", progress=False)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    # Ray's workers import the builder by name: give them the fixtures folder too.
+    fixtures = str(Path(__file__).parents[1] / "fixtures")
+    parts = [fixtures, *os.environ.get("PYTHONPATH", "").split(os.pathsep)]
+    path = os.pathsep.join(os.path.abspath(p) for p in parts if p)
+    ray.init(
+        num_cpus=2,
+        include_dashboard=False,
+        log_to_driver=False,
+        runtime_env={"env_vars": {"PYTHONPATH": path}},
+    )
     try:
         res = evaluate(
             spec,

@@ -7,12 +7,12 @@ import time
 from pathlib import Path
 
 import pytest
+from toy_world import ToyEpisode, toy_episodes
 
 from openfmnav.eval.records import RunDirError, read_records
 from openfmnav.eval.runner import RunSpec, episode_seed, evaluate
-from openfmnav.eval.toy import ToyEpisode, toy_episodes
 
-TOY = "openfmnav.eval.toy:build"
+TOY = "toy_world:build"
 
 
 def spec(**kw):
@@ -136,13 +136,17 @@ def test_killed_subprocess_then_resume_gives_the_uninterrupted_summary(tmp_path)
     out = tmp_path / "killed"
     code = (
         "from openfmnav.eval.runner import RunSpec, evaluate\n"
-        "from openfmnav.eval.toy import toy_episodes\n"
+        "from toy_world import toy_episodes\n"
         f"s = RunSpec(agent='toy', builder={TOY!r}, seed=3,"
         " options={'max_steps': 12, 'step_sleep_s': 0.02})\n"
         f"evaluate(s, toy_episodes({eps_n}), {str(out)!r}, episodes_source='toy8',"
         " progress=False)\n"
     )
-    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    # The child imports the toy world from the test fixtures folder.
+    fixtures = str(Path(__file__).parents[1] / "fixtures")
+    path = os.pathsep.join(p for p in (fixtures, os.environ.get("PYTHONPATH", "")) if p)
+    env = {**os.environ, "PYTHONPATH": path}
+    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True, env=env)
     f = out / "episodes.jsonl"
     deadline = time.time() + 60
     while time.time() < deadline:

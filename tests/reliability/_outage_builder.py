@@ -5,8 +5,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from toy_world import ToyAgent, ToyEnv
+
 from openfmnav.config import RoleConfig
-from openfmnav.eval.toy import ToyAgent, ToyEnv
 
 
 class ProposingToyAgent(ToyAgent):

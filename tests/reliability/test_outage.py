@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from toy_world import toy_episodes
 
 from openfmnav.eval.records import read_records
 from openfmnav.eval.runner import RunSpec, evaluate
-from openfmnav.eval.toy import toy_episodes
 
 pytestmark = pytest.mark.reliability
 

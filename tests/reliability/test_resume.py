@@ -5,15 +5,15 @@ from __future__ import annotations
 import json
 
 import pytest
+from toy_world import ToyEpisode, toy_episodes
 
 from openfmnav.cli import main
 from openfmnav.eval.records import RunDirError, read_records
 from openfmnav.eval.runner import RunSpec, evaluate
-from openfmnav.eval.toy import ToyEpisode, toy_episodes
 
 pytestmark = pytest.mark.reliability
 
-TOY = "openfmnav.eval.toy:build"
+TOY = "toy_world:build"
 
 
 def spec(**kw):

@@ -5,9 +5,9 @@ import re
 import shutil
 
 import pytest
+from toy_world import toy_episodes
 
 from openfmnav.eval.runner import RunSpec, evaluate
-from openfmnav.eval.toy import toy_episodes
 from openfmnav.viz.report import write_report
 
 CHROMIUM_ARGS = [
@@ -26,7 +26,7 @@ def two_runs(tmp_path):
     dirs = []
     for name, n in (("a", 4), ("b", 6)):
         evaluate(
-            RunSpec(agent="toy", builder="openfmnav.eval.toy:build"),
+            RunSpec(agent="toy", builder="toy_world:build"),
             toy_episodes(n),
             tmp_path / name,
             episodes_source=f"toy{n}",
