@@ -15,11 +15,8 @@ target verification before STOP).
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
-
-import numpy as np
 
 from openfmnav.agent import ABLATIONS, Agent, FrontierLike, NavParts, OpenFMNavAgent, RolesLike
 from openfmnav.config import Config, config_from_dict
@@ -66,29 +63,10 @@ def make_roles(config: Config, ablations: Sequence[str] = ()) -> Roles:
     return build_roles(foundation_config(config, ablations))
 
 
-def clear_blocked_near(vssm: Any, pose: Any, radius_m: float = 0.6) -> int:
-    """Forget collision marks within ``radius_m`` of the agent, and depth obstacles under its
-    own body; returns the number of cells cleared (see ``NavParts.unstick``)."""
-    grid = vssm.grid
-    n = int(math.ceil(radius_m / grid.cell_m))
-    r, c = grid.point_to_cell(pose.x_m, pose.y_m)
-    r0, r1 = max(0, r - n), min(grid.rows, r + n + 1)
-    c0, c1 = max(0, c - n), min(grid.cols, c + n + 1)
-    if r0 >= r1 or c0 >= c1:
-        return 0
-    xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
-    d2 = (xs - pose.x_m) ** 2 + (ys - pose.y_m) ** 2
-    blk = vssm.blocked[r0:r1, c0:c1]
-    occ = vssm.occupied[r0:r1, c0:c1]
-    near_blk = blk & (d2 <= radius_m**2)
-    body = occ & (d2 <= 0.15**2)
-    cleared = int(near_blk.sum() + body.sum())
-    if cleared:
-        blk[near_blk] = False
-        occ[body] = False
-        if hasattr(vssm, "obstacle_version"):
-            vssm.obstacle_version += 1
-    return cleared
+def clear_blocked_near(vssm: VSSM, pose: Pose, radius_m: float = 0.6) -> int:
+    """``NavParts.unstick``: :meth:`openfmnav.mapping.VSSM.clear_collisions_near` at the pose;
+    returns the number of cells cleared."""
+    return vssm.clear_collisions_near(pose.xy, radius_m)
 
 
 def make_nav_parts(config: Config) -> NavParts[VSSM]:

@@ -99,7 +99,7 @@ def _detections(obs: Observation) -> list[Detection]:
 def _naive_plan(vssm: VSSM, pose: Pose, goal_xy: tuple[float, float], radius_m: float) -> float:
     """The public code's way: inflate the 480x480 local window and FMM all of it at 5 cm."""
     rs, cs = vssm.local_window(pose.xy)
-    obs = vssm.occupied[rs, cs] | vssm.blocked[rs, cs]
+    obs = vssm.obstacles_in((rs.start, rs.stop, cs.start, cs.stop))
     trav = ~inflate(obs, radius_m, vssm.grid.cell_m)
     gr, gc = vssm.grid.point_to_cell(*goal_xy)
     src = np.zeros_like(trav)

@@ -85,7 +85,7 @@ def frontier_mask(vssm: VSSM, box: tuple[int, int, int, int]) -> np.ndarray:
     """(r, c) bool frontier cells of ``vssm`` inside ``box`` = (r0, r1, c0, c1)."""
     r0, r1, c0, c1 = box
     explored = vssm.explored[r0:r1, c0:c1]
-    obstacles = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+    obstacles = vssm.obstacles_in(box)
     unexplored = (~explored).astype(np.uint8)
     cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
     # Cells at the edge of the box touch whatever is outside it: pad with "unexplored" only
@@ -120,7 +120,7 @@ def agent_distance_field(
     """Coarse geodesic distance (metres) from the agent over ``box``; returns (field, k)."""
     r0, r1, c0, c1 = box
     cell = vssm.grid.cell_m
-    obstacles = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+    obstacles = vssm.obstacles_in(box)
     trav = ~inflate(obstacles, agent_radius_m, cell)
     # The agent's own footprint is traversible: it stands there, even if close to a wall.
     ar, ac = vssm.grid.point_to_cell(pose.x_m, pose.y_m)

@@ -183,8 +183,24 @@ class VSSM:
 
     @property
     def obstacles(self) -> np.ndarray:
-        """(rows, cols) bool, ``occupied | blocked``."""
-        return self.occupied | self.blocked
+        """(rows, cols) bool, ``occupied | blocked`` (see :meth:`obstacles_in`)."""
+        return self.obstacles_in((0, self.grid.rows, 0, self.grid.cols))
+
+    def obstacles_in(self, box: Box) -> np.ndarray:
+        """The one obstacle view: cells seen as obstacles by depth or marked by a collision.
+
+        Parameters
+        ----------
+        box : tuple of int
+            ``(r0, r1, c0, c1)`` cell window (end-exclusive).
+
+        Returns
+        -------
+        np.ndarray
+            (r1 - r0, c1 - c0) bool, ``occupied | blocked`` there (a new array).
+        """
+        r0, r1, c0, c1 = box
+        return self.occupied[r0:r1, c0:c1] | self.blocked[r0:r1, c0:c1]
 
     # ------------------------------------------------------------------ boxes
     @property
@@ -466,6 +482,36 @@ class VSSM:
             self.explored[rr, cc] = True
             self.obstacle_version += 1
         return new
+
+    def clear_collisions_near(
+        self, xy: tuple[float, float], radius_m: float = 0.6, body_radius_m: float = 0.15
+    ) -> int:
+        """Forget collision marks within ``radius_m`` of ``xy`` and depth obstacles under the
+        agent's own body (within ``body_radius_m``); returns the number of cells cleared.
+
+        The marks of earlier bumps can close a doorway on the map; the agent calls this (as
+        ``NavParts.unstick``) when the planner finds no path to any goal from where it stands.
+        """
+        grid = self.grid
+        x_m, y_m = xy
+        n = int(math.ceil(radius_m / grid.cell_m))
+        r, c = grid.point_to_cell(x_m, y_m)
+        r0, r1 = max(0, r - n), min(grid.rows, r + n + 1)
+        c0, c1 = max(0, c - n), min(grid.cols, c + n + 1)
+        if r0 >= r1 or c0 >= c1:
+            return 0
+        xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+        d2 = (xs - x_m) ** 2 + (ys - y_m) ** 2
+        blk = self.blocked[r0:r1, c0:c1]
+        occ = self.occupied[r0:r1, c0:c1]
+        near_blk = blk & (d2 <= radius_m**2)
+        body = occ & (d2 <= body_radius_m**2)
+        cleared = int(near_blk.sum() + body.sum())
+        if cleared:
+            blk[near_blk] = False
+            occ[body] = False
+            self.obstacle_version += 1
+        return cleared
 
     # ------------------------------------------------------------------ queries
     def cells_above(self, label: str, threshold: float = 0.55) -> np.ndarray:

@@ -66,7 +66,7 @@ def moves_blocked(
     out = np.zeros(len(yaws), bool)
     if r0 >= r1 or c0 >= c1:
         return out
-    obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+    obs = vssm.obstacles_in((r0, r1, c0, c1))
     rr, cc = np.nonzero(obs)
     if rr.size == 0:
         return out

@@ -120,7 +120,7 @@ def traversible(vssm: VSSM, box: Box, inflation_m: float, avoid: Sequence[Disc] 
     ``inflation_m`` of an occupied or blocked cell, nor inside an ``avoid`` disc."""
     r0, r1, c0, c1 = box
     cell = vssm.grid.cell_m
-    obs = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+    obs = vssm.obstacles_in(box)
     trav = ~inflate(obs, inflation_m, cell)
     if avoid:
         xs, ys = vssm.grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
