@@ -6,6 +6,12 @@ from collections.abc import Iterator
 
 import pytest
 
+from openfmnav.commands.gl import use_offscreen_gl
+
+# The library never chooses MuJoCo's OpenGL backend; like the CLI, the tests do (before any
+# test module imports MuJoCo).
+use_offscreen_gl()
+
 
 @pytest.fixture(scope="session", autouse=True)
 def _private_cache_home(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:

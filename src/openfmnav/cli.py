@@ -84,6 +84,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
 
+    # The CLI, not the library, chooses MuJoCo's offscreen OpenGL backend (before any import).
+    from openfmnav.commands.gl import use_offscreen_gl
+
+    use_offscreen_gl()
     # Imported after parsing: the foundation package is not needed for --help.
     from openfmnav.foundation.errors import FoundationError
 

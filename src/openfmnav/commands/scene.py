@@ -105,7 +105,10 @@ def view_poses(house: Any, nav: Any, n: int) -> list[tuple[float, float, float, 
 def depth_picture(depth_m: Any, max_depth_m: float) -> Any:
     """Depth as a colour picture (near = bright yellow, far = dark purple, no reading black)."""
     import numpy as np
-    from matplotlib import colormaps
+
+    from openfmnav.extras import require
+
+    colormaps = require("matplotlib", "viz").colormaps
 
     d = np.clip(depth_m / max_depth_m, 0.0, 1.0)
     rgb = (colormaps["magma"](1.0 - d)[..., :3] * 255).astype(np.uint8)

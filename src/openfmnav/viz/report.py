@@ -32,6 +32,7 @@ from openfmnav.eval.summary import (
     summary_cells,
     wilson_interval,
 )
+from openfmnav.extras import require
 from openfmnav.viz.map import START, TRAJECTORY
 from openfmnav.viz.video import area_phrase
 
@@ -96,8 +97,7 @@ def trajectory_thumbnail(record: Mapping[str, Any], size_px: int = 140) -> np.nd
 
 def kind_plot_svg(runs: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     """Inline SVG: success rate (%) and SPL per episode kind, one bar per run."""
-    import matplotlib
-
+    matplotlib = require("matplotlib", "viz")
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 

@@ -18,6 +18,7 @@ import numpy as np
 from openfmnav.envs.sim import catalog
 from openfmnav.envs.sim.house import House, Room, SceneObject
 from openfmnav.envs.sim.navigation import NavGrid, build_nav_grid, object_rect, rect_distance
+from openfmnav.extras import require
 
 _ROOM_TINT: dict[str, tuple[float, float, float]] = {
     "living room": (0.99, 0.94, 0.85),
@@ -68,8 +69,7 @@ def draw_topdown(
     np.ndarray
         (H, W, 3) uint8 picture.
     """
-    import matplotlib
-
+    matplotlib = require("matplotlib", "viz")
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
     from matplotlib.patches import FancyArrow, Polygon, Rectangle

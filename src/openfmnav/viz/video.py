@@ -234,7 +234,11 @@ class EpisodeVideo:
                 pixelformat="yuv420p",
             )
         except Exception as exc:  # noqa: BLE001 - ffmpeg missing: GIF instead, logged
-            log.warning("cannot write MP4 (%s); writing a GIF instead", exc)
+            log.warning(
+                "cannot write MP4 (%s; ffmpeg comes with pip install 'openfmnav[sim]'); "
+                "writing a GIF instead",
+                exc,
+            )
             self.path = self.path.with_suffix(".gif")
             self._gif = []
 

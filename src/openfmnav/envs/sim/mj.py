@@ -1,64 +1,29 @@
-"""Import MuJoCo with an offscreen OpenGL backend chosen by the simulator.
+"""Import MuJoCo, or say how to install it or choose its OpenGL backend.
 
-MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` when it is first imported, so the simulator
-sets it (only when the user has not) right before that import, never at package import time:
-``egl`` when an EGL library can be loaded, else ``osmesa`` when OSMesa can; an unusable backend
-gives an ``ImportError`` that says which libraries to install.
+MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` when it is first imported. The library never
+sets it: the ``openfmnav`` command does (:mod:`openfmnav.commands.gl`), and a program that uses
+the simulator directly on a headless machine sets ``MUJOCO_GL=egl`` or ``osmesa`` itself.
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
-import logging
 import os
-import sys
 from types import ModuleType
 
-log = logging.getLogger(__name__)
-
-
-def _loadable(*names: str | None) -> bool:
-    for name in names:
-        if not name:
-            continue
-        try:
-            ctypes.CDLL(name)
-            return True
-        except OSError:
-            continue
-    return False
-
-
-def _egl_loadable() -> bool:
-    return _loadable("libEGL.so.1", ctypes.util.find_library("EGL"))
-
-
-def _osmesa_loadable() -> bool:
-    return _loadable("libOSMesa.so.8", "libOSMesa.so", ctypes.util.find_library("OSMesa"))
+from openfmnav.extras import require
 
 
 def import_mujoco() -> ModuleType:
-    """Return the ``mujoco`` module, setting ``MUJOCO_GL`` first if it is unset.
+    """Return the ``mujoco`` module.
 
     Raises
     ------
     ImportError
-        If ``mujoco`` is not installed (``pip install mujoco``).
+        If ``mujoco`` is not installed (``pip install 'openfmnav[sim]'``), or its OpenGL
+        backend cannot be loaded (the message says which libraries to install).
     """
-    if "mujoco" not in sys.modules and not os.environ.get("MUJOCO_GL"):
-        if not sys.platform.startswith("linux"):
-            backend = "glfw"
-        elif _egl_loadable() or not _osmesa_loadable():
-            backend = "egl"
-        else:
-            backend = "osmesa"
-        os.environ["MUJOCO_GL"] = backend
-        if backend in ("egl", "osmesa"):
-            os.environ.setdefault("PYOPENGL_PLATFORM", backend)
-        log.debug("MUJOCO_GL set to %s", backend)
     try:
-        import mujoco
+        return require("mujoco", "sim")
     except ImportError:
         raise
     except Exception as exc:  # a broken OpenGL backend fails inside PyOpenGL at import
@@ -68,4 +33,3 @@ def import_mujoco() -> ModuleType:
             "Use MUJOCO_GL=egl (needs libEGL, e.g. apt install libegl1) or MUJOCO_GL=osmesa "
             "(needs libOSMesa, apt install libosmesa6)."
         ) from exc
-    return mujoco
