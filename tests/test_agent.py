@@ -302,7 +302,11 @@ def test_fallbacks_are_recorded_per_step_and_counted():
     agent, roles, *_ = make(roles=roles)
     agent.reset("bed")
     _a, info = agent.act(obs())
-    assert "reason:unparsed" in info.fallbacks
+    # A short code in the step and the totals; the role's own text as the detail.
+    assert "reason:fallback" in info.fallbacks
+    rec = agent.episode_record()
+    assert rec["fallbacks"]["reason:fallback"] == 1
+    assert rec["fallback_details"] == [{"step": 0, "code": "reason:fallback", "detail": "unparsed"}]
     # No frontier at all: turn in place, recorded; stop after two full turns.
     agent, *_ = make(frontiers=lambda v, p: [])
     agent.reset("bed")

@@ -101,6 +101,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self.goal_changes: list[dict[str, Any]] = []
         self.actions: list[int] = []
         self.fallback_counts: Counter[str] = Counter()
+        self.fallback_details: list[dict[str, Any]] = []
         self.reason_calls = 0
         self.reason_skipped = 0
         self.discover_calls = 0
@@ -149,7 +150,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self._proposal_fallback = proposal.fallback
         self._proposal_confidence = float(proposal.confidence)
         if proposal.fallback:
-            self.fallback_counts[f"propose:{proposal.fallback}"] += 1
+            self._fallback([], "propose:fallback", proposal.fallback)
         if not self.proposals:
             # Nothing to look for: keep the instruction itself as the one proposal.
             self.proposals = [TargetObject(category=self._instruction.lower())]
@@ -253,7 +254,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         d = self.roles.discoverer.discover(obs, self._instruction, self.prompt())
         self.discover_calls += 1
         if d.fallback:
-            self._fallback(fallbacks, f"discover:{d.fallback}")
+            self._fallback(fallbacks, "discover:fallback", d.fallback)
         new_obj = []
         have = set(self.prompt())
         for label in d.new_objects:

@@ -141,7 +141,7 @@ class ReasoningMixin(AgentState[MapT]):
         self.reason_calls += 1
         values = [float(v) for v in result.values]
         if result.fallback:
-            self._fallback(fallbacks, f"reason:{result.fallback}")
+            self._fallback(fallbacks, "reason:fallback", result.fallback)
         if len(values) != len(unique):
             self._fallback(fallbacks, "reason:wrong_length")
             values = (values + [0.0] * len(unique))[: len(unique)]

@@ -69,6 +69,7 @@ class RecordMixin(AgentState[MapT]):
             },
             "usage": self.usage(),
             "fallbacks": dict(sorted(self.fallback_counts.items())),
+            "fallback_details": list(self.fallback_details),
             "verification": self.verifier.record() if self.verifier is not None else None,
             "sensor_faults": self.sensors.record(),
         }

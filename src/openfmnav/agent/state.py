@@ -14,6 +14,9 @@ from openfmnav.sensors import FaultWatch
 from openfmnav.types import StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
 
+# The first details kept per episode (the counts stay complete).
+MAX_FALLBACK_DETAILS = 50
+
 
 class AgentState(Generic[MapT]):
     """Fields of :class:`~openfmnav.agent.OpenFMNavAgent` (set in ``__init__`` and ``_clear``)."""
@@ -50,6 +53,7 @@ class AgentState(Generic[MapT]):
     goal_changes: list[dict[str, Any]]
     actions: list[int]
     fallback_counts: Counter[str]
+    fallback_details: list[dict[str, Any]]
     reason_calls: int
     reason_skipped: int
     discover_calls: int
@@ -87,9 +91,16 @@ class AgentState(Generic[MapT]):
         labels = [k for k in self.proposal_labels() if rank.get(k, (0, 1.0, ""))[1] >= cut]
         return ", ".join(labels) if labels else self._instruction
 
-    def _fallback(self, fallbacks: list[str], name: str) -> None:
-        fallbacks.append(name)
-        self.fallback_counts[name] += 1
+    def _fallback(self, fallbacks: list[str], code: str, detail: str | None = None) -> None:
+        """Record a fallback: a short ``code`` (counted per episode) and an optional ``detail``.
+
+        The role's own explanation (a reply that did not parse, and why) is the ``detail``, so
+        the totals keyed by code do not splinter by error text.
+        """
+        fallbacks.append(code)
+        self.fallback_counts[code] += 1
+        if detail and len(self.fallback_details) < MAX_FALLBACK_DETAILS:
+            self.fallback_details.append({"step": self._t, "code": code, "detail": detail})
 
     def _proposal_rank(self) -> dict[str, tuple[int, float, str]]:
         """Label -> (rank from 0, score, reason) of the proposals, best-ranked kept per label."""
