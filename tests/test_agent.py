@@ -469,3 +469,13 @@ def test_trapped_agent_asks_to_unstick_after_no_path_to_two_goals():
     a, info = agent.act(obs())
     assert a == Action.TURN_LEFT
     assert "replan_limit" in info.fallbacks and "unstick" in info.fallbacks and len(calls) == 1
+
+
+def test_step_extra_is_a_typed_record_with_the_old_json_form():
+    agent, *_ = make()
+    agent.reset("bed")
+    _a, info = agent.act(obs())
+    d = info.extra.to_dict()
+    assert d["detections"] == info.extra.detections
+    assert "collision" not in d and "scan" not in d  # only what happened at this step
+    assert set(d) <= {f for f in info.extra.__dataclass_fields__}

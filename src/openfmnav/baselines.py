@@ -26,7 +26,7 @@ from openfmnav.labels import normalize_label
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
 from openfmnav.sensors import FaultWatch
-from openfmnav.types import Action, Observation, StepInfo
+from openfmnav.types import Action, Observation, StepExtra, StepInfo
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
@@ -181,7 +181,7 @@ class FBEAgent:
         if self.vssm is None:
             self.vssm = VSSM(self.config.map, center_xy=obs.pose.xy)
         detections = []
-        extra: dict[str, Any] = {}
+        extra = StepExtra()
         extra_labels = self.verifier.extra_labels() if self.verifier is not None else []
         if self.perceiver is not None and self.targets:
             try:
@@ -195,7 +195,7 @@ class FBEAgent:
                 obs, [d for d in detections if d.score >= self.threshold], self._t
             )
             if events:
-                extra["verification"] = events
+                extra.verification = events
             wanted = set(self.targets)
             detections = [d for d in detections if normalize_label(d.label) in wanted]
         self._detections += len(detections)
@@ -204,7 +204,7 @@ class FBEAgent:
         action, mode, result = self._decide(obs, fallbacks, extra)
         if self.sensors.stops(faults):
             action, mode = Action.STOP, "sensor_fault"  # blind or lost: stop, do not wander
-            extra["stopped_for"] = faults
+            extra.stopped_for = faults
         if result is not None and result.collision:
             self._collisions += 1
         # No STOP at the step limit: the environment ends the episode there, and a STOP the
@@ -220,7 +220,7 @@ class FBEAgent:
             x, y = self.vssm.grid.cell_to_world(self._goal.cells[:, 0], self._goal.cells[:, 1])
             goal_xy = (float(np.mean(x)), float(np.mean(y)))
         if result is not None:
-            extra["planner"] = {
+            extra.planner = {
                 "reason": result.reason,
                 "distance_m": result.distance_m if math.isfinite(result.distance_m) else None,
                 "replanned": result.replanned,
@@ -240,7 +240,7 @@ class FBEAgent:
         return action, info
 
     def _decide(
-        self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]
+        self, obs: Observation, fallbacks: list[str], extra: StepExtra
     ) -> tuple[Action, str, PlanResult | None]:
         assert self.vssm is not None
         # Exploit: the goal category is on the map.
@@ -264,7 +264,7 @@ class FBEAgent:
                 verdict = self.verifier.check_stop(
                     obj.label, (float(np.mean(x)), float(np.mean(y))), self._t, ask
                 )
-                extra["verify_stop"] = verdict.record()
+                extra.verify_stop = verdict.record()
                 if verdict.kind == "look":
                     return Action.TURN_LEFT, "verify", res
             if res.action is Action.STOP and (verdict is None or verdict.kind == "stop"):

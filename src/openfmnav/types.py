@@ -253,6 +253,57 @@ class Detection:
 
 
 @dataclass
+class StepExtra:
+    """What else happened at one step, beyond the action (a field is empty when it did not).
+
+    Attributes
+    ----------
+    detections : list of str or None
+        Labels of the detections mapped at this step (sorted).
+    discovery : dict or None
+        The DiscoverVLM call of this step (``new_objects``, ``new_proposals``, ``thought``,
+        ``fallback``).
+    decision : dict or None
+        A frontier choice (``reason``, ``how``, ``frontiers`` with scores, ``chosen``).
+    goal_change : dict or None
+        The goal was replaced (``kind``, ``label``, ``xy``, ``reason``, ``previous``).
+    scan : bool
+        The step belongs to the initial 360° scan.
+    collision : bool
+        The planner saw the last MOVE_FORWARD blocked.
+    planner : dict or None
+        The planner's step (the agent: ``reached``, ``unreachable``; FBE: ``reason``,
+        ``distance_m``, ``replanned``).
+    verify_stop : dict or None
+        The close-range re-check before a STOP (:mod:`openfmnav.verification`).
+    verification : list of dict or None
+        Verification events of this frame.
+    stopped_for : list of str or None
+        Sensor faults that made the agent stop.
+    """
+
+    detections: list[str] | None = None
+    discovery: dict[str, Any] | None = None
+    decision: dict[str, Any] | None = None
+    goal_change: dict[str, Any] | None = None
+    scan: bool = False
+    collision: bool = False
+    planner: dict[str, Any] | None = None
+    verify_stop: dict[str, Any] | None = None
+    verification: list[dict[str, Any]] | None = None
+    stopped_for: list[str] | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able form: only what happened (the keys the step's dict used to have)."""
+        out: dict[str, Any] = {}
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if value is not None and value is not False:
+                out[name] = value
+        return out
+
+
+@dataclass
 class StepInfo:
     """What the agent did at one step and why; kept in the episode record.
 
@@ -267,6 +318,6 @@ class StepInfo:
     goal_label: str | None = None
     collision: bool = False
     fallbacks: list[str] = field(default_factory=list)
-    extra: dict[str, Any] = field(default_factory=dict)
+    extra: StepExtra = field(default_factory=StepExtra)
     # Sensor faults seen at this step (``openfmnav.sensors``: "depth_dead", "pose_jump").
     faults: list[str] = field(default_factory=list)

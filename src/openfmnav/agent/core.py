@@ -20,7 +20,7 @@ from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
-from openfmnav.types import Action, Observation, StepInfo, TargetObject
+from openfmnav.types import Action, Observation, StepExtra, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
@@ -186,7 +186,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             raise RuntimeError("OpenFMNavAgent.act called before reset(instruction)")
         t = self._t
         fallbacks: list[str] = []
-        extra: dict[str, Any] = {}
+        extra = StepExtra()
         faults = self.sensors.check(observation, t)  # raises under the "raise" policy
         pose = observation.pose
         self.trajectory.append((pose.x_m, pose.y_m, pose.yaw_rad))
@@ -221,17 +221,17 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         if self.verifier is not None:
             events = self.verifier.update(observation, detections, self._t)
             if events:
-                extra["verification"] = events
+                extra.verification = events
             extras = set(extra_labels)
             detections = [d for d in detections if normalize_label(d.label) not in extras]
         vssm.update(observation, detections)
-        extra["detections"] = sorted({d.label for d in detections})
+        extra.detections = sorted({d.label for d in detections})
 
         # 3. Goal: a proposed object on the map, else a frontier.
         action = self._choose_and_plan(observation, fallbacks, extra)
         if self.sensors.stops(faults):
             action = Action.STOP  # a blind or lost robot stops rather than wander
-            extra["stopped_for"] = faults
+            extra.stopped_for = faults
 
         self.actions.append(int(action))
         goal = self.goal
@@ -241,7 +241,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             mode=goal.kind if goal else "none",
             goal_xy=goal.xy if goal else None,
             goal_label=goal.label if goal else None,
-            collision=bool(extra.get("collision", False)),
+            collision=extra.collision,
             fallbacks=fallbacks,
             extra=extra,
             faults=faults,
@@ -250,7 +250,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self._t += 1
         return action, info
 
-    def _discover(self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]) -> None:
+    def _discover(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> None:
         d = self.roles.discoverer.discover(obs, self._instruction, self.prompt())
         self.discover_calls += 1
         if d.fallback:
@@ -281,4 +281,4 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             "fallback": d.fallback,
         }
         self.discoveries.append(entry)
-        extra["discovery"] = entry
+        extra.discovery = entry

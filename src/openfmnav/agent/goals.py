@@ -13,7 +13,7 @@ from openfmnav.agent.parts import (
     _Goal,
 )
 from openfmnav.agent.reasoning import ReasoningMixin
-from openfmnav.types import Action, Observation, Pose
+from openfmnav.types import Action, Observation, Pose, StepExtra
 
 
 class GoalMixin(ReasoningMixin[MapT]):
@@ -62,9 +62,7 @@ class GoalMixin(ReasoningMixin[MapT]):
         self.chosen = {"label": best[3], "rank": r, "score": round(score, 3), "reason": why}
         return best[3], best[4]
 
-    def _choose_and_plan(
-        self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]
-    ) -> Action:
+    def _choose_and_plan(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> Action:
         pose = obs.pose
         for _attempt in range(2):
             found = self._best_instance(pose)
@@ -109,7 +107,7 @@ class GoalMixin(ReasoningMixin[MapT]):
                 and self._t < self.nav.scan_steps
             ):
                 # Look around once before the first frontier choice.
-                extra["scan"] = True
+                extra.scan = True
                 result = self.nav.planner.act(self._map(), obs, None)
                 action = Action.parse(result.action)
                 return action if action != Action.STOP else Action.TURN_LEFT
@@ -123,8 +121,8 @@ class GoalMixin(ReasoningMixin[MapT]):
             result = self.nav.planner.act(self._map(), obs, self.goal.nav)
             action = Action.parse(result.action)
             if result.collision:
-                extra["collision"] = True
-            extra["planner"] = {
+                extra.collision = True
+            extra.planner = {
                 "reached": bool(result.reached),
                 "unreachable": bool(result.unreachable),
             }
@@ -151,7 +149,7 @@ class GoalMixin(ReasoningMixin[MapT]):
                         return vlm.verify(obs, label, box)
 
                 verdict = self.verifier.check_stop(label, self.goal.xy, self._t, ask)
-                extra["verify_stop"] = verdict.record()
+                extra.verify_stop = verdict.record()
                 if verdict.kind == "reject":
                     self._pending_reason = "object_rejected"
                     self._set_goal(None, extra)

@@ -7,7 +7,7 @@ from typing import Any, cast
 
 from openfmnav.agent.parts import FrontierLike, MapT, _Goal
 from openfmnav.agent.state import AgentState
-from openfmnav.types import Observation, Pose
+from openfmnav.types import Observation, Pose, StepExtra
 
 
 class ReasoningMixin(AgentState[MapT]):
@@ -20,7 +20,7 @@ class ReasoningMixin(AgentState[MapT]):
             return False
         return not self.nav.frontier_open(self._map(), cast("FrontierLike", goal.source))
 
-    def _maybe_reason(self, obs: Observation, fallbacks: list[str], extra: dict[str, Any]) -> None:
+    def _maybe_reason(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> None:
         """Choose a frontier goal every δ steps, or at once when there is no valid goal."""
         due = self._last_reason_step is None or (
             self._t - self._last_reason_step >= self.config.reason_interval
@@ -74,7 +74,7 @@ class ReasoningMixin(AgentState[MapT]):
             "chosen": best,
         }
         self.decisions.append(decision)
-        extra["decision"] = decision
+        extra.decision = decision
         keep = (
             self.goal is not None
             and self.goal.kind == "frontier"

@@ -11,7 +11,7 @@ from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
-from openfmnav.types import StepInfo, TargetObject
+from openfmnav.types import StepExtra, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
 
 # The first details kept per episode (the counts stay complete).
@@ -111,7 +111,7 @@ class AgentState(Generic[MapT]):
                 out[key] = (i, float(p.score), str(p.reason))
         return out
 
-    def _set_goal(self, goal: _Goal | None, extra: dict[str, Any]) -> None:
+    def _set_goal(self, goal: _Goal | None, extra: StepExtra) -> None:
         old = self.goal
         self.goal = goal
         change = {
@@ -125,4 +125,4 @@ class AgentState(Generic[MapT]):
         if goal is not None and goal.kind == "object" and self.chosen:
             change["chosen"] = dict(self.chosen)  # type: ignore[assignment]
         self.goal_changes.append(change)
-        extra["goal_change"] = change
+        extra.goal_change = change

@@ -211,7 +211,7 @@ class _Recorder:
         vssm = getattr(agent, "vssm", None)
         if vssm is None or self.video is None:
             return
-        dec = (getattr(info, "extra", {}) or {}).get("decision")
+        dec = info.extra.decision
         if dec:
             fr = dec["frontiers"]
             how = {"reasoner": "Reasoner scores", "reused": "scores reused, areas unchanged"}.get(
