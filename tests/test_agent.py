@@ -432,3 +432,19 @@ def test_trapped_agent_asks_to_unstick_after_no_path_to_two_goals():
     a, info = agent.act(obs())
     assert a == Action.TURN_LEFT
     assert "replan_limit" in info.fallbacks and "unstick" in info.fallbacks and len(calls) == 1
+
+
+def test_frontier_labels_of_another_colour_are_described_as_not_the_goal():
+    # Goal "beige toilet"; the frontier's area holds a toilet mapped without a "beige toilet"
+    # detection: the Reasoner is told it is not beige (it scored as an exact match before).
+    roles = FakeRoles(proposals=())
+    roles.propose = lambda instruction: Proposal(
+        (TargetObject("toilet", {"color": "beige"}),), "a beige toilet"
+    )
+    fr = Fr(0, (1.0, 0.0), 1.0, "This area contains toilet and bathtub.")
+    fr.labels = ("toilet", "bathtub")
+    agent, roles, _planner, _maps = make(roles=roles, frontiers=lambda vssm, pose: [fr])
+    agent.reset("Find the beige toilet.")
+    agent.act(obs())
+    (_goal, _thought, descriptions) = roles.reason_calls[0]
+    assert descriptions == ["This area contains toilet that is not beige and bathtub."]

@@ -42,6 +42,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from openfmnav.config import AgentConfig
+from openfmnav.exploration.attributes import attributed_goals, mark_other_instances
+from openfmnav.exploration.frontiers import describe
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import Action, Observation, Pose, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
@@ -715,7 +717,7 @@ class OpenFMNavAgent:
                 self._pending_reason = "no_frontier"
                 self._set_goal(None, extra)
             return
-        descriptions = [str(f.description) for f in frontiers]
+        descriptions = [self._describe(f) for f in frontiers]
         scores, how = self._score(descriptions, fallbacks)
         # argmax of the scores (less a distance cost if configured); ties (e.g. every area
         # "contains nothing") go to the nearest.
@@ -760,6 +762,17 @@ class OpenFMNavAgent:
                 ),
                 extra,
             )
+
+    def _describe(self, frontier: Any) -> str:
+        """The frontier's description, seen instances of attributed goals marked as such.
+
+        "This area contains toilet that is not beige." when the goal is a beige toilet and the
+        toilet there was mapped without a "beige toilet" detection (``exploration.attributes``).
+        """
+        labels = tuple(getattr(frontier, "labels", ()) or ())
+        goals = attributed_goals(self.proposals)
+        marked = mark_other_instances(labels, goals) if goals and labels else list(labels)
+        return describe(marked) if marked != list(labels) else str(frontier.description)
 
     def _candidate_frontiers(
         self, pose: Pose, fallbacks: list[str]

@@ -231,3 +231,19 @@ def test_problem_with_a_named_thing_proposes_the_fix_first(proposer, instruction
 def test_filled_data_gaps(proposer, instruction, expected):
     cats = [o.category for o in proposer.propose(instruction).objects]
     assert expected in cats, cats
+
+
+def test_reasoner_does_not_take_a_seen_other_coloured_instance_for_the_goal(reasoner):
+    # Goal "beige toilet": the toilet mapped there was looked at and is not beige (the agent
+    # names it so). The area must rank below an unseen area, not as an exact match (1.0).
+    areas = [
+        "This area contains toilet that is not beige, sink and bathtub.",
+        "This area contains nothing.",
+        "This area contains toilet, sink and bathtub.",
+    ]
+    other, unknown, plain = reasoner.score("beige toilet", "", areas).values
+    assert plain == 1.0
+    assert other < unknown
+    # Marked for a colour the goal does not ask for, it is still the goal's category.
+    (bare_goal,) = reasoner.score("toilet", "", areas[:1]).values
+    assert bare_goal > unknown

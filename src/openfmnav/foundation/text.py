@@ -11,6 +11,7 @@ log = logging.getLogger(__name__)
 
 _DESCRIPTION = re.compile(r"^\s*this area contains\s+(.*?)\s*\.?\s*$", re.IGNORECASE | re.DOTALL)
 _NOTHING = {"", "nothing", "no objects", "nothing known", "unknown objects", "nothing yet"}
+_NEGATION = re.compile(r"^(.*?)\s+(?:that|which) (?:is|are) not\s+(.+)$", re.IGNORECASE)
 
 
 def clean_instruction(instruction: object, max_chars: int = 2000) -> str:
@@ -63,3 +64,21 @@ def parse_description(description: str) -> list[str] | None:
     if len(names) == 1 and names[0] in _NOTHING:
         return []
     return names
+
+
+def split_negation(name: str) -> tuple[str, tuple[str, ...]]:
+    """Split ``"toilet that is not beige"`` into ``("toilet", ("beige",))``.
+
+    Frontier descriptions name a seen instance of an attributed goal's category this way (see
+    :mod:`openfmnav.exploration.attributes`); several values are joined with ``or``.
+
+    >>> split_negation("toilet that is not beige or white")
+    ('toilet', ('beige', 'white'))
+    >>> split_negation("bathtub")
+    ('bathtub', ())
+    """
+    m = _NEGATION.match(str(name).strip())
+    if m is None:
+        return str(name).strip(), ()
+    values = tuple(v.strip() for v in re.split(r"\s+or\s+|,\s*", m.group(2)) if v.strip())
+    return m.group(1).strip(), values

@@ -34,7 +34,7 @@ from openfmnav.config import RoleConfig
 from openfmnav.foundation.backends.embedding_store import encode_stored
 from openfmnav.foundation.instruction import ParsedInstruction, parse_instruction
 from openfmnav.foundation.roles import Proposal, Scores, Usage
-from openfmnav.foundation.text import clean_instruction, parse_description
+from openfmnav.foundation.text import clean_instruction, parse_description, split_negation
 from openfmnav.foundation.vocabulary import (
     Vocabulary,
     attributes_before,
@@ -58,6 +58,11 @@ _THOUGHT_WEIGHT = 0.9
 # couch and a bed both serve lying down); where an object is usually found is what tells where
 # to explore.
 _ROOM_WEIGHT = 0.7
+# An area holding an instance of the goal's category already seen not to have the goal's
+# attribute ("a toilet that is not beige") is the room where that kind of object stands, and it
+# showed its one: a language model looks elsewhere. Its score for that goal object is capped at
+# this fraction of ``unknown_area_score`` (below an unseen area, above most unrelated rooms).
+_OTHER_INSTANCE_FRACTION = 0.5
 # A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
 _MIN_PROPOSAL_SCORE = 0.35
 # Similarity gap to the best need match over which a proposal's score falls from 1 to 0.
@@ -536,7 +541,9 @@ class EmbeddingReasoner:
     The room term weighs ``0.7`` where the vocabulary knows the rooms of the goal and of at
     least one listed object. An exact category match scores 1; a description with no objects
     (``"This area contains nothing."``) gets ``config.unknown_area_score``, between related and
-    unrelated areas.
+    unrelated areas. An object named as another instance of the goal (``"toilet that is not
+    beige"`` when the goal is a beige toilet) is no exact match, and the area scores at most
+    half of ``unknown_area_score`` for that goal object.
     """
 
     def __init__(
@@ -618,6 +625,7 @@ class EmbeddingReasoner:
                 fallback="no goal object could be read from the goal",
             )
         t_names = [t for t, _ in targets]
+        goal_words = set(normalize(goal).split())
         t_weight = np.asarray([w for _, w in targets])
         t_vec = self.encoder.encode([self.vocab.sentence(t) for t in t_names])
         values: list[float] = []
@@ -628,7 +636,8 @@ class EmbeddingReasoner:
             if not names:
                 values.append(self.config.unknown_area_score)
                 continue
-            canon = [self.vocab.canonical(parse_label(n, self.vocab).category) for n in names]
+            split = [split_negation(n) for n in names]
+            canon = [self.vocab.canonical(parse_label(n, self.vocab).category) for n, _ in split]
             a_vec = self.encoder.encode([self.vocab.sentence(c) for c in canon])
             cos = a_vec @ t_vec.T  # (areas objects, targets)
             mapped = np.clip((cos - _OBJECT_COS_LO) / (_OBJECT_COS_HI - _OBJECT_COS_LO), 0, 1)
@@ -637,8 +646,23 @@ class EmbeddingReasoner:
             per_target = np.where(
                 np.isnan(room), related, (1 - _ROOM_WEIGHT) * related + _ROOM_WEIGHT * room
             )
-            exact = np.asarray([any(c == t for c in canon) for t in t_names])
-            per_target = np.where(exact, 1.0, per_target) * t_weight
+            negs = [neg for _n, neg in split]
+            exact = np.asarray(
+                [any(c == t and not n for c, n in zip(canon, negs, strict=True)) for t in t_names]
+            )
+            other = np.asarray(
+                [
+                    any(
+                        c == t and any(v in goal_words for v in n)
+                        for c, n in zip(canon, negs, strict=True)
+                    )
+                    for t in t_names
+                ]
+            )
+            per_target = np.where(exact, 1.0, per_target)
+            cap = _OTHER_INSTANCE_FRACTION * self.config.unknown_area_score
+            per_target = np.where(other & ~exact, np.minimum(per_target, cap), per_target)
+            per_target = per_target * t_weight
             values.append(float(np.clip(per_target.max(), 0.0, 1.0)))
         thought = ""
         if self.config.chain_of_thought:

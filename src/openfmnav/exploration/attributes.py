@@ -1,0 +1,105 @@
+"""Frontier labels that name another instance of an attributed goal ("a toilet that is not beige").
+
+With a goal such as "beige toilet" the agent asks the detector for ``"beige toilet"`` and, as a
+prior object, for ``"toilet"``. A toilet mapped under ``"toilet"`` with no ``"beige toilet"``
+detection at the same place was looked at and judged another colour (had it been beige, it
+would be a goal on the map and no frontier would be scored). A frontier description that said
+only "This area contains toilet." read as an exact match of the goal's category, and the agent
+spent its step budget around the toilets it had already rejected (``sim-val-v2-0019``, ``-0064``,
+``-0089``). :func:`mark_other_instances` rewrites such labels as ``"toilet that is not beige"``,
+a phrase a language model reads as meant and :func:`openfmnav.foundation.text.split_negation`
+splits back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+#: Joins an area label and the goal attributes it lacks: ``"toilet that is not beige"``.
+NOT_PHRASE = " that is not "
+
+
+@dataclass(frozen=True)
+class AttributedGoal:
+    """One goal object with attributes.
+
+    Attributes
+    ----------
+    text : str
+        The label the detector is asked for, e.g. ``"beige toilet"`` (normalized, lower case).
+    category : str
+        Its category, e.g. ``"toilet"``.
+    values : tuple of str
+        Attribute values, e.g. ``("beige",)``.
+    """
+
+    text: str
+    category: str
+    values: tuple[str, ...]
+
+
+def _norm(text: str) -> str:
+    return " ".join(str(text).lower().split()).strip(" .")
+
+
+def attributed_goals(proposals: Iterable[object]) -> list[AttributedGoal]:
+    """The proposals with attributes (``TargetObject``-like: ``category``, ``attributes``)."""
+    out: list[AttributedGoal] = []
+    for p in proposals:
+        attrs = getattr(p, "attributes", None)
+        category = _norm(str(getattr(p, "category", "") or ""))
+        if not category or not isinstance(attrs, Mapping) or not attrs:
+            continue
+        values = tuple(_norm(str(v)) for v in attrs.values() if _norm(str(v)))
+        if not values:
+            continue
+        text = getattr(p, "text", None)
+        label = _norm(text) if isinstance(text, str) else _norm(" ".join([*values, category]))
+        out.append(AttributedGoal(label, category, values))
+    return out
+
+
+def _same_category(label: str, category: str) -> bool:
+    # Map channel keys are the prompt texts: the bare category ("toilet", a prior object) or an
+    # attributed label ending in it ("white toilet", another proposal).
+    return label == category or label.endswith(" " + category)
+
+
+def mark_other_instances(labels: Sequence[str], goals: Sequence[AttributedGoal]) -> list[str]:
+    """``labels`` with each same-category label of an attributed goal marked as another instance.
+
+    Parameters
+    ----------
+    labels : sequence of str
+        Map labels near a frontier (the channel keys, e.g. ``("toilet", "bathtub")``).
+    goals : sequence of AttributedGoal
+        The attributed goal objects (from :func:`attributed_goals`).
+
+    Returns
+    -------
+    list of str
+        The labels in order; a label of a goal's category is replaced by
+        ``"<label> that is not <values>"`` (several goals of one category: values joined with
+        ``" or "``), unless that goal's own label is among ``labels`` too (the goal itself is
+        mapped there; nothing is rewritten for it).
+
+    >>> g = [AttributedGoal("beige toilet", "toilet", ("beige",))]
+    >>> mark_other_instances(["toilet", "bathtub"], g)
+    ['toilet that is not beige', 'bathtub']
+    >>> mark_other_instances(["toilet", "beige toilet"], g)
+    ['toilet', 'beige toilet']
+    """
+    keys = [_norm(lb) for lb in labels]
+    present = set(keys)
+    out: list[str] = []
+    for raw, key in zip(labels, keys, strict=True):
+        missing: list[str] = []
+        for g in goals:
+            if g.text in present or key == g.text or not _same_category(key, g.category):
+                continue
+            for v in g.values:
+                if v not in missing and v not in key.split():
+                    missing.append(v)
+        out.append(f"{raw}{NOT_PHRASE}{' or '.join(missing)}" if missing else raw)
+    return out
