@@ -170,6 +170,13 @@ class ExplorationConfig:
     # Geodesic distances to frontiers are computed on cells this many times coarser.
     distance_downsample: int = field(default=4, metadata=bounds(1, 16))
     score_threshold: float = field(default=0.55, metadata=bounds(0.0, 1.0))
+    # Unexplored pockets enclosed by explored space and obstacles, up to this area (m²), make
+    # no frontier: the floor hidden behind a bed or a couch from every view so far (explored
+    # space ends at the nearest obstacle of each bearing). The agent saw over the furniture
+    # (any object there would have been detected) and nothing leads on from the pocket, yet
+    # such frontiers took a large share of the step budget (sim-val-v2-0019: most decisions
+    # from step 250 on were "This area contains bed."). 0 keeps every frontier.
+    max_pocket_m2: float = field(default=1.0, metadata=bounds(0.0, 100.0))
 
 
 @dataclass(frozen=True)

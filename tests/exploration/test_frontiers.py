@@ -102,3 +102,33 @@ def test_describe_and_open_check():
 
 def test_empty_map_has_no_frontiers():
     assert find_frontiers(VSSM(CFG), Pose(0.0, 0.0, 0.0)) == []
+
+
+def _room_with_bed_shadow():
+    """The room of ``_room``; a bed at x 2.0-3.0, y 0.6-1.4 hides the floor behind it (x > 3)."""
+    v = _room()
+    v.occupied[_rect(v, 2.0, 3.0, 0.6, 1.4)] = True
+    # Unseen behind the bed: x 3.0-3.6 between y 0.7 and 1.3 (0.36 m², enclosed by seen floor).
+    v.explored[_rect(v, 3.0, 3.6, 0.7, 1.3)] = False
+    v.refresh()
+    return v
+
+
+def test_an_enclosed_pocket_behind_furniture_makes_no_frontier():
+    v = _room_with_bed_shadow()
+    pose = Pose(1.0, 1.5, 0.0)
+    kept = find_frontiers(v, pose, dataclasses.replace(ExplorationConfig(), max_pocket_m2=0.0))
+    fr = find_frontiers(v, pose)
+    # With pockets kept, the shadow is one more frontier (described next to the bed area).
+    assert len(kept) == 3 and len(fr) == 2
+    for f in fr:  # the door and the open side remain
+        x, y = v.grid.cell_to_world(f.cells[:, 0], f.cells[:, 1])
+        assert (y > 2.9).all() or (x > 3.9).all()
+
+
+def test_a_larger_unseen_area_is_still_a_frontier():
+    v = _room_with_bed_shadow()
+    # 0.6 x 2.0 m unseen behind the bed: larger than max_pocket_m2 (1 m²).
+    v.explored[_rect(v, 3.0, 3.6, 0.2, 2.2)] = False
+    v.refresh()
+    assert len(find_frontiers(v, Pose(1.0, 1.5, 0.0))) == 3

@@ -81,11 +81,57 @@ def describe(labels: Sequence[str]) -> str:
     return f"This area contains {', '.join(items[:-1])} and {items[-1]}."
 
 
-def frontier_mask(vssm: VSSM, box: tuple[int, int, int, int]) -> np.ndarray:
-    """(r, c) bool frontier cells of ``vssm`` inside ``box`` = (r0, r1, c0, c1)."""
+def enclosed_pockets(explored: np.ndarray, obstacles: np.ndarray, max_cells: int) -> np.ndarray:
+    """(r, c) bool unexplored cells in pockets of at most ``max_cells`` that nothing leads on from.
+
+    A pocket is a 4-connected component of unexplored cells that are not obstacles nor next to
+    one (an obstacle cell with an unseen gap beside it, as in a sparsely hit wall, is taken as
+    closed), not touching the edge of the arrays (it may go on outside them). The pocket's
+    unexplored cells next to obstacles belong to it too.
+
+    Parameters
+    ----------
+    explored, obstacles : np.ndarray
+        (r, c) bool crops of the map.
+    max_cells : int
+        Largest pocket, in cells; 0 finds none.
+    """
+    out = np.zeros(explored.shape, bool)
+    if max_cells <= 0 or explored.size == 0:
+        return out
+    near_obstacle = cv2.dilate(obstacles.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    open_unknown = ~explored & ~near_obstacle
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(
+        open_unknown.astype(np.uint8), connectivity=4
+    )
+    if n <= 1:
+        return out
+    x, y, w, h, area = (stats[:, i] for i in range(5))
+    rows, cols = explored.shape
+    touches = (x == 0) | (y == 0) | (x + w >= cols) | (y + h >= rows)
+    keep = (area <= max_cells) & ~touches
+    keep[0] = False
+    if not keep.any():
+        return out
+    pocket = keep[lab]
+    # The pocket's unexplored rim along the obstacles (left out above) goes with it.
+    grown = cv2.dilate(pocket.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    return (pocket | (grown & ~explored & near_obstacle)) & ~explored
+
+
+def frontier_mask(
+    vssm: VSSM, box: tuple[int, int, int, int], max_pocket_cells: int = 0
+) -> np.ndarray:
+    """(r, c) bool frontier cells of ``vssm`` inside ``box`` = (r0, r1, c0, c1).
+
+    Unexplored pockets of at most ``max_pocket_cells`` (:func:`enclosed_pockets`) count as
+    explored here.
+    """
     r0, r1, c0, c1 = box
     explored = vssm.explored[r0:r1, c0:c1]
     obstacles = vssm.occupied[r0:r1, c0:c1] | vssm.blocked[r0:r1, c0:c1]
+    if max_pocket_cells > 0:
+        explored = explored | enclosed_pockets(explored, obstacles, max_pocket_cells)
     unexplored = (~explored).astype(np.uint8)
     cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
     # Cells at the edge of the box touch whatever is outside it: pad with "unexplored" only
@@ -181,7 +227,7 @@ def find_frontiers(
     c0 = max(0, min(box0[2], ac) - pad)
     c1 = min(grid.cols, max(box0[3], ac + 1) + pad)
     box = (r0, r1, c0, c1)
-    fmask = frontier_mask(vssm, box)
+    fmask = frontier_mask(vssm, box, int(round(cfg.max_pocket_m2 / (cell * cell))))
     if not fmask.any():
         return []
     bridged = cv2.dilate(fmask.astype(np.uint8), np.ones((3, 3), np.uint8))
