@@ -36,6 +36,7 @@ class Fr:
     distance_m: float
     description: str
     cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 2), np.int64))
+    labels: tuple = ()
 
 
 class FakeMap:
@@ -479,3 +480,19 @@ def test_step_extra_is_a_typed_record_with_the_old_json_form():
     assert d["detections"] == info.extra.detections
     assert "collision" not in d and "scan" not in d  # only what happened at this step
     assert set(d) <= {f for f in info.extra.__dataclass_fields__}
+
+
+def test_frontier_labels_of_another_colour_are_described_as_not_the_goal():
+    # Goal "beige toilet"; the frontier's area holds a toilet mapped without a "beige toilet"
+    # detection: the Reasoner is told it is not beige (it scored as an exact match before).
+    roles = FakeRoles(proposals=())
+    roles.propose = lambda instruction: Proposal(
+        (TargetObject("toilet", {"color": "beige"}),), "a beige toilet"
+    )
+    fr = Fr(0, (1.0, 0.0), 1.0, "This area contains toilet and bathtub.")
+    fr.labels = ("toilet", "bathtub")
+    agent, roles, _planner, _maps = make(roles=roles, frontiers=lambda vssm, pose: [fr])
+    agent.reset("Find the beige toilet.")
+    agent.act(obs())
+    (_goal, _thought, descriptions) = roles.reason_calls[0]
+    assert descriptions == ["This area contains toilet that is not beige and bathtub."]

@@ -103,6 +103,9 @@ class FrontierLike(Protocol):
     def description(self) -> str: ...
 
     @property
+    def labels(self) -> tuple[str, ...]: ...
+
+    @property
     def cells(self) -> np.ndarray: ...
 
 

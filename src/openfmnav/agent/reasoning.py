@@ -7,6 +7,8 @@ from typing import Any, cast
 
 from openfmnav.agent.parts import FrontierLike, MapT, _Goal
 from openfmnav.agent.state import AgentState
+from openfmnav.exploration.attributes import attributed_goals, mark_other_instances
+from openfmnav.exploration.frontiers import describe
 from openfmnav.types import Observation, Pose, StepExtra
 
 
@@ -46,7 +48,7 @@ class ReasoningMixin(AgentState[MapT]):
                 self._pending_reason = "no_frontier"
                 self._set_goal(None, extra)
             return
-        descriptions = [str(f.description) for f in frontiers]
+        descriptions = [self._describe(f) for f in frontiers]
         scores, how = self._score(descriptions, fallbacks)
         # argmax of the scores (less a distance cost if configured); ties (e.g. every area
         # "contains nothing") go to the nearest.
@@ -91,6 +93,17 @@ class ReasoningMixin(AgentState[MapT]):
                 ),
                 extra,
             )
+
+    def _describe(self, frontier: FrontierLike) -> str:
+        """The frontier's description, seen instances of attributed goals marked as such.
+
+        "This area contains toilet that is not beige." when the goal is a beige toilet and the
+        toilet there was mapped without a "beige toilet" detection (``exploration.attributes``).
+        """
+        labels = tuple(frontier.labels or ())
+        goals = attributed_goals(self.proposals)
+        marked = mark_other_instances(labels, goals) if goals and labels else list(labels)
+        return describe(marked) if marked != list(labels) else str(frontier.description)
 
     def _candidate_frontiers(
         self, pose: Pose, fallbacks: list[str]
