@@ -23,7 +23,7 @@ from openfmnav.foundation.backends.embedding_store import (
     resolve_cache_dir,
     store_key,
 )
-from openfmnav.foundation.instruction import _close_key, _vocab_words
+from openfmnav.foundation.lexicon import _close_key, _vocab_words
 from openfmnav.foundation.vocabulary import load_vocabulary
 
 

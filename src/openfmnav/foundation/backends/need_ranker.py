@@ -1,0 +1,133 @@
+"""Need ranking: how well household objects serve a need, from embeddings of their uses.
+
+Also :func:`named_objects`, the objects a text names itself.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from openfmnav.foundation.backends.embedding_store import encode_stored
+from openfmnav.foundation.backends.encoder import TextEncoder
+from openfmnav.foundation.vocabulary import (
+    Vocabulary,
+    attributes_before,
+    normalize,
+    parse_label,
+    target_from_label,
+)
+from openfmnav.types import TargetObject
+
+log = logging.getLogger(__name__)
+
+_OPEN_SET = re.compile(
+    r"\b(?:find|locate|look for|search for|go to|navigate to|take me to|bring me to|"
+    r"where is|where's|show me)\s+(?:the|a|an|my|some|any)?\s*([a-z][a-z ]{0,40}?)"
+    r"(?=\s+(?:in|on|at|near|next|by|from|with|that|which|please)\b|[.,!?;]|$)"
+)
+
+
+def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
+    phrases: list[str] = []
+    owner: list[int] = []
+    for i, e in enumerate(vocab.entries):
+        for use in e.uses.split(","):
+            if use.strip():
+                phrases.append(use.strip())
+                owner.append(i)
+        phrases.append(f"use the {e.name}")
+        owner.append(i)
+    return phrases, np.asarray(owner, dtype=np.int64)
+
+
+class NeedRanker:
+    """Scores how well household objects serve a need, from embeddings of their uses.
+
+    The score of an object is ``0.7 * best use-phrase similarity + 0.3 * similarity to its full
+    sentence``: sharp on a use that is spelt out ("wash your hands") and still sensible on a need
+    phrased differently. Every comma-separated use phrase is embedded on its own; the phrase and
+    sentence matrices are built once per ranker, batch-encoded, and kept on disk in
+    ``cache_dir`` (see :mod:`~openfmnav.foundation.backends.embedding_store`) so that a new
+    process does not embed the ~5,000 phrases again.
+
+    Parameters
+    ----------
+    encoder : TextEncoder
+        Sentence encoder.
+    vocabulary : Vocabulary
+        Household vocabulary.
+    cache_dir : Path, optional
+        Folder of the on-disk embedding store; None (default): no disk caching.
+    """
+
+    def __init__(
+        self, encoder: TextEncoder, vocabulary: Vocabulary, cache_dir: Path | None = None
+    ) -> None:
+        self.encoder = encoder
+        self.vocab = vocabulary
+        self.cache_dir = cache_dir
+        self._phrases, self._owner = _use_phrases(vocabulary)
+        # _use_phrases lists each entry's phrases together, in vocabulary order, at least one
+        # ("use the X") per entry: the start of each entry's run, for np.maximum.reduceat.
+        self._starts = np.flatnonzero(np.r_[True, self._owner[1:] != self._owner[:-1]])
+        if len(self._starts) != len(vocabulary.entries):  # pragma: no cover - invariant
+            raise ValueError("every vocabulary entry needs at least one use phrase")
+        self._matrices: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _vectors(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._matrices is None:
+            sentences = [e.sentence for e in self.vocab.entries]
+            vecs = encode_stored(
+                self.encoder, [*self._phrases, *sentences], self.cache_dir, "vocabulary-uses"
+            )
+            n = len(self._phrases)
+            self._matrices = (vecs[:n], vecs[n:])
+        return self._matrices
+
+    def vocabulary_scores(self, text: str) -> np.ndarray:
+        """(len(vocabulary),) float, one score per vocabulary entry, in vocabulary order."""
+        return self.vocabulary_scores_many([text])[0]
+
+    def vocabulary_scores_many(self, texts: Sequence[str]) -> np.ndarray:
+        """(len(texts), len(vocabulary)) float: :meth:`vocabulary_scores` for many texts."""
+        phrases, sentences = self._vectors()
+        q = self.encoder.encode(list(texts))  # (T, D)
+        p = q @ phrases.T  # (T, phrases)
+        best = np.maximum.reduceat(p, self._starts, axis=1).astype(np.float64)  # (T, entries)
+        return 0.7 * best + 0.3 * (q @ sentences.T)
+
+    def candidate_scores(self, text: str, names: Sequence[str]) -> np.ndarray:
+        """Scores of arbitrary object ``names`` (known or not) for the need ``text``."""
+        all_scores = self.vocabulary_scores(text)
+        q = self.encoder.encode([text])[0]
+        out = np.empty(len(names))
+        index = {e.name: i for i, e in enumerate(self.vocab.entries)}
+        for k, name in enumerate(names):
+            canon = self.vocab.canonical(name)
+            if canon in index:
+                out[k] = all_scores[index[canon]]
+            else:
+                v = self.encoder.encode([f"use the {canon}", f"A {canon}."])
+                out[k] = 0.7 * float(v[0] @ q) + 0.3 * float(v[1] @ q)
+        return out
+
+
+def named_objects(text: str, vocabulary: Vocabulary) -> list[TargetObject]:
+    """Objects the instruction names itself, with their attribute words (``red chair``)."""
+    norm = normalize(text)
+    out: dict[tuple[str, tuple[tuple[str, str], ...]], TargetObject] = {}
+    for start, _end, name in vocabulary.mentions(norm):
+        attrs = attributes_before(norm, start)
+        key = (name, tuple(sorted(attrs.items())))
+        out.setdefault(key, TargetObject(name, attrs, "named in the instruction"))
+    if not out:
+        m = _OPEN_SET.search(norm)
+        if m and m.group(1).strip():
+            label = parse_label(m.group(1).strip(), vocabulary)
+            out[(label.category, ())] = target_from_label(label, "named in the instruction")
+    return list(out.values())
