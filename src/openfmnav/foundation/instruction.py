@@ -112,7 +112,14 @@ _PROBLEM = re.compile(
 _REL_CLAUSE = re.compile(r"\b(?:that|which|who)\s+(?:is|are|'s|was|were|looks?)\b")
 _WHERE_KEPT = re.compile(
     r"\b(?:where\s+(?:is|are|do|does|did|can|could|should|would|'s|re|might)\b|"
-    r"where's|wheres|where'd|place for|place to (?:put|keep|store)|kept|stored|put away|belong)"
+    r"where's|wheres|where'd|place for|place to (?:put|keep|store)|kept|stored|put away|belong|"
+    r"can't find|cant find|cannot find|can not find|lost|misplaced|missing)"
+)
+# An object behind a negation is excluded, neither target nor landmark: "I want to sleep, but
+# not on the couch", "anything except the bed", "a seat other than the sofa".
+_NEG_OBJECT = re.compile(
+    r"\b(?:not|never|except|other than|rather than|instead of|anything but|without)\s+"
+    r"(?:(?:on|in|at|to|into|onto|use|using|with|the|a|an|my|our|your|that|this|any)\s+)*$"
 )
 # "where do I put / keep / store X", "the place for X": the place itself is asked for.
 _PLACE_ASKED = re.compile(
@@ -221,6 +228,11 @@ class ParsedInstruction:
     # A statement of a problem with a named thing ("the toilet is clogged"): the need's objects
     # (a plunger) rank before the named ones.
     problem: bool = False
+    # Objects the person rules out ("not on the couch"): never proposed.
+    excluded: tuple[str, ...] = ()
+    # The clauses of a need that carry a request frame ("it's late, i want to sleep" -> "sleep"),
+    # when the need has other clauses too; the proposer weighs it as much as the whole need.
+    request: str = ""
 
     @property
     def names_object(self) -> bool:
@@ -300,8 +312,15 @@ def parse_instruction(
     relations: list[Relation] = []
     anchors: list[tuple[int, str, str]] = []  # (position, relation, anchor category)
     prev_end = 0
+    excluded: list[str] = []
+    excluded_words: list[str] = []
     for start, end, name in raw_mentions:
         before = norm[prev_end:start]
+        if _NEG_OBJECT.search(before):
+            excluded.append(name)
+            excluded_words.append(norm[start:end])
+            prev_end = end
+            continue
         rel = _RELATION_RE.search(before)
         attrs = {
             k: v for k, v in attributes_before(norm, start).items() if not in_negation(start - 2)
@@ -421,12 +440,20 @@ def parse_instruction(
         and bool(_PROBLEM.search(norm))
         and not _REL_CLAUSE.search(norm)
     )
-    need = ""
+    need = request = ""
     if not mentions or problem or (personal and not finding and not where_kept):
         fixed = dict(typos)
-        need = _strip_frame(
+        need, request = _strip_frame(
             [" ".join(fixed.get(w, w) for w in normalize(p).split()) for p in pieces]
         )
+        for word in excluded_words:
+            # The ruled-out object leaves the need too ("sleep but not on the couch" -> "sleep").
+            need = re.sub(
+                r"(?:,\s*)?(?:\bbut\s+)?\b(?:not|never|except|other than|rather than|instead of|"
+                rf"anything but|without)\s+(?:\S+\s+){{0,3}}?{re.escape(word)}\b",
+                "",
+                need,
+            ).strip(" ,")
     return ParsedInstruction(
         text=raw,
         normalized=norm,
@@ -443,6 +470,8 @@ def parse_instruction(
         typos=typos,
         confidence=round(confidence, 3),
         problem=problem,
+        excluded=tuple(dict.fromkeys(excluded)),
+        request=request if request != need else "",
     )
 
 
@@ -472,16 +501,31 @@ def _singular(phrase: str) -> str:
     return " ".join([*head, last])
 
 
-def _strip_frame(sentences: list[str]) -> str:
-    """The need with its request frame removed, per sentence ("i need something to cut food")."""
+def _strip_frame(sentences: list[str]) -> tuple[str, str]:
+    """(need, request): the need with its request frames removed, per clause ("i need
+    something to cut food" -> "cut food"), and the clauses that had a frame."""
     parts = []
+    requests = []
     for sentence in sentences:
-        s = sentence.strip(" ,")
-        if not s:
-            continue
-        stripped = _FRAME.sub("", s, count=1).strip()
-        parts.append(stripped or s)
-    return ". ".join(parts)
+        # Every clause keeps its own frame: "i'm exhausted, i need to lie down" -> "i'm
+        # exhausted. lie down" (the state and the need both count in the ranking).
+        for clause in _CLAUSE.split(sentence):
+            s = clause.strip(" ,")
+            if not s:
+                continue
+            stripped = _FRAME.sub("", s, count=1).strip()
+            parts.append(stripped or s)
+            if stripped and stripped != s:
+                requests.append(stripped)
+    return ". ".join(parts), ". ".join(requests)
+
+
+# Clause breaks inside a sentence: a comma, or and/but/so/because before a new subject.
+_CLAUSE = re.compile(
+    r",\s*|\s+(?:and|but|so|because)\s+(?=(?:i|i'm|im|we|it's|my)\b)|"
+    r"\s+(?=(?:i need|i want|i'd like|i would like|i have to|i must|i wanna|i gotta|"
+    r"can you|could you|please)\b)"
+)
 
 
 __all__ = [

@@ -35,6 +35,7 @@ from openfmnav.foundation.backends.encoder import (
     shared_encoder,
 )
 from openfmnav.foundation.backends.need_ranker import NeedRanker, _use_phrases, named_objects
+from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.roles import Scores, Usage
 from openfmnav.foundation.text import parse_description
 from openfmnav.foundation.vocabulary import (
@@ -246,7 +247,17 @@ class EmbeddingJudge:
         """The candidates (object names) that could satisfy ``instruction``."""
         if not candidates:
             return []
-        named = {o.category: o for o in named_objects(instruction, self.vocab)}
+        # The parser's targets, not named_objects(): attributes written after the noun ("the
+        # wardrobe, the white one") and negated ones must hold for a seen object too, else a
+        # wardrobe of any colour became a new proposal.
+        parsed = parse_instruction(instruction, self.vocab)
+        named = {
+            m.category: TargetObject(m.category, dict(m.attributes), "named in the instruction")
+            for m in parsed.targets
+            if m.category not in parsed.excluded
+        }
+        if not named and not parsed.targets:
+            named = {o.category: o for o in named_objects(instruction, self.vocab)}
         out: list[TargetObject] = []
         rest: list[str] = []
         for c in candidates:

@@ -5,6 +5,7 @@ household objects by the :class:`~openfmnav.foundation.backends.need_ranker.Need
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ from openfmnav.foundation.instruction import ParsedInstruction, parse_instructio
 from openfmnav.foundation.roles import Proposal, Usage
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.vocabulary import (
+    ATTRIBUTE_WORDS,
     Vocabulary,
     load_vocabulary,
     normalize,
@@ -28,6 +30,17 @@ log = logging.getLogger(__name__)
 _MIN_PROPOSAL_SCORE = 0.35
 # Similarity gap to the best need match over which a proposal's score falls from 1 to 0.
 _SCORE_SPREAD = 0.2
+# Activities that name an object (EmbeddingProposer._activity): kinds of things acted on, kinds
+# of instruments/places that perform the activity, the similarity margin an instrument may be
+# behind the named object and still lead, and the lead of a patient's (or an accessory's)
+# storage places (below the agent's proposal_commit_fraction 0.6 of the best).
+_PATIENT_KINDS = frozenset({"small", "textile", "device"})
+_INSTRUMENT_KINDS = frozenset({"appliance", "fixture", "furniture"})
+_INSTRUMENT_MARGIN = 0.06
+# Things handled rather than mapped: they never lead an activity over a named object, and their
+# places stay behind a proposal that can be mapped itself.
+_HANDLED_KINDS = frozenset({"small", "textile"})
+_PATIENT_PLACE_LEAD = 0.55
 
 
 class EmbeddingProposer:
@@ -63,6 +76,7 @@ class EmbeddingProposer:
         self.vocab = vocabulary or load_vocabulary()
         self._encoder = encoder
         self._ranker: NeedRanker | None = None
+        self._names: dict[str, int] | None = None
         self.max_instruction_chars = max_instruction_chars
         self.cache_dir = cache_dir
 
@@ -116,19 +130,22 @@ class EmbeddingProposer:
                 if m.negated:
                     reason += "; not " + " ".join(m.negated.values())
                 ranked.append(TargetObject(m.category, dict(m.attributes), reason, 1.0))
-            if parsed.need:
-                # An activity that names an object ("I want to read a book"): the object first,
-                # then what else serves the activity ("bookshelf"). A problem with a named thing
-                # ("the toilet is clogged"): what fixes it first (plunger), then the thing.
+            patients: set[str] = set()
+            if parsed.need and parsed.problem and _names_more_than_targets(parsed):
+                # A problem with a named thing ("the toilet is clogged"): what fixes it first
+                # (plunger), then the thing.
                 have = {o.category for o in ranked}
-                lead = 1.0 if parsed.problem else 0.8
                 extra = [
-                    TargetObject(name, {}, self._reason(name), lead * s)
-                    for name, s in self.rank_scored(parsed.need, k)
+                    TargetObject(name, {}, self._reason(name), s)
+                    for name, s, _raw in self._need_ranking(
+                        parsed.need, k, parsed.excluded, parsed.request
+                    )
                     if name not in have
                 ]
-                ranked = [*extra, *ranked] if parsed.problem else [*ranked, *extra]
-            ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed)
+                ranked = [*extra, *ranked]
+            elif parsed.need and _names_more_than_targets(parsed):
+                ranked, patients = self._activity(ranked, parsed, k)
+            ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed, patients)
             listed = ", ".join(o.text for o in ranked)
             if parsed.problem:
                 thought = f"The instruction states a problem ({parsed.need!r}): {listed}."
@@ -136,13 +153,16 @@ class EmbeddingProposer:
                 thought = f"The instruction names what to find: {listed}."
         else:
             need = parsed.need or normalize(text)
-            for name, s in self.rank_scored(need, k):
+            for name, s, _raw in self._need_ranking(need, k, parsed.excluded, parsed.request):
                 ranked.append(TargetObject(name, {}, self._reason(name), s))
             ranked = self._with_places(ranked, False, parsed)
             listed = "; ".join(f"{o.category}: {o.reason}" for o in ranked)
             thought = f"No object is named, so find what serves the need {need!r}. {listed}."
         cap = max(k, len(parsed.targets))
-        objects = tuple(ranked[:cap])
+        ruled_out = set(parsed.excluded)
+        objects = tuple(o for o in ranked if o.category not in ruled_out)[:cap]
+        if ruled_out:
+            thought += f" Ruled out: {', '.join(parsed.excluded)}."
         if not self.config.chain_of_thought:
             thought = ""
         return Proposal(
@@ -169,8 +189,108 @@ class EmbeddingProposer:
             for i in order
         ]
 
+    def _need_ranking(
+        self, need: str, k: int, excluded: Sequence[str] = (), request: str = ""
+    ) -> list[tuple[str, float, float]]:
+        """(name, score in [0, 1], raw similarity) of the ``k`` best objects for ``need``,
+        objects in ``excluded`` left out (the score is relative to the best one kept).
+
+        With ``request`` (the clauses of a multi-clause need that ask for something), the raw
+        similarity is the mean of the need's and the request's: every clause counts, the
+        request most ("it's late, I want to sleep" is about sleeping, not the time)."""
+        raw = self._raw(need, request)
+        order = [
+            int(i)
+            for i in np.argsort(-raw, kind="stable")[: k + len(excluded)]
+            if self.vocab.entries[int(i)].name not in excluded
+        ][:k]
+        best = float(raw[order[0]])
+        return [
+            (
+                self.vocab.entries[i].name,
+                round(float(np.clip(1.0 - (best - float(raw[i])) / _SCORE_SPREAD, 0, 1)), 3),
+                float(raw[i]),
+            )
+            for i in order
+        ]
+
+    def _activity(
+        self, named: list[TargetObject], parsed: ParsedInstruction, k: int
+    ) -> tuple[list[TargetObject], set[str]]:
+        """Rank an activity that names objects ("I want to toast some bread").
+
+        A named object is the *patient* of the activity (what is acted on) when it is a thing
+        handled (kind small, textile or device) and another object serves the need better
+        (higher use similarity), or is an appliance, fixture or furniture within
+        ``_INSTRUMENT_MARGIN`` of it: "charge my phone" -> charger, "toast some bread" ->
+        toaster, "press my trousers" -> clothes iron. Those instruments rank first, then the
+        named objects (a patient at 0.9), then the rest of the need's ranking at 0.8 of its
+        score. Otherwise ("I want to read a book") the named object stays first.
+
+        Returns
+        -------
+        ranked : list of TargetObject
+        patients : set of str
+            Categories read as patients (their storage places rank low).
+        """
+        have = {o.category for o in named}
+        ranking = [
+            r
+            for r in self._need_ranking(parsed.need, k + len(have), parsed.excluded, parsed.request)
+            if r[0] not in have
+        ][:k]
+        raw_all = self._raw(parsed.need, parsed.request)
+        index = self._index()
+        ahead: dict[str, float] = {}
+        patients: set[str] = set()
+        for o in named:
+            entry = self.vocab.get(o.category)
+            if entry is None or entry.kind not in _PATIENT_KINDS or o.category not in index:
+                continue
+            r = float(raw_all[index[o.category]])
+            better = [
+                name
+                for name, _s, raw in ranking
+                if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
+                or (
+                    raw >= r - _INSTRUMENT_MARGIN
+                    and getattr(self.vocab.get(name), "kind", "") in _INSTRUMENT_KINDS
+                )
+            ]
+            if better:
+                patients.add(o.category)
+                for name in better:
+                    ahead.setdefault(name, 1.0)
+        first = [TargetObject(n, {}, self._reason(n), s) for n, s in ahead.items()]
+        kept = [
+            TargetObject(o.category, dict(o.attributes), o.reason + "; acted on", 0.9)
+            if o.category in patients
+            else o
+            for o in named
+        ]
+        rest = [
+            TargetObject(n, {}, self._reason(n), round(0.8 * s, 3))
+            for n, s, _raw in ranking
+            if n not in ahead
+        ]
+        return [*first, *kept, *rest], patients
+
+    def _raw(self, need: str, request: str = "") -> np.ndarray:
+        if request and request != need:
+            return np.asarray(self.ranker.vocabulary_scores_many([need, request]).mean(axis=0))
+        return np.asarray(self.ranker.vocabulary_scores(need))
+
+    def _index(self) -> dict[str, int]:
+        if self._names is None:
+            self._names = {e.name: i for i, e in enumerate(self.vocab.entries)}
+        return self._names
+
     def _with_places(
-        self, ranked: list[TargetObject], asked: bool, parsed: ParsedInstruction
+        self,
+        ranked: list[TargetObject],
+        asked: bool,
+        parsed: ParsedInstruction,
+        patients: set[str] | frozenset[str] = frozenset(),
     ) -> list[TargetObject]:
         """Add where each small (or asked-about) object is kept, right after it, and re-rank.
 
@@ -179,16 +299,35 @@ class EmbeddingProposer:
         asked for: "where do I keep my shoes?").
         """
         out: dict[str, TargetObject] = {}
+        named_things = {m.category for m in parsed.targets}
         for o in ranked:
             key = o.text
-            if key not in out or out[key].score < o.score:
-                out[key] = o
+            if asked and parsed.place_asked and o.category in named_things:
+                # "where do I put my shoes?": the place answers, the shoe itself less so.
+                shown = TargetObject(
+                    o.category, dict(o.attributes), o.reason, round(0.95 * o.score, 3)
+                )
+            else:
+                shown = o
+            if key not in out or out[key].score < shown.score:
+                out[key] = shown
             entry = self.vocab.get(o.category)
             if entry is None or not entry.kept_in:
                 continue
             if not (asked or entry.kind == "small"):
                 continue
             lead = 1.0 if parsed.place_asked else 0.9 if asked else 0.8
+            if o.category in patients:
+                lead = _PATIENT_PLACE_LEAD
+            elif not asked and any(
+                self.vocab.get(p.category) is not None
+                and getattr(self.vocab.get(p.category), "kind", "") not in _HANDLED_KINDS
+                and p.score >= 0.9 * o.score
+                for p in ranked
+            ):
+                # An accessory's place (the desk where printer paper is kept) stays behind an
+                # instrument that serves the need itself (the printer).
+                lead = _PATIENT_PLACE_LEAD
             for j, place in enumerate(entry.kept_in[:3]):
                 s = round(o.score * lead * (1.0 - 0.1 * j), 3)
                 if place not in out or out[place].score < s:
@@ -199,3 +338,53 @@ class EmbeddingProposer:
     def _reason(self, name: str) -> str:
         entry = self.vocab.get(name)
         return f"used to {entry.uses}" if entry and entry.uses else ""
+
+
+# Words that add nothing to a named object: "I want the white toilet", "I need the bathtub
+# that's pink" ask for the object, they are no activity.
+_FILLER = frozenset(
+    [
+        "the",
+        "a",
+        "an",
+        "my",
+        "our",
+        "your",
+        "some",
+        "any",
+        "this",
+        "that",
+        "these",
+        "those",
+        "is",
+        "are",
+        "s",
+        "that's",
+        "which",
+        "who",
+        "one",
+        "ones",
+        "in",
+        "of",
+        "made",
+        "colored",
+        "coloured",
+        "color",
+        "colour",
+        "painted",
+        "please",
+        "just",
+    ]
+)
+
+
+def _names_more_than_targets(parsed: ParsedInstruction) -> bool:
+    """Whether the need says more than the named objects and their attributes."""
+    named = set()
+    for m in parsed.targets:
+        named.update(parsed.normalized[m.span[0] : m.span[1]].split())
+        named.update(m.category.split())
+        named.update(str(v) for v in m.attributes.values())
+    words = normalize(parsed.need.replace("'", " ")).split()
+    attrs = {w for ws in ATTRIBUTE_WORDS.values() for w in ws}
+    return any(w not in _FILLER and w not in named and w not in attrs for w in words)
