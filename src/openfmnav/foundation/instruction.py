@@ -167,6 +167,9 @@ _NOT_A_THING = {
     "help",
     "home",
     "room",
+    "sleep",
+    "work",
+    "bed now",
 }
 
 

@@ -222,7 +222,8 @@ class EmbeddingProposer:
         A named object is the *patient* of the activity (what is acted on) when it is a thing
         handled (kind small, textile or device) and another object serves the need better
         (higher use similarity), or is an appliance, fixture or furniture within
-        ``_INSTRUMENT_MARGIN`` of it: "charge my phone" -> charger, "toast some bread" ->
+        ``_INSTRUMENT_MARGIN`` of it and of the best object not named: "charge my phone" ->
+        charger, "toast some bread" ->
         toaster, "press my trousers" -> clothes iron. Those instruments rank first, then the
         named objects (a patient at 0.9), then the rest of the need's ranking at 0.8 of its
         score. Otherwise ("I want to read a book") the named object stays first.
@@ -240,6 +241,7 @@ class EmbeddingProposer:
             if r[0] not in have
         ][:k]
         raw_all = self._raw(parsed.need, parsed.request)
+        top = max((raw for _n, _s, raw in ranking), default=0.0)
         index = self._index()
         ahead: dict[str, float] = {}
         patients: set[str] = set()
@@ -253,7 +255,7 @@ class EmbeddingProposer:
                 for name, _s, raw in ranking
                 if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
                 or (
-                    raw >= r - _INSTRUMENT_MARGIN
+                    raw >= max(r, top) - _INSTRUMENT_MARGIN
                     and getattr(self.vocab.get(name), "kind", "") in _INSTRUMENT_KINDS
                 )
             ]

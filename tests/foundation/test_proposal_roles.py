@@ -1,0 +1,114 @@
+"""Who serves a request: the instrument, not the thing acted on; ruled-out objects; clauses.
+
+Sentences here were written for these tests (not taken from the dev set or the sim-val splits).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from openfmnav.foundation.backends.embedding import EmbeddingJudge, EmbeddingProposer
+from openfmnav.foundation.instruction import parse_instruction
+from openfmnav.foundation.vocabulary import load_vocabulary
+
+
+@pytest.fixture(scope="module")
+def proposer(encoder):
+    return EmbeddingProposer(encoder=encoder)
+
+
+def _cats(proposal):
+    return [o.category for o in proposal.objects]
+
+
+@pytest.mark.parametrize(
+    ("instruction", "instrument", "patient"),
+    [
+        ("I need to charge my phone", {"charger", "charging dock", "power bank"}, "cell phone"),
+        ("I want to toast some bread", {"toaster", "toaster oven"}, "bread"),
+        ("I'd like to hang up my coat", {"coat rack", "coat closet", "clothes hanger"}, "coat"),
+        ("I need to wash my muddy jeans", {"washing machine"}, "pants"),
+    ],
+)
+def test_activity_ranks_the_instrument_above_the_thing_acted_on(
+    proposer, instruction, instrument, patient
+):
+    cats = _cats(proposer.propose(instruction))
+    assert cats[0] in instrument, cats
+    if patient in cats:
+        assert cats.index(patient) > cats.index(cats[0])
+
+
+@pytest.mark.parametrize(
+    ("instruction", "first"),
+    [("I want to read a book", "book"), ("I want to watch the tv", "tv")],
+)
+def test_activity_keeps_the_named_object_first_when_it_serves_the_activity(
+    proposer, instruction, first
+):
+    assert _cats(proposer.propose(instruction))[0] == first
+
+
+def test_accessory_place_stays_behind_the_instrument(proposer):
+    p = proposer.propose("I have to print out my boarding pass")
+    assert p.objects[0].category == "printer"
+    desk = [o for o in p.objects if o.category == "desk"]
+    # Below the agent's commit fraction (0.6 of the best): the printer is gone to first.
+    assert all(o.score < 0.6 for o in desk)
+
+
+def test_place_asked_puts_the_place_first(proposer):
+    p = proposer.propose("where should I put the clean plates")
+    entry = load_vocabulary().get("plate")
+    assert entry is not None
+    assert p.objects[0].category in entry.kept_in
+
+
+def test_cannot_find_reads_as_where_kept(proposer):
+    parsed = parse_instruction("I can't find my keys anywhere", load_vocabulary())
+    assert parsed.where_kept
+    cats = _cats(proposer.propose("I lost the remote control again"))
+    assert cats[0] == "remote control"
+    assert len(cats) > 1  # the places it is kept come with it
+
+
+@pytest.mark.parametrize(
+    ("instruction", "ruled_out", "wanted"),
+    [
+        ("It's getting late and I want to sleep, not on the couch", "couch", "bed"),
+        ("I'm worn out, I need to lie down but not on the bed", "bed", "couch"),
+    ],
+)
+def test_ruled_out_objects_are_never_proposed(proposer, instruction, ruled_out, wanted):
+    parsed = parse_instruction(instruction, load_vocabulary())
+    assert ruled_out in parsed.excluded
+    assert ruled_out not in parsed.need.split()
+    cats = _cats(proposer.propose(instruction))
+    assert ruled_out not in cats
+    assert wanted in cats[:2], cats
+
+
+def test_excluded_object_is_neither_target_nor_landmark():
+    parsed = parse_instruction("find somewhere to sit other than the armchair", load_vocabulary())
+    assert parsed.excluded == ("armchair",)
+    assert all(t.category != "armchair" for t in parsed.targets)
+    assert all(r.anchor != "armchair" for r in parsed.context)
+
+
+def test_every_clause_counts_the_request_most(proposer):
+    parsed = parse_instruction("It's pretty late, I want to go to sleep", load_vocabulary())
+    assert parsed.request and parsed.request != parsed.need
+    assert _cats(proposer.propose("It's pretty late, I want to go to sleep"))[0] == "bed"
+
+
+@pytest.mark.parametrize("instruction", ["I want the green couch", "I need the lamp that's red"])
+def test_want_plus_a_described_object_is_a_request_not_an_activity(proposer, instruction):
+    p = proposer.propose(instruction)
+    assert len(p.objects) == 1, _cats(p)
+    assert p.objects[0].attributes
+
+
+def test_judge_keeps_attributes_written_after_the_noun(encoder):
+    judge = EmbeddingJudge(encoder=encoder)
+    out = judge.judge("the dresser, the brown one", ["dresser", "bed"])
+    assert [(o.category, dict(o.attributes)) for o in out] == [("dresser", {"color": "brown"})]
