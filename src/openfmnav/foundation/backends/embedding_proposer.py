@@ -1,0 +1,392 @@
+"""ProposeLLM offline (:class:`EmbeddingProposer`): named objects kept as asked, needs mapped to
+household objects by the :class:`~openfmnav.foundation.backends.need_ranker.NeedRanker`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from openfmnav.config import RoleConfig
+from openfmnav.foundation.backends.encoder import TextEncoder, shared_encoder
+from openfmnav.foundation.backends.need_ranker import NeedRanker
+from openfmnav.foundation.instruction import ParsedInstruction, parse_instruction
+from openfmnav.foundation.roles import Proposal, Usage
+from openfmnav.foundation.text import clean_instruction
+from openfmnav.foundation.vocabulary import (
+    ATTRIBUTE_WORDS,
+    Vocabulary,
+    load_vocabulary,
+    normalize,
+)
+from openfmnav.types import TargetObject
+
+log = logging.getLogger(__name__)
+
+# A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
+_MIN_PROPOSAL_SCORE = 0.35
+# Similarity gap to the best need match over which a proposal's score falls from 1 to 0.
+_SCORE_SPREAD = 0.2
+# Activities that name an object (EmbeddingProposer._activity): kinds of things acted on, kinds
+# of instruments/places that perform the activity, the similarity margin an instrument may be
+# behind the named object and still lead, and the lead of a patient's (or an accessory's)
+# storage places (below the agent's proposal_commit_fraction 0.6 of the best).
+_PATIENT_KINDS = frozenset({"small", "textile", "device"})
+_INSTRUMENT_KINDS = frozenset({"appliance", "fixture", "furniture"})
+_INSTRUMENT_MARGIN = 0.06
+# Things handled rather than mapped: they never lead an activity over a named object, and their
+# places stay behind a proposal that can be mapped itself.
+_HANDLED_KINDS = frozenset({"small", "textile"})
+_PATIENT_PLACE_LEAD = 0.55
+
+
+class EmbeddingProposer:
+    """ProposeLLM offline: named objects kept as asked, needs mapped to household objects.
+
+    Parameters
+    ----------
+    config : RoleConfig
+        Uses ``top_k``, ``proposal_margin`` and ``chain_of_thought`` (without it the thought is
+        empty, like the paper's no-CoT ablation).
+    usage : Usage
+        The role's usage record (``calls`` is incremented per proposal).
+    encoder : TextEncoder, optional
+        Default: the shared all-MiniLM-L6-v2 encoder (loaded on first use).
+    max_instruction_chars : int
+        Longer instructions are truncated.
+    cache_dir : Path, optional
+        Folder where the use-phrase embeddings are kept between processes (None: not kept).
+    """
+
+    def __init__(
+        self,
+        config: RoleConfig | None = None,
+        usage: Usage | None = None,
+        *,
+        encoder: TextEncoder | None = None,
+        vocabulary: Vocabulary | None = None,
+        max_instruction_chars: int = 2000,
+        cache_dir: Path | None = None,
+    ) -> None:
+        self.config = config or RoleConfig(backend="embedding")
+        self.usage = usage if usage is not None else Usage()
+        self.vocab = vocabulary or load_vocabulary()
+        self._encoder = encoder
+        self._ranker: NeedRanker | None = None
+        self._names: dict[str, int] | None = None
+        self.max_instruction_chars = max_instruction_chars
+        self.cache_dir = cache_dir
+
+    @property
+    def ranker(self) -> NeedRanker:
+        if self._ranker is None:
+            self._ranker = NeedRanker(
+                self._encoder or shared_encoder(), self.vocab, cache_dir=self.cache_dir
+            )
+        return self._ranker
+
+    def rank_needs(self, instruction: str) -> list[tuple[str, float]]:
+        """Vocabulary objects that serve the need, best first, within the proposal band."""
+        scores = self.ranker.vocabulary_scores(instruction)
+        order = np.argsort(-scores, kind="stable")
+        best = float(scores[order[0]])
+        keep: list[tuple[str, float]] = []
+        for i in order[: self.config.top_k]:
+            s = float(scores[i])
+            if keep and (s < best - self.config.proposal_margin or s < _MIN_PROPOSAL_SCORE):
+                break
+            keep.append((self.vocab.entries[int(i)].name, s))
+        return keep
+
+    def propose(self, instruction: str) -> Proposal:
+        """Ranked objects that satisfy ``instruction``; see the class docstring.
+
+        Raises
+        ------
+        ValueError
+            If the instruction is empty or only whitespace.
+        """
+        text = clean_instruction(instruction, self.max_instruction_chars)
+        self.usage.calls += 1
+        parsed = parse_instruction(text, self.vocab)
+        k = self.config.top_k
+        if parsed.confidence < self.config.min_confidence:
+            thought = (
+                f"The instruction could not be read (confidence {parsed.confidence:.2f}: "
+                "mostly words that are not English), so nothing is proposed."
+            )
+            return Proposal(
+                objects=(),
+                thought=thought if self.config.chain_of_thought else "",
+                confidence=parsed.confidence,
+            )
+        ranked: list[TargetObject] = []
+        if parsed.targets:
+            for m in parsed.targets:
+                reason = "named in the instruction"
+                if m.negated:
+                    reason += "; not " + " ".join(m.negated.values())
+                ranked.append(TargetObject(m.category, dict(m.attributes), reason, 1.0))
+            patients: set[str] = set()
+            if parsed.need and parsed.problem and _names_more_than_targets(parsed):
+                # A problem with a named thing ("the toilet is clogged"): what fixes it first
+                # (plunger), then the thing.
+                have = {o.category for o in ranked}
+                extra = [
+                    TargetObject(name, {}, self._reason(name), s)
+                    for name, s, _raw in self._need_ranking(
+                        parsed.need, k, parsed.excluded, parsed.request
+                    )
+                    if name not in have
+                ]
+                ranked = [*extra, *ranked]
+            elif parsed.need and _names_more_than_targets(parsed):
+                ranked, patients = self._activity(ranked, parsed, k)
+            ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed, patients)
+            listed = ", ".join(o.text for o in ranked)
+            if parsed.problem:
+                thought = f"The instruction states a problem ({parsed.need!r}): {listed}."
+            else:
+                thought = f"The instruction names what to find: {listed}."
+        else:
+            need = parsed.need or normalize(text)
+            for name, s, _raw in self._need_ranking(need, k, parsed.excluded, parsed.request):
+                ranked.append(TargetObject(name, {}, self._reason(name), s))
+            ranked = self._with_places(ranked, False, parsed)
+            listed = "; ".join(f"{o.category}: {o.reason}" for o in ranked)
+            thought = f"No object is named, so find what serves the need {need!r}. {listed}."
+        cap = max(k, len(parsed.targets))
+        ruled_out = set(parsed.excluded)
+        objects = tuple(o for o in ranked if o.category not in ruled_out)[:cap]
+        if ruled_out:
+            thought += f" Ruled out: {', '.join(parsed.excluded)}."
+        if not self.config.chain_of_thought:
+            thought = ""
+        return Proposal(
+            objects=objects,
+            thought=thought,
+            confidence=parsed.confidence,
+            context=parsed.context,
+        )
+
+    def rank_scored(self, need: str, k: int) -> list[tuple[str, float]]:
+        """The ``k`` vocabulary objects that best serve ``need``, each with a score in [0, 1].
+
+        The best object scores 1; another scores ``1 - (best - s) / _SCORE_SPREAD`` (clipped),
+        so an object within the proposal margin of the best keeps most of the score.
+        """
+        scores = self.ranker.vocabulary_scores(need)
+        order = np.argsort(-scores, kind="stable")[:k]
+        best = float(scores[order[0]])
+        return [
+            (
+                self.vocab.entries[int(i)].name,
+                round(float(np.clip(1.0 - (best - float(scores[i])) / _SCORE_SPREAD, 0, 1)), 3),
+            )
+            for i in order
+        ]
+
+    def _need_ranking(
+        self, need: str, k: int, excluded: Sequence[str] = (), request: str = ""
+    ) -> list[tuple[str, float, float]]:
+        """(name, score in [0, 1], raw similarity) of the ``k`` best objects for ``need``,
+        objects in ``excluded`` left out (the score is relative to the best one kept).
+
+        With ``request`` (the clauses of a multi-clause need that ask for something), the raw
+        similarity is the mean of the need's and the request's: every clause counts, the
+        request most ("it's late, I want to sleep" is about sleeping, not the time)."""
+        raw = self._raw(need, request)
+        order = [
+            int(i)
+            for i in np.argsort(-raw, kind="stable")[: k + len(excluded)]
+            if self.vocab.entries[int(i)].name not in excluded
+        ][:k]
+        best = float(raw[order[0]])
+        return [
+            (
+                self.vocab.entries[i].name,
+                round(float(np.clip(1.0 - (best - float(raw[i])) / _SCORE_SPREAD, 0, 1)), 3),
+                float(raw[i]),
+            )
+            for i in order
+        ]
+
+    def _activity(
+        self, named: list[TargetObject], parsed: ParsedInstruction, k: int
+    ) -> tuple[list[TargetObject], set[str]]:
+        """Rank an activity that names objects ("I want to toast some bread").
+
+        A named object is the *patient* of the activity (what is acted on) when it is a thing
+        handled (kind small, textile or device) and another object serves the need better
+        (higher use similarity), or is an appliance, fixture or furniture within
+        ``_INSTRUMENT_MARGIN`` of it and of the best object not named: "charge my phone" ->
+        charger, "toast some bread" ->
+        toaster, "press my trousers" -> clothes iron. Those instruments rank first, then the
+        named objects (a patient at 0.9), then the rest of the need's ranking at 0.8 of its
+        score. Otherwise ("I want to read a book") the named object stays first.
+
+        Returns
+        -------
+        ranked : list of TargetObject
+        patients : set of str
+            Categories read as patients (their storage places rank low).
+        """
+        have = {o.category for o in named}
+        ranking = [
+            r
+            for r in self._need_ranking(parsed.need, k + len(have), parsed.excluded, parsed.request)
+            if r[0] not in have
+        ][:k]
+        raw_all = self._raw(parsed.need, parsed.request)
+        top = max((raw for _n, _s, raw in ranking), default=0.0)
+        index = self._index()
+        ahead: dict[str, float] = {}
+        patients: set[str] = set()
+        for o in named:
+            entry = self.vocab.get(o.category)
+            if entry is None or entry.kind not in _PATIENT_KINDS or o.category not in index:
+                continue
+            r = float(raw_all[index[o.category]])
+            better = [
+                name
+                for name, _s, raw in ranking
+                if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
+                or (
+                    raw >= max(r, top) - _INSTRUMENT_MARGIN
+                    and getattr(self.vocab.get(name), "kind", "") in _INSTRUMENT_KINDS
+                )
+            ]
+            if better:
+                patients.add(o.category)
+                for name in better:
+                    ahead.setdefault(name, 1.0)
+        first = [TargetObject(n, {}, self._reason(n), s) for n, s in ahead.items()]
+        kept = [
+            TargetObject(o.category, dict(o.attributes), o.reason + "; acted on", 0.9)
+            if o.category in patients
+            else o
+            for o in named
+        ]
+        rest = [
+            TargetObject(n, {}, self._reason(n), round(0.8 * s, 3))
+            for n, s, _raw in ranking
+            if n not in ahead
+        ]
+        return [*first, *kept, *rest], patients
+
+    def _raw(self, need: str, request: str = "") -> np.ndarray:
+        if request and request != need:
+            return np.asarray(self.ranker.vocabulary_scores_many([need, request]).mean(axis=0))
+        return np.asarray(self.ranker.vocabulary_scores(need))
+
+    def _index(self) -> dict[str, int]:
+        if self._names is None:
+            self._names = {e.name: i for i, e in enumerate(self.vocab.entries)}
+        return self._names
+
+    def _with_places(
+        self,
+        ranked: list[TargetObject],
+        asked: bool,
+        parsed: ParsedInstruction,
+        patients: set[str] | frozenset[str] = frozenset(),
+    ) -> list[TargetObject]:
+        """Add where each small (or asked-about) object is kept, right after it, and re-rank.
+
+        ``asked``: the instruction asks where a thing is or is kept ("where are the plates?");
+        then its places serve as well as the thing itself (first when the place is what is
+        asked for: "where do I keep my shoes?").
+        """
+        out: dict[str, TargetObject] = {}
+        named_things = {m.category for m in parsed.targets}
+        for o in ranked:
+            key = o.text
+            if asked and parsed.place_asked and o.category in named_things:
+                # "where do I put my shoes?": the place answers, the shoe itself less so.
+                shown = TargetObject(
+                    o.category, dict(o.attributes), o.reason, round(0.95 * o.score, 3)
+                )
+            else:
+                shown = o
+            if key not in out or out[key].score < shown.score:
+                out[key] = shown
+            entry = self.vocab.get(o.category)
+            if entry is None or not entry.kept_in:
+                continue
+            if not (asked or entry.kind == "small"):
+                continue
+            lead = 1.0 if parsed.place_asked else 0.9 if asked else 0.8
+            if o.category in patients:
+                lead = _PATIENT_PLACE_LEAD
+            elif not asked and any(
+                self.vocab.get(p.category) is not None
+                and getattr(self.vocab.get(p.category), "kind", "") not in _HANDLED_KINDS
+                and p.score >= 0.9 * o.score
+                for p in ranked
+            ):
+                # An accessory's place (the desk where printer paper is kept) stays behind an
+                # instrument that serves the need itself (the printer).
+                lead = _PATIENT_PLACE_LEAD
+            for j, place in enumerate(entry.kept_in[:3]):
+                s = round(o.score * lead * (1.0 - 0.1 * j), 3)
+                if place not in out or out[place].score < s:
+                    out[place] = TargetObject(place, {}, f"where {o.category} is kept", s)
+        # Stable sort: equal scores keep the order above (the named thing before its places).
+        return sorted(out.values(), key=lambda o: -o.score)
+
+    def _reason(self, name: str) -> str:
+        entry = self.vocab.get(name)
+        return f"used to {entry.uses}" if entry and entry.uses else ""
+
+
+# Words that add nothing to a named object: "I want the white toilet", "I need the bathtub
+# that's pink" ask for the object, they are no activity.
+_FILLER = frozenset(
+    [
+        "the",
+        "a",
+        "an",
+        "my",
+        "our",
+        "your",
+        "some",
+        "any",
+        "this",
+        "that",
+        "these",
+        "those",
+        "is",
+        "are",
+        "s",
+        "that's",
+        "which",
+        "who",
+        "one",
+        "ones",
+        "in",
+        "of",
+        "made",
+        "colored",
+        "coloured",
+        "color",
+        "colour",
+        "painted",
+        "please",
+        "just",
+    ]
+)
+
+
+def _names_more_than_targets(parsed: ParsedInstruction) -> bool:
+    """Whether the need says more than the named objects and their attributes."""
+    named = set()
+    for m in parsed.targets:
+        named.update(parsed.normalized[m.span[0] : m.span[1]].split())
+        named.update(m.category.split())
+        named.update(str(v) for v in m.attributes.values())
+    words = normalize(parsed.need.replace("'", " ")).split()
+    attrs = {w for ws in ATTRIBUTE_WORDS.values() for w in ws}
+    return any(w not in _FILLER and w not in named and w not in attrs for w in words)
