@@ -113,27 +113,77 @@ def test_no_negative_evidence_out_of_view_or_behind_something():
 
 def test_a_lookalike_at_the_same_place_demands_more_evidence():
     o, m = frame()
-    plain, alike = verifier(), verifier()
-    plain.reset(["couch"])
-    alike.reset(["couch"])
+    plain, alike, mostly = verifier(), verifier(), verifier()
+    for v in (plain, alike, mostly):
+        v.reset(["couch"])
     assert "armchair" in alike.extra_labels() and "couch" not in alike.extra_labels()
-    for t in range(5):
+    for t in range(6):
         plain.update(o, [det(m, "couch")], t)
-        alike.update(o, [det(m, "couch"), det(m, "armchair")], t)
-    # Same evidence, but the one also seen as an armchair needs verify_lookalike_weight more.
-    assert plain.candidates[0].llr == pytest.approx(alike.candidates[0].llr)
+        # A true couch taken for an armchair now and then: mostly seen as a couch.
+        alike.update(o, [det(m, "couch")] + ([det(m, "armchair")] if t < 2 else []), t)
+        mostly.update(o, [det(m, "couch"), det(m, "armchair")], t)
+    # A view with both labels at one place is no evidence either way.
+    assert alike.candidates[0].llr == pytest.approx(plain.candidates[0].llr - 2 * alike.hit_llr)
+    assert mostly.candidates[0].llr == pytest.approx(0.0)
     assert plain.candidates[0].status == "confirmed"
-    assert alike.candidates[0].status == "candidate"
-    assert alike.candidates[0].lookalikes_seen == {"armchair"}
-    for t in range(5, 8):
-        alike.update(o, [det(m, "couch"), det(m, "armchair")], t)
     assert alike.candidates[0].status == "confirmed"
+    assert alike.candidates[0].lookalikes_seen == {"armchair"}
+    assert mostly.candidates[0].status == "candidate"
+    # Seen as an armchair in more views than as a couch: needs verify_lookalike_weight more.
+    mostly.update(o, [det(m, "armchair")], 6)
+    c = mostly.candidates[0]
+    assert c.lookalike_only == 1 and c.lookalike_views > c.hits
+    cfg = mostly.config
+    assert mostly.accept_llr(c) == cfg.verify_accept_llr + cfg.verify_lookalike_weight
+    assert alike.accept_llr(alike.candidates[0]) == cfg.verify_accept_llr
     # An armchair seen as "couch" in half of the views and as "armchair" in all: rejected.
     w = verifier()
     w.reset(["couch"])
     for t in range(12):
         w.update(o, [det(m, "couch"), det(m, "armchair")] if t % 2 else [det(m, "armchair")], t)
     assert w.candidates[0].status == "rejected"
+
+
+def test_a_lookalike_beside_the_candidate_is_not_at_its_place():
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch"])
+    v.update(o, [det(m, "couch")], 0)
+    # The same mask moved 0.8 m sideways in the picture: a neighbouring armchair.
+    side, _ = frame()
+    shifted = np.roll(m, 32, axis=1)
+    side.depth_m[shifted] = side.depth_m[m].max()
+    v.update(side, [det(m, "couch"), det(shifted, "armchair")], 1)
+    assert v.candidates[0].lookalike_views == 0
+
+
+def test_many_detections_and_few_misses_confirm_whatever_the_lookalikes():
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch"])
+    views = [[det(m, "couch")]] + [[det(m, "armchair")]] * 2 + [[]] + [[det(m, "couch")]] * 7
+    for t, d in enumerate(views):
+        v.update(o, d, t)
+    c = v.candidates[0]
+    assert (c.hits, c.misses, c.lookalike_only) == (8, 3, 2)
+    assert c.status == "confirmed" and not v.is_rejected("couch", OBJ[:2])
+    # The same views without the dominance rule: rejected early, not revived.
+    strict = verifier(verify_confirm_hits=1000)
+    strict.reset(["couch"])
+    for t, d in enumerate(views):
+        strict.update(o, d, t)
+    assert strict.candidates[0].status == "rejected"
+
+
+def test_an_object_seen_once_is_weak():
+    o, m = frame()
+    v = verifier()
+    v.reset(["chair"])
+    v.update(o, [det(m)], 0)
+    assert v.weak("chair", OBJ[:2])
+    v.update(o, [det(m)], 1)
+    assert not v.weak("chair", OBJ[:2])
+    assert not v.weak("chair", (OBJ[0] + 3.0, OBJ[1]))  # no candidate there: not weak
 
 
 def test_a_detection_overlapping_two_candidates_is_no_miss_for_either():
@@ -153,12 +203,15 @@ def test_close_range_recheck_before_stop():
     v.update(o, [det(m)], 0)
     assert v.check_stop("chair", OBJ[:2], 0).kind == "look"  # seen once: not confirmed yet
     v.update(o, [det(m)], 1)
-    v.update(o, [det(m)], 2)  # three close views: 3 x 1.5 x log(0.85 / 0.5) > 2.2
+    v.update(o, [det(m)], 2)  # three close views: 3 x 1.5 x log(0.7 / 0.35) > 2.2
     assert v.candidates[0].status == "confirmed"
     assert v.check_stop("chair", OBJ[:2], 2).kind == "stop"
-    # Confirmed but not detected in the stopping view: look again rather than stop.
+    # Detected one view ago (the close-range detector misses now and then): still a stop.
     v.update(o, [], 3)
-    assert v.check_stop("chair", OBJ[:2], 3).kind == "look"
+    assert v.check_stop("chair", OBJ[:2], 3).kind == "stop"
+    # Confirmed but not detected in the last two views: look again rather than stop.
+    v.update(o, [], 4)
+    assert v.check_stop("chair", OBJ[:2], 4).kind == "look"
 
 
 def test_undecided_after_the_rechecks_is_rejected():

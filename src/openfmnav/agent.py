@@ -509,6 +509,8 @@ class OpenFMNavAgent:
                     continue
                 if self.verifier is not None and self.verifier.is_rejected(label, (cx, cy)):
                     continue  # verification rejected it (a false or look-alike detection)
+                if patient and self.verifier is not None and self.verifier.weak(label, (cx, cy)):
+                    continue  # seen once: wait for a second view while frontiers remain
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
                 value = -(score - cfg.proposal_distance_weight * d)
                 if best is None or (tier, value, d) < (best[0], best[1], best[2]):

@@ -363,8 +363,10 @@ class AgentConfig:
     # with probability verify_target_rate, one of a look-alike with verify_lookalike_rate; the
     # log-likelihood ratio of the views accepts at verify_accept_llr, rejects at
     # verify_reject_llr (log 9 = 2.2: about 9:1 odds).
-    verify_target_rate: float = field(default=0.85, metadata=bounds(0.01, 0.99))
-    verify_lookalike_rate: float = field(default=0.5, metadata=bounds(0.01, 0.99))
+    # Real detectors miss a target in sight often (a third of the frames at a few metres), so a
+    # miss costs little more than a hit gains.
+    verify_target_rate: float = field(default=0.7, metadata=bounds(0.01, 0.99))
+    verify_lookalike_rate: float = field(default=0.35, metadata=bounds(0.01, 0.99))
     verify_accept_llr: float = field(default=2.2, metadata=bounds(0.0, 50.0))
     verify_reject_llr: float = field(default=-2.2, metadata=bounds(-50.0, 0.0))
     # Views closer than verify_close_m count verify_close_weight times; a STOP needs a
@@ -374,9 +376,25 @@ class AgentConfig:
     # A missed view is negative evidence only within this distance (farther the detector may
     # just not see it).
     verify_view_m: float = field(default=3.5, metadata=bounds(0.1, 20.0))
+    # A miss counts fully up to verify_miss_full_m; beyond, its weight falls linearly to
+    # verify_miss_far_weight at verify_view_m; closer than verify_close_m (the object fills or
+    # leaves the frame) it counts verify_miss_close_weight.
+    verify_miss_full_m: float = field(default=2.5, metadata=bounds(0.0, 20.0))
+    verify_miss_far_weight: float = field(default=0.4, metadata=bounds(0.0, 1.0))
+    verify_miss_close_weight: float = field(default=0.5, metadata=bounds(0.0, 10.0))
     # Extra log-likelihood a candidate needs for confirmation once a look-alike category was
-    # detected at its place; also subtracted per view that saw only the look-alike there.
-    verify_lookalike_weight: float = field(default=1.0, metadata=bounds(0.0, 50.0))
+    # detected at its very place in more views than the goal label was; also subtracted per
+    # view that saw only the look-alike there.
+    verify_lookalike_weight: float = field(default=0.8, metadata=bounds(0.0, 50.0))
+    # Accumulated positive evidence dominates: a candidate detected in at least
+    # verify_confirm_hits views, verify_dominance times more often than it was missed in view
+    # (weighted by distance) or seen only as a look-alike, is confirmed (and never rejected)
+    # whatever its LLR.
+    verify_confirm_hits: int = field(default=6, metadata=bounds(1, 100000))
+    verify_dominance: float = field(default=1.5, metadata=bounds(0.0, 100.0))
+    # The agent goes to an object only once its candidate was detected in verify_go_hits views
+    # (a single random false positive is not worth the drive) while frontiers remain.
+    verify_go_hits: int = field(default=2, metadata=bounds(1, 100000))
     # At most this many extra looks at a STOP before deciding on the evidence so far.
     verify_max_rechecks: int = field(default=4, metadata=bounds(0, 100))
 

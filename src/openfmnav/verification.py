@@ -52,6 +52,9 @@ MAX_POINTS = 400
 MIN_EXPECTED_PX = 150.0
 #: Extra association distance (m) beyond the candidate's and the detection's radii.
 ASSOCIATE_M = 0.4
+#: A look-alike detection is at a candidate's place when its centre is this near (m), plus 0.3
+#: of the smaller radius (depth noise and partial views move a mask's median point).
+LOOKALIKE_SAME_M = 0.5
 #: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
 #: a target 10% and "yes" to a look-alike 30% of the time.
 VLM_YES = math.log(0.9 / 0.3)
@@ -88,7 +91,10 @@ class Candidate:
     llr: float = 0.0
     hits: int = 0
     misses: int = 0
+    missed_w: float = 0.0  # sum of the misses' distance weights
     lookalike_views: int = 0
+    lookalike_only: int = 0  # views with the look-alike at its place and not the goal label
+    goal_only: int = 0  # views with the goal label and no look-alike at its place
     status: str = "candidate"  # candidate | confirmed | rejected
     last_hit_step: int = -1
     last_close_hit_step: int = -1
@@ -108,6 +114,8 @@ class Candidate:
             "hits": self.hits,
             "misses": self.misses,
             "lookalike_views": self.lookalike_views,
+            "lookalike_only": self.lookalike_only,
+            "goal_only": self.goal_only,
             "lookalikes_seen": sorted(self.lookalikes_seen),
             "first_step": self.first_step,
             "vlm": list(self.vlm),
@@ -259,11 +267,39 @@ class TargetVerifier:
     def _weight(self, distance_m: float) -> float:
         return self.config.verify_close_weight if distance_m <= self.config.verify_close_m else 1.0
 
+    def _miss_weight(self, distance_m: float) -> float:
+        """Weight of a miss at ``distance_m`` (m): full at mid range, less at long range (the
+        detector misses small far objects) and at very close range (the object fills or leaves
+        the frame)."""
+        cfg = self.config
+        if distance_m <= cfg.verify_close_m:
+            return cfg.verify_miss_close_weight
+        if distance_m <= cfg.verify_miss_full_m:
+            return 1.0
+        span = max(cfg.verify_view_m - cfg.verify_miss_full_m, 1e-6)
+        frac = min(1.0, (distance_m - cfg.verify_miss_full_m) / span)
+        return 1.0 - frac * (1.0 - cfg.verify_miss_far_weight)
+
+    def dominant(self, cand: Candidate) -> bool:
+        """Whether ``cand``'s positive evidence dominates: detected (with no look-alike at its
+        place) in ``verify_confirm_hits`` views or more, ``verify_dominance`` times as often as
+        it was missed in view (misses
+        weighted by distance as in the LLR) or seen only as a look-alike (counted in full:
+        the one view that tells a target from a look-alike)."""
+        cfg = self.config
+        against = cand.missed_w + cand.lookalike_only
+        return (
+            cand.goal_only >= cfg.verify_confirm_hits
+            and cand.goal_only >= cfg.verify_dominance * against
+        )
+
     def _add(self, cand: Candidate, delta: float, step: int, why: str) -> dict[str, Any] | None:
         cand.llr = min(self._hi, max(self._lo, cand.llr + delta))
         cfg = self.config
         old = cand.status
-        if cand.llr <= cfg.verify_reject_llr and old != "rejected":
+        if self.dominant(cand):
+            cand.status = "confirmed"
+        elif cand.llr <= cfg.verify_reject_llr and old != "rejected":
             cand.status = "rejected"
         elif cand.llr >= self.accept_llr(cand) and old != "confirmed":
             cand.status = "confirmed"
@@ -287,14 +323,24 @@ class TargetVerifier:
 
     def accept_llr(self, cand: Candidate) -> float:
         """The evidence ``cand`` needs to be confirmed: ``verify_accept_llr``, plus
-        ``verify_lookalike_weight`` once a look-alike was detected at its place."""
-        extra = self.config.verify_lookalike_weight if cand.lookalike_views else 0.0
+        ``verify_lookalike_weight`` once a look-alike was detected at its place in more views
+        than the goal label (a true couch taken for an armchair now and then is still mostly
+        seen as a couch; an armchair taken for a couch is mostly seen as an armchair)."""
+        extra = (
+            self.config.verify_lookalike_weight if cand.lookalike_views > cand.hits else 0.0
+        )
         return self.config.verify_accept_llr + extra
 
     def _near(self, cand: Candidate, p: _Placed) -> float:
         return math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1]) - (
             ASSOCIATE_M + max(cand.radius_m, p.radius_m)
         )
+
+    def _same_place(self, cand: Candidate, p: _Placed) -> bool:
+        """Whether ``p`` is the very object of ``cand`` (a confused detection shares the
+        object's mask), not a neighbour within the association radius."""
+        d = math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1])
+        return d <= LOOKALIKE_SAME_M + 0.3 * min(cand.radius_m, p.radius_m)
 
     def _in_view(self, cand: Candidate, obs: Observation) -> bool:
         """Would the detector have seen ``cand`` in this frame (in the picture, near enough,
@@ -336,6 +382,7 @@ class TargetVerifier:
         placed = [p for p in (place_detection(d, obs) for d in detections) if p is not None]
         events: list[dict[str, Any]] = []
         touched: set[int] = set()
+        pending: dict[int, float] = {}  # candidate id -> LLR of this frame's detection
         # Candidates overlapped by a detection of their label this frame: no miss for them even
         # if the detection went to a neighbour (one large object may hold two candidates).
         covered = {
@@ -383,40 +430,59 @@ class TargetVerifier:
             best.last_hit_step = step
             if p.distance_m <= self.config.verify_close_m:
                 best.last_close_hit_step = step
-            e = self._add(best, self._weight(p.distance_m) * self.hit_llr, step, "detected")
-            if e:
-                events.append(e)
+            pending[best.id] = self._weight(p.distance_m) * self.hit_llr
         # Look-alikes at a candidate's place.
+        lookalike_missed: set[int] = set()
         for cand in self.candidates:
             near_look = {
                 p.label
                 for p in placed
-                if p.label in look_of.get(cand.label, ()) and self._near(cand, p) <= 0.0
+                if p.label in look_of.get(cand.label, ()) and self._same_place(cand, p)
             }
             if near_look:
-                # Seen as a look-alike too (a true couch may also be taken for an armchair):
-                # that raises the bar for confirmation (accept_llr). Seen only as the
-                # look-alike, not as the goal, is evidence against.
+                # Seen as the goal and as a look-alike in one view: no evidence either way (a
+                # true couch is taken for an armchair as often as an armchair for a couch).
+                # Seen only as the look-alike, not as the goal, is evidence against; more
+                # look-alike views than goal views raise the bar (accept_llr).
                 cand.lookalike_views += 1
                 cand.lookalikes_seen |= near_look
-                if cand.id not in touched:
+                pending.pop(cand.id, None)
+                if cand.id not in touched and cand.id not in covered:
+                    # The look-alike's detection shows the object was in sight: a miss of the
+                    # goal label as well, whatever the visibility estimate says.
+                    cand.lookalike_only += 1
+                    cand.misses += 1
+                    dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
+                    w = self._miss_weight(dist)
+                    cand.missed_w += w
+                    lookalike_missed.add(cand.id)
                     e = self._add(
                         cand,
-                        -self.config.verify_lookalike_weight,
+                        w * self.miss_llr - self.config.verify_lookalike_weight,
                         step,
                         f"lookalike:{','.join(sorted(near_look))}",
                     )
                     if e:
                         events.append(e)
+        for cand in self.candidates:
+            if cand.id in pending:
+                cand.goal_only += 1
+                e = self._add(cand, pending[cand.id], step, "detected")
+                if e:
+                    events.append(e)
         # Negative evidence: in view, not detected.
         for cand in self.candidates:
-            if cand.id in touched or cand.id in covered or cand.label not in goals:
+            if cand.id in touched or cand.id in covered or cand.id in lookalike_missed:
+                continue
+            if cand.label not in goals:
                 continue
             if not self._in_view(cand, obs):
                 continue
             cand.misses += 1
             dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
-            e = self._add(cand, self._weight(dist) * self.miss_llr, step, "not_detected_in_view")
+            w = self._miss_weight(dist)
+            cand.missed_w += w
+            e = self._add(cand, w * self.miss_llr, step, "not_detected_in_view")
             if e:
                 events.append(e)
         return events
@@ -441,6 +507,17 @@ class TargetVerifier:
         cand = self.candidate_at(label, xy)
         return cand is not None and cand.status == "rejected"
 
+    def weak(self, label: str, xy: tuple[float, float]) -> bool:
+        """Whether the object of ``label`` at ``xy`` has too little evidence to drive to yet:
+        its candidate was detected in fewer than ``verify_go_hits`` views and is not
+        confirmed (a random false positive is seldom repeated at the same place)."""
+        cand = self.candidate_at(label, xy)
+        return (
+            cand is not None
+            and cand.status != "confirmed"
+            and cand.hits < self.config.verify_go_hits
+        )
+
     def check_stop(
         self,
         label: str,
@@ -460,7 +537,9 @@ class TargetVerifier:
         cand = self.candidate_at(label, xy)
         if cand is None:
             return StopVerdict("look", "no_candidate", None, 0.0)
-        seen_now = cand.last_hit_step == step
+        # Detected in this view or the one before (a close-range detector misses now and
+        # then; one step ago the agent stood about where it stands now).
+        seen_now = cand.last_hit_step >= step - 1
         if cand.status == "rejected":
             return StopVerdict("reject", "rejected", cand.id, cand.llr)
         if cand.status == "confirmed" and seen_now and ask is not None and cand.last_box:
@@ -480,7 +559,7 @@ class TargetVerifier:
         if cand.status == "confirmed" and seen_now:
             return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
         if cand.rechecks >= self.config.verify_max_rechecks:
-            if cand.llr > 0.0:
+            if cand.llr > 0.0 and cand.lookalike_views <= cand.hits:
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
