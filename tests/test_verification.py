@@ -175,6 +175,21 @@ def test_many_detections_and_few_misses_confirm_whatever_the_lookalikes():
     assert strict.candidates[0].status == "rejected"
 
 
+def test_another_goal_label_at_the_same_place_is_lookalike_evidence():
+    # Both proposed: a couch detected as "couch" in every view, as "bed" in three.
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch", "bed"])
+    assert "couch" not in v.extra_labels()  # asked for as a goal, not as a look-alike
+    for t in range(8):
+        v.update(o, [det(m, "couch")] + ([det(m, "bed")] if t in (0, 2, 4) else []), t)
+    couch = v.candidate_at("couch", OBJ[:2])
+    bed = v.candidate_at("bed", OBJ[:2])
+    assert couch is not None and bed is not None
+    assert couch.status == "confirmed" and couch.goal_only == 5
+    assert bed.status == "rejected" and bed.lookalike_only == 5
+
+
 def test_an_object_seen_once_is_weak():
     o, m = frame()
     v = verifier()

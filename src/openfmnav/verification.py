@@ -244,7 +244,10 @@ class TargetVerifier:
         """Forget all candidates; verify ``goal_labels`` from now on."""
         self.candidates: list[Candidate] = []
         self.events: list[dict[str, Any]] = []
-        self._look: dict[str, list[str]] = {}
+        self._look: dict[str, list[str]] = {}  # look-alikes to ask the detector for
+        # Look-alikes whose detection at a candidate's place is evidence about it: other goal
+        # labels too (a couch seen as "bed" when both are proposed is no bed).
+        self._alike: dict[str, set[str]] = {}
         self.set_goal_labels(goal_labels)
 
     def set_goal_labels(self, goal_labels: Sequence[str]) -> None:
@@ -252,6 +255,7 @@ class TargetVerifier:
         self.goal_labels = list(dict.fromkeys(" ".join(g.lower().split()) for g in goal_labels))
         for g in self.goal_labels:
             if g not in self._look:
+                self._alike[g] = {x for x in self._lookalikes_fn(g) if x != g}
                 self._look[g] = [x for x in self._lookalikes_fn(g) if x not in self.goal_labels]
 
     def extra_labels(self) -> list[str]:
@@ -378,7 +382,7 @@ class TargetVerifier:
             Status changes of candidates at this step (confirmed, rejected, revived).
         """
         goals = set(self.goal_labels)
-        look_of = {g: set(self._look.get(g, [])) for g in goals}
+        look_of = {g: self._alike.get(g, set()) for g in goals}
         placed = [p for p in (place_detection(d, obs) for d in detections) if p is not None]
         events: list[dict[str, Any]] = []
         touched: set[int] = set()
