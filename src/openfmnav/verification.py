@@ -6,17 +6,23 @@ detected under the wrong label again and again. :class:`TargetVerifier` keeps on
 :class:`Candidate` per place where a goal label was detected and fuses every view of it:
 
 * a view with a detection of the label at the candidate adds ``log(p_t / p_l)`` to its
-  log-likelihood ratio (LLR), where ``p_t`` (``agent.verify_target_rate``) is how often a true
-  target in sight is detected and ``p_l`` (``agent.verify_lookalike_rate``) how often a
-  look-alike is detected under the target's label;
+  log-likelihood ratio (LLR), where ``p_t`` (``agent.verify_target_rate``, 0.7: real detectors
+  miss a target in sight often) is how often a true target in sight is detected and ``p_l``
+  (``agent.verify_lookalike_rate``) how often a look-alike is detected under the target's label;
 * **negative evidence**: a view in which the candidate is in the picture, within
   ``verify_view_m``, not hidden behind something nearer (depth), large enough to be seen, and
-  not detected adds ``log((1 - p_t) / (1 - p_l))`` (a miss weighs more than a hit);
-* once a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`) is detected
-  at the candidate's place, confirmation needs ``verify_lookalike_weight`` more (a true couch
-  may be taken for an armchair too); a view in which only the look-alike is detected there,
-  not the goal label, also subtracts ``verify_lookalike_weight``;
-* views closer than ``verify_close_m`` count ``verify_close_weight`` times.
+  not detected adds ``log((1 - p_t) / (1 - p_l))``, weighted by distance (less at long range,
+  where small objects are missed, and at very close range, where the object fills or leaves
+  the frame: ``verify_miss_*``);
+* a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`; other goal labels
+  count too) detected at the candidate's very place: a view with both the goal label and the
+  look-alike is neutral (a true couch is taken for an armchair as often as an armchair for a
+  couch); a view with only the look-alike is a miss and subtracts ``verify_lookalike_weight``
+  more; more look-alike views than goal views raise the bar by ``verify_lookalike_weight``;
+* hits closer than ``verify_close_m`` count ``verify_close_weight`` times;
+* accumulated positive evidence dominates: ``verify_confirm_hits`` views with the goal label
+  alone, ``verify_dominance`` times the (weighted) misses and look-alike-only views, confirm
+  whatever the LLR (:meth:`TargetVerifier.dominant`).
 
 This is Wald's sequential probability ratio test between "a target" and "a look-alike": the
 candidate is **confirmed** at ``LLR >= verify_accept_llr`` and **rejected** at
@@ -26,8 +32,10 @@ clamped 0.5 below the reject bound (a wrongly rejected target can come back) and
 accept bound.
 
 :meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
-at a confirmed candidate detected in the stopping view itself; otherwise it looks again (up to
-``verify_max_rechecks`` times, then decides on the sign of the LLR) or rejects.
+at a confirmed candidate detected in this view or the previous one; otherwise it looks again (up
+to ``verify_max_rechecks`` times, then decides on the sign of the LLR) or rejects.
+:meth:`TargetVerifier.weak` tells the agent not to drive to an object seen in fewer than
+``verify_go_hits`` views (a random false positive is seldom repeated at one place).
 
 The verifier reads only the observation (depth, pose, intrinsics) and the detections; it never
 looks at ``observation.semantic``.
@@ -330,9 +338,7 @@ class TargetVerifier:
         ``verify_lookalike_weight`` once a look-alike was detected at its place in more views
         than the goal label (a true couch taken for an armchair now and then is still mostly
         seen as a couch; an armchair taken for a couch is mostly seen as an armchair)."""
-        extra = (
-            self.config.verify_lookalike_weight if cand.lookalike_views > cand.hits else 0.0
-        )
+        extra = self.config.verify_lookalike_weight if cand.lookalike_views > cand.hits else 0.0
         return self.config.verify_accept_llr + extra
 
     def _near(self, cand: Candidate, p: _Placed) -> float:
