@@ -242,6 +242,22 @@ def test_undecided_after_the_rechecks_is_rejected():
     assert v.is_rejected("chair", OBJ[:2])
 
 
+def test_after_the_rechecks_weak_positive_evidence_is_not_enough():
+    v = verifier(verify_max_rechecks=1)
+    v.reset(["chair"])
+    o, m = frame()
+    v.update(o, [det(m)], 0)  # one hit at 2 m: +0.69, below half the accept bound (1.1)
+    assert 0.0 < v.candidates[0].llr < 0.5 * v.config.verify_accept_llr
+    assert v.check_stop("chair", OBJ[:2], 5).kind == "look"
+    assert v.check_stop("chair", OBJ[:2], 6).kind == "reject"
+    w = verifier(verify_max_rechecks=1)
+    w.reset(["chair"])
+    w.update(o, [det(m)], 0)
+    w.update(o, [det(m)], 1)  # +1.39: halfway there
+    assert w.check_stop("chair", OBJ[:2], 5).kind == "look"
+    assert w.check_stop("chair", OBJ[:2], 6).kind == "stop"
+
+
 def test_lookalikes_come_from_the_vocabulary_table():
     names = set(load_vocabulary().names)
     assert all(n in names for g in LOOKALIKE_GROUPS for n in g)

@@ -33,7 +33,7 @@ accept bound.
 
 :meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
 at a confirmed candidate detected in this view or the previous one; otherwise it looks again (up
-to ``verify_max_rechecks`` times, then decides on the sign of the LLR) or rejects.
+to ``verify_max_rechecks`` times, then stops only with half the accept bound) or rejects.
 :meth:`TargetVerifier.weak` tells the agent not to drive to an object seen in fewer than
 ``verify_go_hits`` views (a random false positive is seldom repeated at one place).
 
@@ -569,7 +569,11 @@ class TargetVerifier:
         if cand.status == "confirmed" and seen_now:
             return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
         if cand.rechecks >= self.config.verify_max_rechecks:
-            if cand.llr > 0.0 and cand.lookalike_views <= cand.hits:
+            # Close looks at a true target nearly always confirm it: still short of the bar
+            # after all of them, only evidence halfway there (and not outnumbered by look-alike
+            # views) is enough to stop.
+            half = 0.5 * self.config.verify_accept_llr
+            if cand.llr >= half and cand.lookalike_views <= cand.hits:
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
