@@ -1,0 +1,94 @@
+"""Geometry of target verification: where a detection lies in the world, where a world point
+falls in the image.
+
+:func:`place_detection` projects a detection's mask through the depth image to a world position
+(median of its points, metres, world frame) and an extent; :func:`world_to_pixel` is the inverse
+of :func:`openfmnav.mapping.projection.pixels_to_world` for one point. Both read only the
+observation's depth, pose and intrinsics.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from openfmnav.mapping.projection import pixels_to_world
+from openfmnav.types import Detection, Observation
+
+#: Mask pixels projected per detection to place it (subsampled beyond this).
+MAX_POINTS = 400
+
+
+@dataclass(frozen=True)
+class Placed:
+    """A detection placed in the world."""
+
+    label: str
+    xy: tuple[float, float]
+    z_m: float
+    radius_m: float
+    distance_m: float
+    pixels: int
+    score: float
+    box_xyxy: tuple[float, float, float, float]
+
+
+def place_detection(det: Detection, obs: Observation) -> Placed | None:
+    """World position (median of the mask's depth points) of a detection; None without depth."""
+    rr, cc = np.nonzero(det.mask)
+    if rr.size == 0:
+        return None
+    npix = int(rr.size)
+    if rr.size > MAX_POINTS:
+        step = int(math.ceil(rr.size / MAX_POINTS))
+        rr, cc = rr[::step], cc[::step]
+    d = obs.depth_m[rr, cc].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(d) & (d > 0)
+    if not ok.any():
+        return None
+    x, y, z = pixels_to_world(
+        rr[ok], cc[ok], d[ok], obs.intrinsics, obs.pose, obs.tilt_rad, obs.camera_height_m
+    )
+    mx, my = float(np.median(x)), float(np.median(y))
+    spread = np.hypot(x - mx, y - my)
+    radius = float(np.clip(np.percentile(spread, 80), 0.15, 1.5))
+    dist = math.hypot(mx - obs.pose.x_m, my - obs.pose.y_m)
+    box = det.box_xyxy
+    if box is None:
+        box = (float(cc.min()), float(rr.min()), float(cc.max() + 1), float(rr.max() + 1))
+    return Placed(
+        " ".join(det.label.lower().split()),
+        (mx, my),
+        float(np.median(z)),
+        radius,
+        dist,
+        npix,
+        float(det.score),
+        tuple(float(v) for v in box),  # type: ignore[arg-type]
+    )
+
+
+def world_to_pixel(
+    x_m: float, y_m: float, z_m: float, obs: Observation
+) -> tuple[float, float, float] | None:
+    """Image ``(u, v)`` (column, row, pixels) and depth along the optical axis (m) of a world
+    point, or None behind the camera. Inverse of :func:`pixels_to_world`."""
+    dx, dy = x_m - obs.pose.x_m, y_m - obs.pose.y_m
+    cyaw, syaw = math.cos(obs.pose.yaw_rad), math.sin(obs.pose.yaw_rad)
+    f = dx * cyaw + dy * syaw
+    lft = -dx * syaw + dy * cyaw
+    h = z_m - obs.camera_height_m
+    ct, st = math.cos(obs.tilt_rad), math.sin(obs.tilt_rad)
+    zc = f * ct + h * st
+    if zc <= 1e-3:
+        return None
+    yc = f * st - h * ct
+    xc = -lft
+    k = obs.intrinsics
+    return k.cx + k.fx * xc / zc, k.cy + k.fy * yc / zc, zc
+
+
+__all__ = ["MAX_POINTS", "Placed", "place_detection", "world_to_pixel"]
