@@ -186,7 +186,7 @@ def test_another_goal_label_at_the_same_place_is_lookalike_evidence():
     couch = v.candidate_at("couch", OBJ[:2])
     bed = v.candidate_at("bed", OBJ[:2])
     assert couch is not None and bed is not None
-    assert couch.status == "confirmed" and couch.goal_only == 5
+    assert couch.status == "confirmed" and couch.goal_only == 7
     assert bed.status == "rejected" and bed.lookalike_only == 5
 
 
@@ -405,3 +405,23 @@ def test_openfmnav_agent_rejects_the_lookalike_and_stops_at_the_chair():
     assert rec["verification"]["rejected"] >= 1
     assert any(g["reason"] == "object_rejected" for g in rec["goal_changes"])
     assert "stool" in agent.verifier.extra_labels()
+
+
+def test_several_lookalikes_each_seen_now_and_then_do_not_outvote_the_goal():
+    # A true bed seen as "bed" in every view and, in turn, as a couch, a bench or a crib (each
+    # in a third of the views): look-alike views pooled outnumber nothing per label.
+    o, m = frame()
+    v = verifier()
+    v.reset(["bed"])
+    rivals = ["couch", "bench", "crib"]
+    for t in range(9):
+        v.update(o, [det(m, "bed"), det(m, rivals[t % 3])], t)
+    c = v.candidates[0]
+    assert c.lookalike_views == 9 and v.top_alike(c) == 3
+    assert c.status == "confirmed"
+    # One look-alike label in every view as well: a doubtful object, not confirmed.
+    w = verifier()
+    w.reset(["bed"])
+    for t in range(9):
+        w.update(o, [det(m, "bed"), det(m, "couch")], t)
+    assert w.candidates[0].status != "confirmed"

@@ -106,6 +106,10 @@ class Candidate:
     last_close_hit_step: int = -1
     rechecks: int = 0
     lookalikes_seen: set[str] = field(default_factory=set)
+    # Views in which each look-alike label was detected at its place (per label: a true bed
+    # asked for with four look-alikes is taken for one of them in many views, but for any one
+    # of them less often than it is seen as a bed).
+    alike_views: dict[str, int] = field(default_factory=dict)
     last_box: tuple[float, float, float, float] | None = None  # in the last view that hit
     vlm: list[dict[str, Any]] = field(default_factory=list)  # VerifyVLM answers
 
@@ -123,6 +127,7 @@ class Candidate:
             "lookalike_only": self.lookalike_only,
             "goal_only": self.goal_only,
             "lookalikes_seen": sorted(self.lookalikes_seen),
+            "alike_views": dict(sorted(self.alike_views.items())),
             "first_step": self.first_step,
             "vlm": list(self.vlm),
         }
@@ -266,8 +271,13 @@ class TargetVerifier:
         ``verify_lookalike_weight`` once a look-alike was detected at its place in more views
         than the goal label (a true couch taken for an armchair now and then is still mostly
         seen as a couch; an armchair taken for a couch is mostly seen as an armchair)."""
-        extra = self.config.verify_lookalike_weight if cand.lookalike_views > cand.hits else 0.0
+        extra = self.config.verify_lookalike_weight if self.top_alike(cand) > cand.hits else 0.0
         return self.config.verify_accept_llr + extra
+
+    @staticmethod
+    def top_alike(cand: Candidate) -> int:
+        """Views of the look-alike label detected most often at ``cand``'s place."""
+        return max(cand.alike_views.values(), default=0)
 
     def _near(self, cand: Candidate, p: Placed) -> float:
         return math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1]) - (
@@ -384,7 +394,13 @@ class TargetVerifier:
                 # look-alike views than goal views raise the bar (accept_llr).
                 cand.lookalike_views += 1
                 cand.lookalikes_seen |= near_look
-                pending.pop(cand.id, None)
+                for a in near_look:
+                    cand.alike_views[a] = cand.alike_views.get(a, 0) + 1
+                # Only a look-alike label seen there as often as the goal label makes the
+                # object doubtful (one of four look-alikes now and then does not).
+                rival = max(cand.alike_views[a] for a in near_look) >= cand.hits
+                if rival:
+                    pending.pop(cand.id, None)
                 if cand.id not in touched and cand.id not in covered:
                     # The look-alike's detection shows the object was in sight: a miss of the
                     # goal label as well, whatever the visibility estimate says.
@@ -396,7 +412,7 @@ class TargetVerifier:
                     lookalike_missed.add(cand.id)
                     e = self._add(
                         cand,
-                        w * self.miss_llr - self.config.verify_lookalike_weight,
+                        w * self.miss_llr - (self.config.verify_lookalike_weight if rival else 0.0),
                         step,
                         f"lookalike:{','.join(sorted(near_look))}",
                     )
@@ -501,7 +517,7 @@ class TargetVerifier:
             # after all of them, only evidence halfway there (and not outnumbered by look-alike
             # views) is enough to stop.
             half = 0.5 * self.config.verify_accept_llr
-            if cand.llr >= half and cand.lookalike_views <= cand.hits:
+            if cand.llr >= half and self.top_alike(cand) <= cand.hits:
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
