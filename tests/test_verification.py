@@ -425,3 +425,22 @@ def test_several_lookalikes_each_seen_now_and_then_do_not_outvote_the_goal():
     for t in range(9):
         w.update(o, [det(m, "bed"), det(m, "couch")], t)
     assert w.candidates[0].status != "confirmed"
+
+
+def test_a_rejected_fragment_does_not_hide_a_confirmed_candidate_at_the_same_object():
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch"])
+    for t in range(6):
+        v.update(o, [det(m, "couch")], t)
+    good = v.candidates[0]
+    assert good.status == "confirmed"
+    # A second candidate of the same label 0.3 m away (another side of one large couch),
+    # rejected; asked about a point nearer the rejected one, the confirmed one answers.
+    bad = dataclasses.replace(good, id=1, xy=(good.xy[0], good.xy[1] + 0.3), status="rejected")
+    v.candidates.append(bad)
+    near_bad = (good.xy[0], good.xy[1] + 0.25)
+    assert v.candidate_at("couch", near_bad) is good
+    assert not v.is_rejected("couch", near_bad)
+    good.status = "rejected"
+    assert v.is_rejected("couch", near_bad)

@@ -61,6 +61,8 @@ ASSOCIATE_M = 0.4
 #: A look-alike detection is at a candidate's place when its centre is this near (m), plus 0.3
 #: of the smaller radius (depth noise and partial views move a mask's median point).
 LOOKALIKE_SAME_M = 0.5
+#: Which of several candidates covering one place speaks for it (:meth:`candidate_at`).
+STATUS_ORDER: tuple[str, ...] = ("confirmed", "candidate", "rejected")
 #: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
 #: a target 10% and "yes" to a look-alike 30% of the time.
 VLM_YES = math.log(0.9 / 0.3)
@@ -445,15 +447,22 @@ class TargetVerifier:
     def candidate_at(
         self, label: str, xy: tuple[float, float], radius_m: float = 0.0
     ) -> Candidate | None:
-        """The candidate of ``label`` nearest ``xy`` that covers it, or None."""
+        """The candidate of ``label`` that covers ``xy``, or None: a confirmed one first, then
+        an open one, then a rejected one, the nearest within each (one large object seen from
+        several sides may hold several candidates; a rejected fragment must not hide a
+        confirmed one from the agent)."""
         key = " ".join(label.lower().split())
-        best, best_d = None, math.inf
+        best: Candidate | None = None
+        best_key = (math.inf, math.inf)
         for cand in self.candidates:
             if cand.label != key:
                 continue
             d = math.hypot(cand.xy[0] - xy[0], cand.xy[1] - xy[1])
-            if d <= ASSOCIATE_M + max(cand.radius_m, radius_m) and d < best_d:
-                best, best_d = cand, d
+            if d > ASSOCIATE_M + max(cand.radius_m, radius_m):
+                continue
+            rank = (float(STATUS_ORDER.index(cand.status)), d)
+            if rank < best_key:
+                best, best_key = cand, rank
         return best
 
     def is_rejected(self, label: str, xy: tuple[float, float]) -> bool:
