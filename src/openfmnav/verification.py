@@ -15,10 +15,13 @@ detected under the wrong label again and again. :class:`TargetVerifier` keeps on
   where small objects are missed, and at very close range, where the object fills or leaves
   the frame: ``verify_miss_*``);
 * a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`; other goal labels
-  count too) detected at the candidate's very place: a view with both the goal label and the
-  look-alike is neutral (a true couch is taken for an armchair as often as an armchair for a
-  couch); a view with only the look-alike is a miss and subtracts ``verify_lookalike_weight``
-  more; more look-alike views than goal views raise the bar by ``verify_lookalike_weight``;
+  count too) detected at the candidate's very place, counted per look-alike label: a label
+  seen there in as many views as the goal label is a *rival*; with a rival a view with both
+  labels is neutral (a true couch is taken for an armchair as often as an armchair for a
+  couch) and a view with only the look-alike is a miss that subtracts
+  ``verify_lookalike_weight`` more; a rival seen more often than the goal raises the bar by
+  ``verify_lookalike_weight``; other look-alike-only views are plain misses (a true bed asked
+  for with four look-alikes is taken for one of them in many views, for any one less often);
 * hits closer than ``verify_close_m`` count ``verify_close_weight`` times;
 * accumulated positive evidence dominates: ``verify_confirm_hits`` views with the goal label
   alone, ``verify_dominance`` times the (weighted) misses and look-alike-only views, confirm
