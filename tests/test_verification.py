@@ -444,3 +444,19 @@ def test_a_rejected_fragment_does_not_hide_a_confirmed_candidate_at_the_same_obj
     assert not v.is_rejected("couch", near_bad)
     good.status = "rejected"
     assert v.is_rejected("couch", near_bad)
+
+
+def test_a_lookalike_seen_almost_as_often_as_the_goal_is_a_rival():
+    # A bed taken for a couch: "couch" in every view, "bed" in 8 of 10 (a look-alike is seen
+    # under its own label about as often as under the goal's).
+    o, m = frame()
+    views = [[det(m, "couch")] + ([det(m, "bed")] if t % 5 else []) for t in range(10)]
+    v = verifier()
+    v.reset(["couch"])
+    lax = verifier(verify_rival_ratio=1.0)
+    lax.reset(["couch"])
+    for t, d in enumerate(views):
+        v.update(o, d, t)
+        lax.update(o, d, t)
+    assert v.rivalled(v.candidates[0]) and v.candidates[0].status != "confirmed"
+    assert not lax.rivalled(lax.candidates[0]) and lax.candidates[0].status == "confirmed"

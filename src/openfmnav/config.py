@@ -403,6 +403,10 @@ class AgentConfig:
     # whatever its LLR.
     verify_confirm_hits: int = field(default=6, metadata=bounds(1, 100000))
     verify_dominance: float = field(default=1.5, metadata=bounds(0.0, 100.0))
+    # A look-alike label detected at a candidate's place in at least verify_rival_ratio times
+    # as many views as the goal label is a rival: the object may be that look-alike (a
+    # confusing look-alike is seen under the goal label almost as often as under its own).
+    verify_rival_ratio: float = field(default=0.75, metadata=bounds(0.0, 10.0))
     # The agent goes to an object only once its candidate was detected in verify_go_hits views
     # (a single random false positive is not worth the drive) while frontiers remain.
     verify_go_hits: int = field(default=2, metadata=bounds(1, 100000))

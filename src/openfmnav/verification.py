@@ -115,6 +115,9 @@ class Candidate:
     # asked for with four look-alikes is taken for one of them in many views, but for any one
     # of them less often than it is seen as a bed).
     alike_views: dict[str, int] = field(default_factory=dict)
+    # LLR credited for goal detections in views that also saw a look-alike there (taken back
+    # while a look-alike is a rival: its first views came before the rivalry showed).
+    shared_llr: float = 0.0
     last_box: tuple[float, float, float, float] | None = None  # in the last view that hit
     vlm: list[dict[str, Any]] = field(default_factory=list)  # VerifyVLM answers
 
@@ -239,7 +242,8 @@ class TargetVerifier:
         cfg = self.config
         against = cand.missed_w + cand.lookalike_only
         return (
-            cand.goal_only >= cfg.verify_confirm_hits
+            not self.rivalled(cand)
+            and cand.goal_only >= cfg.verify_confirm_hits
             and cand.goal_only >= cfg.verify_dominance * against
         )
 
@@ -247,12 +251,17 @@ class TargetVerifier:
         cand.llr = min(self._hi, max(self._lo, cand.llr + delta))
         cfg = self.config
         old = cand.status
+        llr = self.effective_llr(cand)
         if self.dominant(cand):
             cand.status = "confirmed"
         elif cand.llr <= cfg.verify_reject_llr and old != "rejected":
             cand.status = "rejected"
-        elif cand.llr >= self.accept_llr(cand) and old != "confirmed":
+        elif llr >= self.accept_llr(cand) and old != "confirmed":
             cand.status = "confirmed"
+        elif old == "confirmed" and self.rivalled(cand) and llr < self.accept_llr(cand):
+            # Confirmed on its first close views, then a look-alike label caught up there:
+            # doubtful again (a confusing look-alike earns its first hits as fast as a target).
+            cand.status = "candidate"
         if cand.status == old:
             return None
         event = {
@@ -276,13 +285,23 @@ class TargetVerifier:
         ``verify_lookalike_weight`` once a look-alike was detected at its place in more views
         than the goal label (a true couch taken for an armchair now and then is still mostly
         seen as a couch; an armchair taken for a couch is mostly seen as an armchair)."""
-        extra = self.config.verify_lookalike_weight if self.top_alike(cand) > cand.hits else 0.0
+        extra = self.config.verify_lookalike_weight if self.rivalled(cand) else 0.0
         return self.config.verify_accept_llr + extra
 
     @staticmethod
     def top_alike(cand: Candidate) -> int:
         """Views of the look-alike label detected most often at ``cand``'s place."""
         return max(cand.alike_views.values(), default=0)
+
+    def effective_llr(self, cand: Candidate) -> float:
+        """``cand.llr``, less the credit of views shared with a look-alike while it is a rival."""
+        return cand.llr - (cand.shared_llr if self.rivalled(cand) else 0.0)
+
+    def rivalled(self, cand: Candidate, views: int | None = None) -> bool:
+        """Whether a look-alike label seen ``views`` times (default: the most seen one) at
+        ``cand``'s place rivals the goal label: ``verify_rival_ratio`` times its views or more."""
+        n = self.top_alike(cand) if views is None else views
+        return n > 0 and n >= self.config.verify_rival_ratio * cand.hits
 
     def _near(self, cand: Candidate, p: Placed) -> float:
         return math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1]) - (
@@ -403,9 +422,13 @@ class TargetVerifier:
                     cand.alike_views[a] = cand.alike_views.get(a, 0) + 1
                 # Only a look-alike label seen there as often as the goal label makes the
                 # object doubtful (one of four look-alikes now and then does not).
-                rival = max(cand.alike_views[a] for a in near_look) >= cand.hits
-                if rival:
-                    pending.pop(cand.id, None)
+                rival = self.rivalled(cand, max(cand.alike_views[a] for a in near_look))
+                if rival and pending.pop(cand.id, None) is not None:
+                    e = self._add(cand, 0.0, step, f"rival:{','.join(sorted(near_look))}")
+                    if e:
+                        events.append(e)
+                elif cand.id in pending:
+                    cand.shared_llr += pending[cand.id]
                 if cand.id not in touched and cand.id not in covered:
                     # The look-alike's detection shows the object was in sight: a miss of the
                     # goal label as well, whatever the visibility estimate says.
@@ -529,7 +552,7 @@ class TargetVerifier:
             # after all of them, only evidence halfway there (and not outnumbered by look-alike
             # views) is enough to stop.
             half = 0.5 * self.config.verify_accept_llr
-            if cand.llr >= half and self.top_alike(cand) <= cand.hits:
+            if cand.llr >= half and not self.rivalled(cand):
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
