@@ -198,7 +198,15 @@ def test_an_object_seen_once_is_weak():
     assert v.weak("chair", OBJ[:2])
     v.update(o, [det(m)], 1)
     assert not v.weak("chair", OBJ[:2])
-    assert not v.weak("chair", (OBJ[0] + 3.0, OBJ[1]))  # no candidate there: not weak
+    # A map object 1 m from the candidate (centred on its cells): the candidate speaks for it.
+    assert not v.weak("chair", (OBJ[0] + 1.0, OBJ[1]))
+    # No candidate anywhere near: no evidence, so weak (not driven to while frontiers remain),
+    # and a STOP there is rejected at once and remembered, not looked at forever.
+    far = (OBJ[0] + 3.0, OBJ[1])
+    assert v.weak("chair", far)
+    verdict = v.check_stop("chair", far, 2)
+    assert verdict.kind == "reject" and verdict.reason == "no_candidate"
+    assert v.is_rejected("chair", far) and not v.is_rejected("chair", OBJ[:2])
 
 
 def test_a_detection_overlapping_two_candidates_is_no_miss_for_either():

@@ -64,6 +64,9 @@ ASSOCIATE_M = 0.4
 #: A look-alike detection is at a candidate's place when its centre is this near (m), plus 0.3
 #: of the smaller radius (depth noise and partial views move a mask's median point).
 LOOKALIKE_SAME_M = 0.5
+#: How far (m, beyond a candidate's radius) a map object's centre may lie from the candidate
+#: that speaks for it when none covers it (:meth:`TargetVerifier.goal_candidate`).
+GOAL_REACH_M = 1.2
 #: Which of several candidates covering one place speaks for it (:meth:`candidate_at`).
 STATUS_ORDER: tuple[str, ...] = ("confirmed", "candidate", "rejected")
 #: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
@@ -496,15 +499,20 @@ class TargetVerifier:
         cand = self.candidate_at(label, xy)
         return cand is not None and cand.status == "rejected"
 
+    def goal_candidate(self, label: str, xy: tuple[float, float]) -> Candidate | None:
+        """The candidate speaking for a map object of ``label`` centred at ``xy``: one covering
+        ``xy``, else one within :data:`GOAL_REACH_M` (the map's instance of a large object is
+        centred where its cells are, not where its detections' median points were)."""
+        return self.candidate_at(label, xy) or self.candidate_at(label, xy, GOAL_REACH_M)
+
     def weak(self, label: str, xy: tuple[float, float]) -> bool:
         """Whether the object of ``label`` at ``xy`` has too little evidence to drive to yet:
-        its candidate was detected in fewer than ``verify_go_hits`` views and is not
-        confirmed (a random false positive is seldom repeated at the same place)."""
-        cand = self.candidate_at(label, xy)
-        return (
-            cand is not None
-            and cand.status != "confirmed"
-            and cand.hits < self.config.verify_go_hits
+        no candidate speaks for it, or its candidate was detected in fewer than
+        ``verify_go_hits`` views and is not confirmed (a random false positive is seldom
+        repeated at the same place)."""
+        cand = self.goal_candidate(label, xy)
+        return cand is None or (
+            cand.status != "confirmed" and cand.hits < self.config.verify_go_hits
         )
 
     def check_stop(
@@ -523,9 +531,24 @@ class TargetVerifier:
         ``ask`` (optional VerifyVLM): ``ask(box_xyxy) -> Verdict`` on this view's crop of a
         confirmed candidate; its answer is one more piece of evidence (see :data:`VLM_YES`).
         """
-        cand = self.candidate_at(label, xy)
+        cand = self.goal_candidate(label, xy)
         if cand is None:
-            return StopVerdict("look", "no_candidate", None, 0.0)
+            # No view ever placed a detection there: nothing to look again at. A rejected
+            # stand-in keeps the agent from coming back (views of a real object revive it).
+            key = " ".join(label.lower().split())
+            ghost = Candidate(len(self.candidates), key, xy, 0.5, 0.3, 0.0, step, llr=self._lo)
+            ghost.status = "rejected"
+            self.candidates.append(ghost)
+            self.events.append(
+                {
+                    "step": step,
+                    "candidate": ghost.id,
+                    "label": key,
+                    "to": "rejected",
+                    "why": "no_candidate",
+                }
+            )
+            return StopVerdict("reject", "no_candidate", ghost.id, ghost.llr)
         # Detected in this view or the one before (a close-range detector misses now and
         # then; one step ago the agent stood about where it stands now).
         seen_now = cand.last_hit_step >= step - 1
