@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -56,6 +55,7 @@ import numpy as np
 from openfmnav.config import AgentConfig
 from openfmnav.types import Detection, Observation
 from openfmnav.verification_geometry import Placed, place_detection, world_to_pixel
+from openfmnav.verification_state import Candidate, StopVerdict
 
 #: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
 MIN_EXPECTED_PX = 150.0
@@ -73,93 +73,6 @@ STATUS_ORDER: tuple[str, ...] = ("confirmed", "candidate", "rejected")
 #: a target 10% and "yes" to a look-alike 30% of the time.
 VLM_YES = math.log(0.9 / 0.3)
 VLM_NO = math.log(0.1 / 0.7)
-
-
-@dataclass
-class Candidate:
-    """Evidence about one place where a goal label was detected.
-
-    Attributes
-    ----------
-    id : int
-        Order of creation in the episode.
-    label : str
-        The goal label (normalised text).
-    xy : tuple of float
-        Estimated world position of the object, metres (running mean of detections).
-    z_m : float
-        Height of its detected points above the floor (median), metres.
-    radius_m : float
-        Horizontal extent of its detected points around ``xy``, metres.
-    size_px_m2 : float
-        Largest ``mask pixels × distance²`` seen: the mask expected at distance d is this / d².
-    """
-
-    id: int
-    label: str
-    xy: tuple[float, float]
-    z_m: float
-    radius_m: float
-    size_px_m2: float
-    first_step: int
-    llr: float = 0.0
-    hits: int = 0
-    misses: int = 0
-    missed_w: float = 0.0  # sum of the misses' distance weights
-    lookalike_views: int = 0
-    lookalike_only: int = 0  # views with the look-alike at its place and not the goal label
-    goal_only: int = 0  # views with the goal label and no look-alike at its place
-    status: str = "candidate"  # candidate | confirmed | rejected
-    last_hit_step: int = -1
-    last_close_hit_step: int = -1
-    rechecks: int = 0
-    lookalikes_seen: set[str] = field(default_factory=set)
-    # Views in which each look-alike label was detected at its place (per label: a true bed
-    # asked for with four look-alikes is taken for one of them in many views, but for any one
-    # of them less often than it is seen as a bed).
-    alike_views: dict[str, int] = field(default_factory=dict)
-    # LLR credited for goal detections in views that also saw a look-alike there (taken back
-    # while a look-alike is a rival: its first views came before the rivalry showed).
-    shared_llr: float = 0.0
-    last_box: tuple[float, float, float, float] | None = None  # in the last view that hit
-    vlm: list[dict[str, Any]] = field(default_factory=list)  # VerifyVLM answers
-
-    def record(self) -> dict[str, Any]:
-        """JSON-able summary."""
-        return {
-            "id": self.id,
-            "label": self.label,
-            "xy": [round(self.xy[0], 3), round(self.xy[1], 3)],
-            "status": self.status,
-            "llr": round(self.llr, 3),
-            "hits": self.hits,
-            "misses": self.misses,
-            "lookalike_views": self.lookalike_views,
-            "lookalike_only": self.lookalike_only,
-            "goal_only": self.goal_only,
-            "lookalikes_seen": sorted(self.lookalikes_seen),
-            "alike_views": dict(sorted(self.alike_views.items())),
-            "first_step": self.first_step,
-            "vlm": list(self.vlm),
-        }
-
-
-@dataclass(frozen=True)
-class StopVerdict:
-    """Answer of :meth:`TargetVerifier.check_stop`: ``"stop"``, ``"look"`` or ``"reject"``."""
-
-    kind: str
-    reason: str
-    candidate: int | None
-    llr: float
-
-    def record(self) -> dict[str, Any]:
-        return {
-            "verdict": self.kind,
-            "reason": self.reason,
-            "candidate": self.candidate,
-            "llr": round(self.llr, 3),
-        }
 
 
 class TargetVerifier:
@@ -415,17 +328,15 @@ class TargetVerifier:
                 if p.label in look_of.get(cand.label, ()) and self._same_place(cand, p)
             }
             if near_look:
-                # Seen as the goal and as a look-alike in one view: no evidence either way (a
-                # true couch is taken for an armchair as often as an armchair for a couch).
-                # Seen only as the look-alike, not as the goal, is evidence against; more
-                # look-alike views than goal views raise the bar (accept_llr).
+                # With a rival look-alike (seen there nearly as often as the goal label; one
+                # of four look-alikes now and then is none) a view with both is no evidence
+                # either way (a true couch is taken for an armchair as often as an armchair
+                # for a couch) and a view with only the look-alike is evidence against.
                 cand.lookalike_views += 1
                 cand.lookalikes_seen |= near_look
-                for a in near_look:
-                    cand.alike_views[a] = cand.alike_views.get(a, 0) + 1
-                # Only a look-alike label seen there as often as the goal label makes the
-                # object doubtful (one of four look-alikes now and then does not).
-                rival = self.rivalled(cand, max(cand.alike_views[a] for a in near_look))
+                for lab in near_look:
+                    cand.alike_views[lab] = cand.alike_views.get(lab, 0) + 1
+                rival = self.rivalled(cand, max(cand.alike_views[lab] for lab in near_look))
                 if rival and pending.pop(cand.id, None) is not None:
                     e = self._add(cand, 0.0, step, f"rival:{','.join(sorted(near_look))}")
                     if e:
