@@ -16,12 +16,13 @@ detected under the wrong label again and again. :class:`TargetVerifier` keeps on
   the frame: ``verify_miss_*``);
 * a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`; other goal labels
   count too) detected at the candidate's very place, counted per look-alike label: a label
-  seen there in as many views as the goal label is a *rival*; with a rival a view with both
-  labels is neutral (a true couch is taken for an armchair as often as an armchair for a
-  couch) and a view with only the look-alike is a miss that subtracts
-  ``verify_lookalike_weight`` more; a rival seen more often than the goal raises the bar by
-  ``verify_lookalike_weight``; other look-alike-only views are plain misses (a true bed asked
-  for with four look-alikes is taken for one of them in many views, for any one less often);
+  seen there in ``verify_rival_ratio`` times as many views as the goal label or more is a
+  *rival*; while there is one, views with both labels earn nothing (a true couch is taken for
+  an armchair as often as an armchair for a couch; credit earned before is taken back,
+  :meth:`TargetVerifier.effective_llr`), a view with only the look-alike is a miss that
+  subtracts ``verify_lookalike_weight`` more and the bar is ``verify_lookalike_weight``
+  higher; other look-alike-only views are plain misses (a true bed asked for with four
+  look-alikes is taken for one of them in many views, for any one less often);
 * hits closer than ``verify_close_m`` count ``verify_close_weight`` times;
 * accumulated positive evidence dominates: ``verify_confirm_hits`` views with the goal label
   alone, ``verify_dominance`` times the (weighted) misses and look-alike-only views, confirm
