@@ -14,6 +14,7 @@ from openfmnav.types import CameraIntrinsics, Detection, Observation, Pose
 from openfmnav.verification import (
     TargetVerifier,
     make_verifier,
+    place_detection,
     verification_enabled,
     world_to_pixel,
 )
@@ -468,3 +469,21 @@ def test_a_lookalike_seen_almost_as_often_as_the_goal_is_a_rival():
         lax.update(o, d, t)
     assert v.rivalled(v.candidates[0]) and v.candidates[0].status != "confirmed"
     assert not lax.rivalled(lax.candidates[0]) and lax.candidates[0].status == "confirmed"
+
+
+def test_a_lookalike_on_another_box_beside_a_goal_detection_is_no_confusion():
+    # A dryer beside the washing machine: near enough to share the place, but its own box.
+    o, m = frame()
+    shifted = np.roll(m, 21, axis=1)
+    o.depth_m[shifted] = o.depth_m[m].max()
+    v = verifier()
+    v.reset(["couch"])
+    v.update(o, [det(m, "couch")], 0)
+    p = place_detection(det(shifted, "armchair"), o)
+    assert p is not None and v._same_place(v.candidates[0], p)
+    for t in range(1, 4):
+        v.update(o, [det(m, "couch"), det(shifted, "armchair")], t)
+    assert v.candidates[0].lookalike_views == 0
+    # The same look-alike on the goal's own box is counted.
+    v.update(o, [det(m, "couch"), det(m, "armchair")], 4)
+    assert v.candidates[0].lookalike_views == 1

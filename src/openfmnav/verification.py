@@ -55,7 +55,7 @@ import numpy as np
 
 from openfmnav.config import AgentConfig
 from openfmnav.types import Detection, Observation
-from openfmnav.verification_geometry import Placed, place_detection, world_to_pixel
+from openfmnav.verification_geometry import Placed, box_iou, place_detection, world_to_pixel
 from openfmnav.verification_state import Candidate, StopVerdict
 
 #: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
@@ -68,6 +68,8 @@ LOOKALIKE_SAME_M = 0.5
 #: How far (m, beyond a candidate's radius) a map object's centre may lie from the candidate
 #: that speaks for it when none covers it (:meth:`TargetVerifier.goal_candidate`).
 GOAL_REACH_M = 1.2
+#: Box IoU above which a look-alike detection is on the same object as a goal detection.
+SAME_BOX_IOU = 0.5
 #: Which of several candidates covering one place speaks for it (:meth:`candidate_at`).
 STATUS_ORDER: tuple[str, ...] = ("confirmed", "candidate", "rejected")
 #: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
@@ -323,10 +325,19 @@ class TargetVerifier:
         # Look-alikes at a candidate's place.
         lookalike_missed: set[int] = set()
         for cand in self.candidates:
+            # A confused detection shares the object's mask: when the goal label was detected
+            # there too, a look-alike counts only on about the same box (a dryer beside the
+            # washing machine is no confusion of it).
             near_look = {
                 p.label
                 for p in placed
-                if p.label in look_of.get(cand.label, ()) and self._same_place(cand, p)
+                if p.label in look_of.get(cand.label, ())
+                and self._same_place(cand, p)
+                and (
+                    cand.id not in touched
+                    or cand.last_box is None
+                    or box_iou(p.box_xyxy, cand.last_box) >= SAME_BOX_IOU
+                )
             }
             if near_look:
                 # With a rival look-alike (seen there nearly as often as the goal label; one

@@ -91,4 +91,15 @@ def world_to_pixel(
     return k.cx + k.fx * xc / zc, k.cy + k.fy * yc / zc, zc
 
 
-__all__ = ["MAX_POINTS", "Placed", "place_detection", "world_to_pixel"]
+def box_iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
+    """Intersection over union of two ``(x0, y0, x1, y1)`` boxes (pixels); 0 when disjoint."""
+    iw = min(a[2], b[2]) - max(a[0], b[0])
+    ih = min(a[3], b[3]) - max(a[1], b[1])
+    if iw <= 0 or ih <= 0:
+        return 0.0
+    inter = iw * ih
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
+__all__ = ["MAX_POINTS", "Placed", "box_iou", "place_detection", "world_to_pixel"]
