@@ -14,6 +14,7 @@ from openfmnav.types import CameraIntrinsics, Detection, Observation, Pose
 from openfmnav.verification import (
     TargetVerifier,
     make_verifier,
+    place_detection,
     verification_enabled,
     world_to_pixel,
 )
@@ -113,27 +114,100 @@ def test_no_negative_evidence_out_of_view_or_behind_something():
 
 def test_a_lookalike_at_the_same_place_demands_more_evidence():
     o, m = frame()
-    plain, alike = verifier(), verifier()
-    plain.reset(["couch"])
-    alike.reset(["couch"])
+    plain, alike, mostly = verifier(), verifier(), verifier()
+    for v in (plain, alike, mostly):
+        v.reset(["couch"])
     assert "armchair" in alike.extra_labels() and "couch" not in alike.extra_labels()
-    for t in range(5):
+    for t in range(6):
         plain.update(o, [det(m, "couch")], t)
-        alike.update(o, [det(m, "couch"), det(m, "armchair")], t)
-    # Same evidence, but the one also seen as an armchair needs verify_lookalike_weight more.
-    assert plain.candidates[0].llr == pytest.approx(alike.candidates[0].llr)
+        # A true couch taken for an armchair now and then: mostly seen as a couch.
+        alike.update(o, [det(m, "couch")] + ([det(m, "armchair")] if t < 2 else []), t)
+        mostly.update(o, [det(m, "couch"), det(m, "armchair")], t)
+    # A view with both labels at one place is no evidence either way.
+    assert alike.candidates[0].llr == pytest.approx(plain.candidates[0].llr - 2 * alike.hit_llr)
+    assert mostly.candidates[0].llr == pytest.approx(0.0)
     assert plain.candidates[0].status == "confirmed"
-    assert alike.candidates[0].status == "candidate"
-    assert alike.candidates[0].lookalikes_seen == {"armchair"}
-    for t in range(5, 8):
-        alike.update(o, [det(m, "couch"), det(m, "armchair")], t)
     assert alike.candidates[0].status == "confirmed"
+    assert alike.candidates[0].lookalikes_seen == {"armchair"}
+    assert mostly.candidates[0].status == "candidate"
+    # Seen as an armchair in more views than as a couch: needs verify_lookalike_weight more.
+    mostly.update(o, [det(m, "armchair")], 6)
+    c = mostly.candidates[0]
+    assert c.lookalike_only == 1 and c.lookalike_views > c.hits
+    cfg = mostly.config
+    assert mostly.accept_llr(c) == cfg.verify_accept_llr + cfg.verify_lookalike_weight
+    assert alike.accept_llr(alike.candidates[0]) == cfg.verify_accept_llr
     # An armchair seen as "couch" in half of the views and as "armchair" in all: rejected.
     w = verifier()
     w.reset(["couch"])
     for t in range(12):
         w.update(o, [det(m, "couch"), det(m, "armchair")] if t % 2 else [det(m, "armchair")], t)
     assert w.candidates[0].status == "rejected"
+
+
+def test_a_lookalike_beside_the_candidate_is_not_at_its_place():
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch"])
+    v.update(o, [det(m, "couch")], 0)
+    # The same mask moved 0.8 m sideways in the picture: a neighbouring armchair.
+    side, _ = frame()
+    shifted = np.roll(m, 32, axis=1)
+    side.depth_m[shifted] = side.depth_m[m].max()
+    v.update(side, [det(m, "couch"), det(shifted, "armchair")], 1)
+    assert v.candidates[0].lookalike_views == 0
+
+
+def test_many_detections_and_few_misses_confirm_whatever_the_lookalikes():
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch"])
+    views = [[det(m, "couch")]] + [[det(m, "armchair")]] * 2 + [[]] + [[det(m, "couch")]] * 7
+    for t, d in enumerate(views):
+        v.update(o, d, t)
+    c = v.candidates[0]
+    assert (c.hits, c.misses, c.lookalike_only) == (8, 3, 2)
+    assert c.status == "confirmed" and not v.is_rejected("couch", OBJ[:2])
+    # The same views without the dominance rule: rejected early, not revived.
+    strict = verifier(verify_confirm_hits=1000)
+    strict.reset(["couch"])
+    for t, d in enumerate(views):
+        strict.update(o, d, t)
+    assert strict.candidates[0].status == "rejected"
+
+
+def test_another_goal_label_at_the_same_place_is_lookalike_evidence():
+    # Both proposed: a couch detected as "couch" in every view, as "bed" in three.
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch", "bed"])
+    assert "couch" not in v.extra_labels()  # asked for as a goal, not as a look-alike
+    for t in range(8):
+        v.update(o, [det(m, "couch")] + ([det(m, "bed")] if t in (0, 2, 4) else []), t)
+    couch = v.candidate_at("couch", OBJ[:2])
+    bed = v.candidate_at("bed", OBJ[:2])
+    assert couch is not None and bed is not None
+    assert couch.status == "confirmed" and couch.goal_only == 7
+    assert bed.status == "rejected" and bed.lookalike_only == 5
+
+
+def test_an_object_seen_once_is_weak():
+    o, m = frame()
+    v = verifier()
+    v.reset(["chair"])
+    v.update(o, [det(m)], 0)
+    assert v.weak("chair", OBJ[:2])
+    v.update(o, [det(m)], 1)
+    assert not v.weak("chair", OBJ[:2])
+    # A map object 1 m from the candidate (centred on its cells): the candidate speaks for it.
+    assert not v.weak("chair", (OBJ[0] + 1.0, OBJ[1]))
+    # No candidate anywhere near: no evidence, so weak (not driven to while frontiers remain),
+    # and a STOP there is rejected at once and remembered, not looked at forever.
+    far = (OBJ[0] + 3.0, OBJ[1])
+    assert v.weak("chair", far)
+    verdict = v.check_stop("chair", far, 2)
+    assert verdict.kind == "reject" and verdict.reason == "no_candidate"
+    assert v.is_rejected("chair", far) and not v.is_rejected("chair", OBJ[:2])
 
 
 def test_a_detection_overlapping_two_candidates_is_no_miss_for_either():
@@ -153,12 +227,15 @@ def test_close_range_recheck_before_stop():
     v.update(o, [det(m)], 0)
     assert v.check_stop("chair", OBJ[:2], 0).kind == "look"  # seen once: not confirmed yet
     v.update(o, [det(m)], 1)
-    v.update(o, [det(m)], 2)  # three close views: 3 x 1.5 x log(0.85 / 0.5) > 2.2
+    v.update(o, [det(m)], 2)  # three close views: 3 x 1.5 x log(0.7 / 0.35) > 2.2
     assert v.candidates[0].status == "confirmed"
     assert v.check_stop("chair", OBJ[:2], 2).kind == "stop"
-    # Confirmed but not detected in the stopping view: look again rather than stop.
+    # Detected one view ago (the close-range detector misses now and then): still a stop.
     v.update(o, [], 3)
-    assert v.check_stop("chair", OBJ[:2], 3).kind == "look"
+    assert v.check_stop("chair", OBJ[:2], 3).kind == "stop"
+    # Confirmed but not detected in the last two views: look again rather than stop.
+    v.update(o, [], 4)
+    assert v.check_stop("chair", OBJ[:2], 4).kind == "look"
 
 
 def test_undecided_after_the_rechecks_is_rejected():
@@ -172,6 +249,22 @@ def test_undecided_after_the_rechecks_is_rejected():
     verdict = v.check_stop("chair", OBJ[:2], 2)
     assert verdict.kind == "reject" and verdict.reason == "rechecks_done_undecided"
     assert v.is_rejected("chair", OBJ[:2])
+
+
+def test_after_the_rechecks_weak_positive_evidence_is_not_enough():
+    v = verifier(verify_max_rechecks=1)
+    v.reset(["chair"])
+    o, m = frame()
+    v.update(o, [det(m)], 0)  # one hit at 2 m: +0.69, below half the accept bound (1.1)
+    assert 0.0 < v.candidates[0].llr < 0.5 * v.config.verify_accept_llr
+    assert v.check_stop("chair", OBJ[:2], 5).kind == "look"
+    assert v.check_stop("chair", OBJ[:2], 6).kind == "reject"
+    w = verifier(verify_max_rechecks=1)
+    w.reset(["chair"])
+    w.update(o, [det(m)], 0)
+    w.update(o, [det(m)], 1)  # +1.39: halfway there
+    assert w.check_stop("chair", OBJ[:2], 5).kind == "look"
+    assert w.check_stop("chair", OBJ[:2], 6).kind == "stop"
 
 
 def test_lookalikes_come_from_the_vocabulary_table():
@@ -319,3 +412,76 @@ def test_openfmnav_agent_rejects_the_lookalike_and_stops_at_the_chair():
     assert rec["verification"]["rejected"] >= 1
     assert any(g["reason"] == "object_rejected" for g in rec["goal_changes"])
     assert "stool" in agent.verifier.extra_labels()
+
+
+def test_several_lookalikes_each_seen_now_and_then_do_not_outvote_the_goal():
+    # A true bed seen as "bed" in every view and, in turn, as a couch, a bench or a crib (each
+    # in a third of the views): look-alike views pooled outnumber nothing per label.
+    o, m = frame()
+    v = verifier()
+    v.reset(["bed"])
+    rivals = ["couch", "bench", "crib"]
+    for t in range(9):
+        v.update(o, [det(m, "bed"), det(m, rivals[t % 3])], t)
+    c = v.candidates[0]
+    assert c.lookalike_views == 9 and v.top_alike(c) == 3
+    assert c.status == "confirmed"
+    # One look-alike label in every view as well: a doubtful object, not confirmed.
+    w = verifier()
+    w.reset(["bed"])
+    for t in range(9):
+        w.update(o, [det(m, "bed"), det(m, "couch")], t)
+    assert w.candidates[0].status != "confirmed"
+
+
+def test_a_rejected_fragment_does_not_hide_a_confirmed_candidate_at_the_same_object():
+    o, m = frame()
+    v = verifier()
+    v.reset(["couch"])
+    for t in range(6):
+        v.update(o, [det(m, "couch")], t)
+    good = v.candidates[0]
+    assert good.status == "confirmed"
+    # A second candidate of the same label 0.3 m away (another side of one large couch),
+    # rejected; asked about a point nearer the rejected one, the confirmed one answers.
+    bad = dataclasses.replace(good, id=1, xy=(good.xy[0], good.xy[1] + 0.3), status="rejected")
+    v.candidates.append(bad)
+    near_bad = (good.xy[0], good.xy[1] + 0.25)
+    assert v.candidate_at("couch", near_bad) is good
+    assert not v.is_rejected("couch", near_bad)
+    good.status = "rejected"
+    assert v.is_rejected("couch", near_bad)
+
+
+def test_a_lookalike_seen_almost_as_often_as_the_goal_is_a_rival():
+    # A bed taken for a couch: "couch" in every view, "bed" in 8 of 10 (a look-alike is seen
+    # under its own label about as often as under the goal's).
+    o, m = frame()
+    views = [[det(m, "couch")] + ([det(m, "bed")] if t % 5 else []) for t in range(10)]
+    v = verifier()
+    v.reset(["couch"])
+    lax = verifier(verify_rival_ratio=1.0)
+    lax.reset(["couch"])
+    for t, d in enumerate(views):
+        v.update(o, d, t)
+        lax.update(o, d, t)
+    assert v.rivalled(v.candidates[0]) and v.candidates[0].status != "confirmed"
+    assert not lax.rivalled(lax.candidates[0]) and lax.candidates[0].status == "confirmed"
+
+
+def test_a_lookalike_on_another_box_beside_a_goal_detection_is_no_confusion():
+    # A dryer beside the washing machine: near enough to share the place, but its own box.
+    o, m = frame()
+    shifted = np.roll(m, 21, axis=1)
+    o.depth_m[shifted] = o.depth_m[m].max()
+    v = verifier()
+    v.reset(["couch"])
+    v.update(o, [det(m, "couch")], 0)
+    p = place_detection(det(shifted, "armchair"), o)
+    assert p is not None and v._same_place(v.candidates[0], p)
+    for t in range(1, 4):
+        v.update(o, [det(m, "couch"), det(shifted, "armchair")], t)
+    assert v.candidates[0].lookalike_views == 0
+    # The same look-alike on the goal's own box is counted.
+    v.update(o, [det(m, "couch"), det(m, "armchair")], 4)
+    assert v.candidates[0].lookalike_views == 1

@@ -6,17 +6,27 @@ detected under the wrong label again and again. :class:`TargetVerifier` keeps on
 :class:`Candidate` per place where a goal label was detected and fuses every view of it:
 
 * a view with a detection of the label at the candidate adds ``log(p_t / p_l)`` to its
-  log-likelihood ratio (LLR), where ``p_t`` (``agent.verify_target_rate``) is how often a true
-  target in sight is detected and ``p_l`` (``agent.verify_lookalike_rate``) how often a
-  look-alike is detected under the target's label;
+  log-likelihood ratio (LLR), where ``p_t`` (``agent.verify_target_rate``, 0.7: real detectors
+  miss a target in sight often) is how often a true target in sight is detected and ``p_l``
+  (``agent.verify_lookalike_rate``) how often a look-alike is detected under the target's label;
 * **negative evidence**: a view in which the candidate is in the picture, within
   ``verify_view_m``, not hidden behind something nearer (depth), large enough to be seen, and
-  not detected adds ``log((1 - p_t) / (1 - p_l))`` (a miss weighs more than a hit);
-* once a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`) is detected
-  at the candidate's place, confirmation needs ``verify_lookalike_weight`` more (a true couch
-  may be taken for an armchair too); a view in which only the look-alike is detected there,
-  not the goal label, also subtracts ``verify_lookalike_weight``;
-* views closer than ``verify_close_m`` count ``verify_close_weight`` times.
+  not detected adds ``log((1 - p_t) / (1 - p_l))``, weighted by distance (less at long range,
+  where small objects are missed, and at very close range, where the object fills or leaves
+  the frame: ``verify_miss_*``);
+* a look-alike category (:func:`openfmnav.foundation.lookalikes.lookalikes`; other goal labels
+  count too) detected at the candidate's very place, counted per look-alike label: a label
+  seen there in ``verify_rival_ratio`` times as many views as the goal label or more is a
+  *rival*; while there is one, views with both labels earn nothing (a true couch is taken for
+  an armchair as often as an armchair for a couch; credit earned before is taken back,
+  :meth:`TargetVerifier.effective_llr`), a view with only the look-alike is a miss that
+  subtracts ``verify_lookalike_weight`` more and the bar is ``verify_lookalike_weight``
+  higher; other look-alike-only views are plain misses (a true bed asked for with four
+  look-alikes is taken for one of them in many views, for any one less often);
+* hits closer than ``verify_close_m`` count ``verify_close_weight`` times;
+* accumulated positive evidence dominates: ``verify_confirm_hits`` views with the goal label
+  alone, ``verify_dominance`` times the (weighted) misses and look-alike-only views, confirm
+  whatever the LLR (:meth:`TargetVerifier.dominant`).
 
 This is Wald's sequential probability ratio test between "a target" and "a look-alike": the
 candidate is **confirmed** at ``LLR >= verify_accept_llr`` and **rejected** at
@@ -26,8 +36,10 @@ clamped 0.5 below the reject bound (a wrongly rejected target can come back) and
 accept bound.
 
 :meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
-at a confirmed candidate detected in the stopping view itself; otherwise it looks again (up to
-``verify_max_rechecks`` times, then decides on the sign of the LLR) or rejects.
+at a confirmed candidate detected in this view or the previous one; otherwise it looks again (up
+to ``verify_max_rechecks`` times, then stops only with half the accept bound) or rejects.
+:meth:`TargetVerifier.weak` tells the agent not to drive to an object seen in fewer than
+``verify_go_hits`` views (a random false positive is seldom repeated at one place).
 
 The verifier reads only the observation (depth, pose, intrinsics) and the detections; it never
 looks at ``observation.semantic``.
@@ -37,169 +49,33 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from openfmnav.config import AgentConfig
-from openfmnav.mapping.projection import pixels_to_world
 from openfmnav.types import Detection, Observation
+from openfmnav.verification_geometry import Placed, box_iou, place_detection, world_to_pixel
+from openfmnav.verification_state import Candidate, StopVerdict
 
-#: Mask pixels projected per detection to place it (subsampled beyond this).
-MAX_POINTS = 400
 #: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
 MIN_EXPECTED_PX = 150.0
 #: Extra association distance (m) beyond the candidate's and the detection's radii.
 ASSOCIATE_M = 0.4
+#: A look-alike detection is at a candidate's place when its centre is this near (m), plus 0.3
+#: of the smaller radius (depth noise and partial views move a mask's median point).
+LOOKALIKE_SAME_M = 0.5
+#: How far (m, beyond a candidate's radius) a map object's centre may lie from the candidate
+#: that speaks for it when none covers it (:meth:`TargetVerifier.goal_candidate`).
+GOAL_REACH_M = 1.2
+#: Box IoU above which a look-alike detection is on the same object as a goal detection.
+SAME_BOX_IOU = 0.5
+#: Which of several candidates covering one place speaks for it (:meth:`candidate_at`).
+STATUS_ORDER: tuple[str, ...] = ("confirmed", "candidate", "rejected")
 #: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
 #: a target 10% and "yes" to a look-alike 30% of the time.
 VLM_YES = math.log(0.9 / 0.3)
 VLM_NO = math.log(0.1 / 0.7)
-
-
-@dataclass
-class Candidate:
-    """Evidence about one place where a goal label was detected.
-
-    Attributes
-    ----------
-    id : int
-        Order of creation in the episode.
-    label : str
-        The goal label (normalised text).
-    xy : tuple of float
-        Estimated world position of the object, metres (running mean of detections).
-    z_m : float
-        Height of its detected points above the floor (median), metres.
-    radius_m : float
-        Horizontal extent of its detected points around ``xy``, metres.
-    size_px_m2 : float
-        Largest ``mask pixels × distance²`` seen: the mask expected at distance d is this / d².
-    """
-
-    id: int
-    label: str
-    xy: tuple[float, float]
-    z_m: float
-    radius_m: float
-    size_px_m2: float
-    first_step: int
-    llr: float = 0.0
-    hits: int = 0
-    misses: int = 0
-    lookalike_views: int = 0
-    status: str = "candidate"  # candidate | confirmed | rejected
-    last_hit_step: int = -1
-    last_close_hit_step: int = -1
-    rechecks: int = 0
-    lookalikes_seen: set[str] = field(default_factory=set)
-    last_box: tuple[float, float, float, float] | None = None  # in the last view that hit
-    vlm: list[dict[str, Any]] = field(default_factory=list)  # VerifyVLM answers
-
-    def record(self) -> dict[str, Any]:
-        """JSON-able summary."""
-        return {
-            "id": self.id,
-            "label": self.label,
-            "xy": [round(self.xy[0], 3), round(self.xy[1], 3)],
-            "status": self.status,
-            "llr": round(self.llr, 3),
-            "hits": self.hits,
-            "misses": self.misses,
-            "lookalike_views": self.lookalike_views,
-            "lookalikes_seen": sorted(self.lookalikes_seen),
-            "first_step": self.first_step,
-            "vlm": list(self.vlm),
-        }
-
-
-@dataclass(frozen=True)
-class StopVerdict:
-    """Answer of :meth:`TargetVerifier.check_stop`: ``"stop"``, ``"look"`` or ``"reject"``."""
-
-    kind: str
-    reason: str
-    candidate: int | None
-    llr: float
-
-    def record(self) -> dict[str, Any]:
-        return {
-            "verdict": self.kind,
-            "reason": self.reason,
-            "candidate": self.candidate,
-            "llr": round(self.llr, 3),
-        }
-
-
-@dataclass(frozen=True)
-class _Placed:
-    """A detection placed in the world."""
-
-    label: str
-    xy: tuple[float, float]
-    z_m: float
-    radius_m: float
-    distance_m: float
-    pixels: int
-    score: float
-    box_xyxy: tuple[float, float, float, float]
-
-
-def place_detection(det: Detection, obs: Observation) -> _Placed | None:
-    """World position (median of the mask's depth points) of a detection; None without depth."""
-    rr, cc = np.nonzero(det.mask)
-    if rr.size == 0:
-        return None
-    npix = int(rr.size)
-    if rr.size > MAX_POINTS:
-        step = int(math.ceil(rr.size / MAX_POINTS))
-        rr, cc = rr[::step], cc[::step]
-    d = obs.depth_m[rr, cc].astype(np.float64)
-    with np.errstate(invalid="ignore"):
-        ok = np.isfinite(d) & (d > 0)
-    if not ok.any():
-        return None
-    x, y, z = pixels_to_world(
-        rr[ok], cc[ok], d[ok], obs.intrinsics, obs.pose, obs.tilt_rad, obs.camera_height_m
-    )
-    mx, my = float(np.median(x)), float(np.median(y))
-    spread = np.hypot(x - mx, y - my)
-    radius = float(np.clip(np.percentile(spread, 80), 0.15, 1.5))
-    dist = math.hypot(mx - obs.pose.x_m, my - obs.pose.y_m)
-    box = det.box_xyxy
-    if box is None:
-        box = (float(cc.min()), float(rr.min()), float(cc.max() + 1), float(rr.max() + 1))
-    return _Placed(
-        " ".join(det.label.lower().split()),
-        (mx, my),
-        float(np.median(z)),
-        radius,
-        dist,
-        npix,
-        float(det.score),
-        tuple(float(v) for v in box),  # type: ignore[arg-type]
-    )
-
-
-def world_to_pixel(
-    x_m: float, y_m: float, z_m: float, obs: Observation
-) -> tuple[float, float, float] | None:
-    """Image ``(u, v)`` (column, row, pixels) and depth along the optical axis (m) of a world
-    point, or None behind the camera. Inverse of :func:`pixels_to_world`."""
-    dx, dy = x_m - obs.pose.x_m, y_m - obs.pose.y_m
-    cyaw, syaw = math.cos(obs.pose.yaw_rad), math.sin(obs.pose.yaw_rad)
-    f = dx * cyaw + dy * syaw
-    lft = -dx * syaw + dy * cyaw
-    h = z_m - obs.camera_height_m
-    ct, st = math.cos(obs.tilt_rad), math.sin(obs.tilt_rad)
-    zc = f * ct + h * st
-    if zc <= 1e-3:
-        return None
-    yc = f * st - h * ct
-    xc = -lft
-    k = obs.intrinsics
-    return k.cx + k.fx * xc / zc, k.cy + k.fy * yc / zc, zc
 
 
 class TargetVerifier:
@@ -236,7 +112,10 @@ class TargetVerifier:
         """Forget all candidates; verify ``goal_labels`` from now on."""
         self.candidates: list[Candidate] = []
         self.events: list[dict[str, Any]] = []
-        self._look: dict[str, list[str]] = {}
+        self._look: dict[str, list[str]] = {}  # look-alikes to ask the detector for
+        # Look-alikes whose detection at a candidate's place is evidence about it: other goal
+        # labels too (a couch seen as "bed" when both are proposed is no bed).
+        self._alike: dict[str, set[str]] = {}
         self.set_goal_labels(goal_labels)
 
     def set_goal_labels(self, goal_labels: Sequence[str]) -> None:
@@ -244,6 +123,7 @@ class TargetVerifier:
         self.goal_labels = list(dict.fromkeys(" ".join(g.lower().split()) for g in goal_labels))
         for g in self.goal_labels:
             if g not in self._look:
+                self._alike[g] = {x for x in self._lookalikes_fn(g) if x != g}
                 self._look[g] = [x for x in self._lookalikes_fn(g) if x not in self.goal_labels]
 
     def extra_labels(self) -> list[str]:
@@ -259,14 +139,48 @@ class TargetVerifier:
     def _weight(self, distance_m: float) -> float:
         return self.config.verify_close_weight if distance_m <= self.config.verify_close_m else 1.0
 
+    def _miss_weight(self, distance_m: float) -> float:
+        """Weight of a miss at ``distance_m`` (m): full at mid range, less at long range (the
+        detector misses small far objects) and at very close range (the object fills or leaves
+        the frame)."""
+        cfg = self.config
+        if distance_m <= cfg.verify_close_m:
+            return cfg.verify_miss_close_weight
+        if distance_m <= cfg.verify_miss_full_m:
+            return 1.0
+        span = max(cfg.verify_view_m - cfg.verify_miss_full_m, 1e-6)
+        frac = min(1.0, (distance_m - cfg.verify_miss_full_m) / span)
+        return 1.0 - frac * (1.0 - cfg.verify_miss_far_weight)
+
+    def dominant(self, cand: Candidate) -> bool:
+        """Whether ``cand``'s positive evidence dominates: detected (with no look-alike at its
+        place) in ``verify_confirm_hits`` views or more, ``verify_dominance`` times as often as
+        it was missed in view (misses
+        weighted by distance as in the LLR) or seen only as a look-alike (counted in full:
+        the one view that tells a target from a look-alike)."""
+        cfg = self.config
+        against = cand.missed_w + cand.lookalike_only
+        return (
+            not self.rivalled(cand)
+            and cand.goal_only >= cfg.verify_confirm_hits
+            and cand.goal_only >= cfg.verify_dominance * against
+        )
+
     def _add(self, cand: Candidate, delta: float, step: int, why: str) -> dict[str, Any] | None:
         cand.llr = min(self._hi, max(self._lo, cand.llr + delta))
         cfg = self.config
         old = cand.status
-        if cand.llr <= cfg.verify_reject_llr and old != "rejected":
-            cand.status = "rejected"
-        elif cand.llr >= self.accept_llr(cand) and old != "confirmed":
+        llr = self.effective_llr(cand)
+        if self.dominant(cand):
             cand.status = "confirmed"
+        elif cand.llr <= cfg.verify_reject_llr and old != "rejected":
+            cand.status = "rejected"
+        elif llr >= self.accept_llr(cand) and old != "confirmed":
+            cand.status = "confirmed"
+        elif old == "confirmed" and self.rivalled(cand) and llr < self.accept_llr(cand):
+            # Confirmed on its first close views, then a look-alike label caught up there:
+            # doubtful again (a confusing look-alike earns its first hits as fast as a target).
+            cand.status = "candidate"
         if cand.status == old:
             return None
         event = {
@@ -287,14 +201,37 @@ class TargetVerifier:
 
     def accept_llr(self, cand: Candidate) -> float:
         """The evidence ``cand`` needs to be confirmed: ``verify_accept_llr``, plus
-        ``verify_lookalike_weight`` once a look-alike was detected at its place."""
-        extra = self.config.verify_lookalike_weight if cand.lookalike_views else 0.0
+        ``verify_lookalike_weight`` once a look-alike was detected at its place in more views
+        than the goal label (a true couch taken for an armchair now and then is still mostly
+        seen as a couch; an armchair taken for a couch is mostly seen as an armchair)."""
+        extra = self.config.verify_lookalike_weight if self.rivalled(cand) else 0.0
         return self.config.verify_accept_llr + extra
 
-    def _near(self, cand: Candidate, p: _Placed) -> float:
+    @staticmethod
+    def top_alike(cand: Candidate) -> int:
+        """Views of the look-alike label detected most often at ``cand``'s place."""
+        return max(cand.alike_views.values(), default=0)
+
+    def effective_llr(self, cand: Candidate) -> float:
+        """``cand.llr``, less the credit of views shared with a look-alike while it is a rival."""
+        return cand.llr - (cand.shared_llr if self.rivalled(cand) else 0.0)
+
+    def rivalled(self, cand: Candidate, views: int | None = None) -> bool:
+        """Whether a look-alike label seen ``views`` times (default: the most seen one) at
+        ``cand``'s place rivals the goal label: ``verify_rival_ratio`` times its views or more."""
+        n = self.top_alike(cand) if views is None else views
+        return n > 0 and n >= self.config.verify_rival_ratio * cand.hits
+
+    def _near(self, cand: Candidate, p: Placed) -> float:
         return math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1]) - (
             ASSOCIATE_M + max(cand.radius_m, p.radius_m)
         )
+
+    def _same_place(self, cand: Candidate, p: Placed) -> bool:
+        """Whether ``p`` is the very object of ``cand`` (a confused detection shares the
+        object's mask), not a neighbour within the association radius."""
+        d = math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1])
+        return d <= LOOKALIKE_SAME_M + 0.3 * min(cand.radius_m, p.radius_m)
 
     def _in_view(self, cand: Candidate, obs: Observation) -> bool:
         """Would the detector have seen ``cand`` in this frame (in the picture, near enough,
@@ -332,10 +269,11 @@ class TargetVerifier:
             Status changes of candidates at this step (confirmed, rejected, revived).
         """
         goals = set(self.goal_labels)
-        look_of = {g: set(self._look.get(g, [])) for g in goals}
+        look_of = {g: self._alike.get(g, set()) for g in goals}
         placed = [p for p in (place_detection(d, obs) for d in detections) if p is not None]
         events: list[dict[str, Any]] = []
         touched: set[int] = set()
+        pending: dict[int, float] = {}  # candidate id -> LLR of this frame's detection
         # Candidates overlapped by a detection of their label this frame: no miss for them even
         # if the detection went to a neighbour (one large object may hold two candidates).
         covered = {
@@ -383,40 +321,76 @@ class TargetVerifier:
             best.last_hit_step = step
             if p.distance_m <= self.config.verify_close_m:
                 best.last_close_hit_step = step
-            e = self._add(best, self._weight(p.distance_m) * self.hit_llr, step, "detected")
-            if e:
-                events.append(e)
+            pending[best.id] = self._weight(p.distance_m) * self.hit_llr
         # Look-alikes at a candidate's place.
+        lookalike_missed: set[int] = set()
         for cand in self.candidates:
+            # A confused detection shares the object's mask: when the goal label was detected
+            # there too, a look-alike counts only on about the same box (a dryer beside the
+            # washing machine is no confusion of it).
             near_look = {
                 p.label
                 for p in placed
-                if p.label in look_of.get(cand.label, ()) and self._near(cand, p) <= 0.0
+                if p.label in look_of.get(cand.label, ())
+                and self._same_place(cand, p)
+                and (
+                    cand.id not in touched
+                    or cand.last_box is None
+                    or box_iou(p.box_xyxy, cand.last_box) >= SAME_BOX_IOU
+                )
             }
             if near_look:
-                # Seen as a look-alike too (a true couch may also be taken for an armchair):
-                # that raises the bar for confirmation (accept_llr). Seen only as the
-                # look-alike, not as the goal, is evidence against.
+                # With a rival look-alike (seen there nearly as often as the goal label; one
+                # of four look-alikes now and then is none) a view with both is no evidence
+                # either way (a true couch is taken for an armchair as often as an armchair
+                # for a couch) and a view with only the look-alike is evidence against.
                 cand.lookalike_views += 1
                 cand.lookalikes_seen |= near_look
-                if cand.id not in touched:
+                for lab in near_look:
+                    cand.alike_views[lab] = cand.alike_views.get(lab, 0) + 1
+                rival = self.rivalled(cand, max(cand.alike_views[lab] for lab in near_look))
+                if rival and pending.pop(cand.id, None) is not None:
+                    e = self._add(cand, 0.0, step, f"rival:{','.join(sorted(near_look))}")
+                    if e:
+                        events.append(e)
+                elif cand.id in pending:
+                    cand.shared_llr += pending[cand.id]
+                if cand.id not in touched and cand.id not in covered:
+                    # The look-alike's detection shows the object was in sight: a miss of the
+                    # goal label as well, whatever the visibility estimate says.
+                    cand.lookalike_only += 1
+                    cand.misses += 1
+                    dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
+                    w = self._miss_weight(dist)
+                    cand.missed_w += w
+                    lookalike_missed.add(cand.id)
                     e = self._add(
                         cand,
-                        -self.config.verify_lookalike_weight,
+                        w * self.miss_llr - (self.config.verify_lookalike_weight if rival else 0.0),
                         step,
                         f"lookalike:{','.join(sorted(near_look))}",
                     )
                     if e:
                         events.append(e)
+        for cand in self.candidates:
+            if cand.id in pending:
+                cand.goal_only += 1
+                e = self._add(cand, pending[cand.id], step, "detected")
+                if e:
+                    events.append(e)
         # Negative evidence: in view, not detected.
         for cand in self.candidates:
-            if cand.id in touched or cand.id in covered or cand.label not in goals:
+            if cand.id in touched or cand.id in covered or cand.id in lookalike_missed:
+                continue
+            if cand.label not in goals:
                 continue
             if not self._in_view(cand, obs):
                 continue
             cand.misses += 1
             dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
-            e = self._add(cand, self._weight(dist) * self.miss_llr, step, "not_detected_in_view")
+            w = self._miss_weight(dist)
+            cand.missed_w += w
+            e = self._add(cand, w * self.miss_llr, step, "not_detected_in_view")
             if e:
                 events.append(e)
         return events
@@ -425,21 +399,44 @@ class TargetVerifier:
     def candidate_at(
         self, label: str, xy: tuple[float, float], radius_m: float = 0.0
     ) -> Candidate | None:
-        """The candidate of ``label`` nearest ``xy`` that covers it, or None."""
+        """The candidate of ``label`` that covers ``xy``, or None: a confirmed one first, then
+        an open one, then a rejected one, the nearest within each (one large object seen from
+        several sides may hold several candidates; a rejected fragment must not hide a
+        confirmed one from the agent)."""
         key = " ".join(label.lower().split())
-        best, best_d = None, math.inf
+        best: Candidate | None = None
+        best_key = (math.inf, math.inf)
         for cand in self.candidates:
             if cand.label != key:
                 continue
             d = math.hypot(cand.xy[0] - xy[0], cand.xy[1] - xy[1])
-            if d <= ASSOCIATE_M + max(cand.radius_m, radius_m) and d < best_d:
-                best, best_d = cand, d
+            if d > ASSOCIATE_M + max(cand.radius_m, radius_m):
+                continue
+            rank = (float(STATUS_ORDER.index(cand.status)), d)
+            if rank < best_key:
+                best, best_key = cand, rank
         return best
 
     def is_rejected(self, label: str, xy: tuple[float, float]) -> bool:
         """Whether the object of ``label`` at ``xy`` was rejected (the agent should not go)."""
         cand = self.candidate_at(label, xy)
         return cand is not None and cand.status == "rejected"
+
+    def goal_candidate(self, label: str, xy: tuple[float, float]) -> Candidate | None:
+        """The candidate speaking for a map object of ``label`` centred at ``xy``: one covering
+        ``xy``, else one within :data:`GOAL_REACH_M` (the map's instance of a large object is
+        centred where its cells are, not where its detections' median points were)."""
+        return self.candidate_at(label, xy) or self.candidate_at(label, xy, GOAL_REACH_M)
+
+    def weak(self, label: str, xy: tuple[float, float]) -> bool:
+        """Whether the object of ``label`` at ``xy`` has too little evidence to drive to yet:
+        no candidate speaks for it, or its candidate was detected in fewer than
+        ``verify_go_hits`` views and is not confirmed (a random false positive is seldom
+        repeated at the same place)."""
+        cand = self.goal_candidate(label, xy)
+        return cand is None or (
+            cand.status != "confirmed" and cand.hits < self.config.verify_go_hits
+        )
 
     def check_stop(
         self,
@@ -457,10 +454,27 @@ class TargetVerifier:
         ``ask`` (optional VerifyVLM): ``ask(box_xyxy) -> Verdict`` on this view's crop of a
         confirmed candidate; its answer is one more piece of evidence (see :data:`VLM_YES`).
         """
-        cand = self.candidate_at(label, xy)
+        cand = self.goal_candidate(label, xy)
         if cand is None:
-            return StopVerdict("look", "no_candidate", None, 0.0)
-        seen_now = cand.last_hit_step == step
+            # No view ever placed a detection there: nothing to look again at. A rejected
+            # stand-in keeps the agent from coming back (views of a real object revive it).
+            key = " ".join(label.lower().split())
+            ghost = Candidate(len(self.candidates), key, xy, 0.5, 0.3, 0.0, step, llr=self._lo)
+            ghost.status = "rejected"
+            self.candidates.append(ghost)
+            self.events.append(
+                {
+                    "step": step,
+                    "candidate": ghost.id,
+                    "label": key,
+                    "to": "rejected",
+                    "why": "no_candidate",
+                }
+            )
+            return StopVerdict("reject", "no_candidate", ghost.id, ghost.llr)
+        # Detected in this view or the one before (a close-range detector misses now and
+        # then; one step ago the agent stood about where it stands now).
+        seen_now = cand.last_hit_step >= step - 1
         if cand.status == "rejected":
             return StopVerdict("reject", "rejected", cand.id, cand.llr)
         if cand.status == "confirmed" and seen_now and ask is not None and cand.last_box:
@@ -480,7 +494,11 @@ class TargetVerifier:
         if cand.status == "confirmed" and seen_now:
             return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
         if cand.rechecks >= self.config.verify_max_rechecks:
-            if cand.llr > 0.0:
+            # Close looks at a true target nearly always confirm it: still short of the bar
+            # after all of them, only evidence halfway there (and not outnumbered by look-alike
+            # views) is enough to stop.
+            half = 0.5 * self.config.verify_accept_llr
+            if cand.llr >= half and not self.rivalled(cand):
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
