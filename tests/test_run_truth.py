@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from openfmnav.commands.run import check_simulable, target_matches
+from openfmnav.envs.sim.instruction_episode import check_simulable, target_matches
 from openfmnav.types import ObjectLabel, TargetObject
 
 

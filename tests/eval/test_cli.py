@@ -95,20 +95,19 @@ def test_run_targets_must_be_catalog_categories(tmp_path, capsys):
 
 
 def test_run_picks_ground_truth_targets_given_by_the_user():
-    from openfmnav.commands.run import parse_targets, pick_episode
     from openfmnav.config import SimConfig
     from openfmnav.envs.sim.env import SimEnv
+    from openfmnav.envs.sim.instruction_episode import parse_targets, pick_episode
 
-    class NoAgent:  # --targets must not consult the agent
-        def reset(self, instruction):
-            raise AssertionError("the agent was asked for targets")
+    def no_proposals(instruction):  # --targets must not consult the agent
+        raise AssertionError("the agent was asked for targets")
 
     with SimEnv(SimConfig(width_px=64, height_px=48)) as env:
         ep, how = pick_episode(
             "I'm exhausted, I need to lie down",
             7,
             env,
-            NoAgent(),
+            no_proposals,
             targets=parse_targets(" Bed, couch ,bed"),
         )
         house = env.house

@@ -6,18 +6,7 @@ VSSM with trajectory, frontiers, goal and, for reference, the true targets) and
 ``DIR/episode.mp4`` (RGB beside the growing map, the current goal and reasoning written below;
 ``.gif`` if ffmpeg is missing). Prints a short summary.
 
-Which house, start and targets (a free-form instruction has no ground truth by itself):
-
-1. If the shipped ``sim-val`` split has episodes with this instruction (case and final
-   punctuation ignored), the seed picks one of them (the one in house ``seed`` if any, else
-   ``matches[seed % len(matches)]``): its house, start and targets are used, so the metrics
-   are the benchmark's.
-2. Otherwise house ``seed`` (of ``--size``) is generated and the start is a navigable point
-   drawn with the seed. The targets are the house's objects of the categories given with
-   ``--targets bed,couch`` (ground truth chosen by the user, independent of the agent); without
-   ``--targets``, of the categories the proposer proposed for the instruction. The metrics then
-   measure only whether the agent reached something *it* judged to satisfy the instruction
-   (said in the summary as "targets from the proposals").
+Which house, start and targets: see :mod:`openfmnav.envs.sim.instruction_episode`.
 """
 
 from __future__ import annotations
@@ -31,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from openfmnav.commands.common import add_agent_arguments, load_cli_config
+from openfmnav.envs.sim.instruction_episode import parse_targets, pick_episode, with_instruction
 from openfmnav.redact import terminal_safe
 
 log = logging.getLogger(__name__)
@@ -65,127 +55,6 @@ def register(sub: Any) -> None:
     p.add_argument("--video", default="episode.mp4", help="video file name (.mp4 or .gif)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar or lines")
     p.set_defaults(func=main)
-
-
-def _norm_instruction(text: str) -> str:
-    return " ".join(text.lower().replace("’", "'").split()).rstrip(" .!?")
-
-
-def parse_targets(text: str | None) -> list[str] | None:
-    """``"bed, couch"`` → ``["bed", "couch"]`` (catalog categories); None for None."""
-    if text is None:
-        return None
-    from openfmnav.envs.sim import catalog
-
-    names = [t.strip().lower() for t in text.split(",") if t.strip()]
-    if not names:
-        raise ValueError("--targets is empty (give categories such as bed,couch)")
-    for n in names:
-        catalog.check_category(n)
-    return list(dict.fromkeys(names))
-
-
-def pick_episode(
-    instruction: str,
-    seed: int,
-    env: Any,
-    agent: Any,
-    episodes_source: str = "sim-val",
-    *,
-    targets: list[str] | None = None,
-    size: str = "standard",
-) -> tuple[Any, str]:
-    """The episode to run for ``instruction`` (see the module docstring) and how it was chosen."""
-    import numpy as np
-
-    from openfmnav.envs.sim.episodes import Episode, load_episodes
-
-    want = _norm_instruction(instruction)
-    matches = [
-        e for e in load_episodes(episodes_source) if _norm_instruction(e.instruction) == want
-    ]
-    if matches and targets is None:
-        same_house = [e for e in matches if e.house_seed == seed]
-        ep = same_house[0] if same_house else matches[seed % len(matches)]
-        return ep, f"{episodes_source} episode {ep.episode_id} (same instruction)"
-    house = env.load_house(seed, size)
-    if targets is not None:
-        wanted, source = set(targets), "given with --targets"
-        objs = [o for o in house.objects if o.category in wanted]
-    else:
-        agent.reset(instruction)
-        proposals = list(getattr(agent, "proposals", []))
-        check_simulable(instruction, proposals)
-        wanted = {p.category for p in proposals}
-        source = "from the proposals"
-        # A red chair is not any chair: an object counts when it has every attribute asked for.
-        objs = [o for o in house.objects if any(target_matches(o, p) for p in proposals)]
-    if not objs:
-        raise ValueError(
-            f"{house.scene_id} has no object of the categories {source} "
-            f"({', '.join(sorted(wanted)) or 'none'}); try another --seed"
-        )
-    rng = np.random.default_rng(seed)
-    points = np.asarray(env.nav.reachable_points())
-    field = env.nav.target_field([o.instance_id for o in objs])
-    order = rng.permutation(len(points))
-    start = None
-    for i in order[:2000]:
-        x, y = (float(v) for v in points[i][:2])
-        d = env.nav.lookup(field, x, y)
-        if math.isfinite(d) and d >= 2.0:
-            start = (x, y, d)
-            break
-    if start is None:
-        raise ValueError(f"no start at least 2 m from a target in {house.scene_id}")
-    ep = Episode(
-        episode_id=f"run-{seed}",
-        scene_id=house.scene_id,
-        house_seed=seed,
-        house_size=house.size,
-        start_position=(start[0], start[1], 0.0),
-        start_yaw_rad=float(rng.uniform(-math.pi, math.pi)),
-        object_category=None,
-        instruction=instruction,
-        targets=tuple(o.instance_id for o in objs),
-        target_categories=tuple(sorted({o.category for o in objs})),
-        kind="demand",
-        info={"geodesic_distance": start[2]},
-    )
-    return ep, f"{house.scene_id}, targets {source} ({', '.join(sorted(wanted))})"
-
-
-def target_matches(obj: Any, target: Any) -> bool:
-    """Whether simulator object ``obj`` is ``target``: same category, and every attribute it asks
-    for that the simulator models (colour) the same; unmodelled ones (material, size) pass."""
-    if obj.category != target.category:
-        return False
-    have = dict(getattr(obj, "attributes", {}) or {})
-    return all(have[k] == v for k, v in dict(target.attributes).items() if k in have)
-
-
-def check_simulable(instruction: str, proposals: list[Any]) -> None:
-    """Refuse an instruction none of whose proposals the simulator can ever contain.
-
-    Raises
-    ------
-    ValueError
-        Naming what the simulator can contain (``catalog.CATEGORIES`` and ``COLORS``).
-    """
-    from openfmnav.envs.sim import catalog
-
-    def possible(p: Any) -> bool:
-        colour = dict(p.attributes).get("color")
-        return p.category in catalog.CATEGORIES and (colour is None or colour in catalog.COLORS)
-
-    if proposals and any(possible(p) for p in proposals):
-        return
-    asked = ", ".join(getattr(p, "text", p.category) for p in proposals) or "nothing"
-    raise ValueError(
-        f"the simulator can never contain what {instruction!r} asks for ({asked}); it has "
-        f"the categories {', '.join(catalog.CATEGORIES)} in the colours "
-        f"{', '.join(catalog.COLORS)}"
-    )
 
 
 class _Recorder:
@@ -404,11 +273,16 @@ def main(args: argparse.Namespace) -> int:
             raise ValueError(f"no episode {args.episode!r} in {args.episodes!r}")
         episode, how = eps[0], f"{args.episodes} episode {args.episode}"
     else:
+
+        def propose(instruction: str) -> list[Any]:
+            agent.reset(instruction)
+            return list(getattr(agent, "proposals", []))
+
         episode, how = pick_episode(
-            args.instruction, args.seed, env, agent, args.episodes, targets=targets, size=size
+            args.instruction, args.seed, env, propose, args.episodes, targets=targets, size=size
         )
     if args.episode:
-        episode = _with_instruction(episode, args.instruction)
+        episode = with_instruction(episode, args.instruction)
     args.instruction = episode.instruction
     t_load = time.perf_counter() - t0
     video = None if args.no_video else EpisodeVideo(out / args.video, fps=8)
@@ -465,15 +339,3 @@ def main(args: argparse.Namespace) -> int:
     )
     log.info("episode record: %s", json.dumps(record["metrics"]))
     return 0
-
-
-def _with_instruction(episode: Any, instruction: str) -> Any:
-    """``--episode`` keeps its own instruction unless a different one was given."""
-    import dataclasses
-
-    if _norm_instruction(instruction) in ("", _norm_instruction(episode.instruction)):
-        return episode
-    log.warning(
-        "running episode %s with the instruction given on the command line", episode.episode_id
-    )
-    return dataclasses.replace(episode, instruction=instruction)
