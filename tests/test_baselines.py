@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from openfmnav.baselines import FBEAgent, RandomAgent
-from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
+from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.types import Action, Detection, Observation, Pose, StepInfo
 
 

@@ -4,9 +4,9 @@ import pytest
 
 from openfmnav.agent import Agent, OpenFMNavAgent
 from openfmnav.config import Config
+from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.factory import check_agent, foundation_config, make_agent
 from openfmnav.foundation.roles import Proposal, Scores
-from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
 from openfmnav.types import Action, CameraIntrinsics, Pose, TargetObject
 
 

@@ -325,7 +325,7 @@ class Confuser:
 
 
 def _world():
-    from openfmnav.mapping.synthetic import Box, BoxWorld
+    from openfmnav.envs.boxworld import Box, BoxWorld
 
     boxes = [
         Box(3.9, 4.1, 0.0, 2.5),  # wall x = 4 with a door at y 2.5-3.5
@@ -340,7 +340,7 @@ def _world():
 def test_fbe_with_verification_rejects_a_persistent_false_positive(verify):
     from openfmnav.baselines import FBEAgent
     from openfmnav.config import Config
-    from openfmnav.mapping.synthetic import BoxWorldEnv
+    from openfmnav.envs.boxworld import BoxWorldEnv
     from openfmnav.types import Action
 
     cfg = Config(agent=AgentConfig(verification=verify))
@@ -373,10 +373,10 @@ def test_openfmnav_agent_rejects_the_lookalike_and_stops_at_the_chair():
 
     from openfmnav.agent import OpenFMNavAgent
     from openfmnav.config import Config
+    from openfmnav.envs.boxworld import BoxWorldEnv
     from openfmnav.factory import make_nav_parts
     from openfmnav.foundation.build import Roles
     from openfmnav.foundation.roles import Discovery, Proposal, Scores
-    from openfmnav.mapping.synthetic import BoxWorldEnv
     from openfmnav.types import Action, TargetObject
 
     roles = Roles(

@@ -16,11 +16,11 @@ import pytest
 from scipy import ndimage
 
 from openfmnav.config import SimConfig
+from openfmnav.envs.boxworld import BoxWorld
 from openfmnav.envs.sim.env import SimEnv
 from openfmnav.envs.sim.episodes import Episode
 from openfmnav.exploration.frontiers import frontier_mask
 from openfmnav.mapping import VSSM
-from openfmnav.mapping.synthetic import BoxWorld
 from openfmnav.types import Action, CameraIntrinsics, Observation, Pose
 from tests.envs.conftest import box_house, make_object
 
@@ -154,7 +154,7 @@ def test_far_floor_is_carved_without_stripes_on_synthetic_depth() -> None:
 def test_floor_glimpsed_behind_an_obstacle_is_not_explored() -> None:
     # A low wide box 1.5 m ahead; the floor beyond it is seen only by rays over its top,
     # sparse at range: it stays unexplored rather than becoming a checkerboard.
-    from openfmnav.mapping.synthetic import Box
+    from openfmnav.envs.boxworld import Box
 
     world = BoxWorld(-1.0, 11.0, -6.0, 6.0, boxes=[Box(1.5, 1.8, -3.0, 3.0, 0.0, 0.45)])
     pose = Pose(0.0, 0.0, 0.0)

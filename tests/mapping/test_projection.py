@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from openfmnav.config import MapConfig
+from openfmnav.envs.boxworld import Box, BoxWorld
 from openfmnav.mapping import VSSM, project_depth
-from openfmnav.mapping.synthetic import Box, BoxWorld
 from openfmnav.types import CameraIntrinsics, Observation, Pose
 
 K = CameraIntrinsics(640, 480, 79.0)

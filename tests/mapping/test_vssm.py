@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.mapping import VSSM
-from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
 from openfmnav.types import Action, CameraIntrinsics, Detection, Observation, Pose
 
 K = CameraIntrinsics(160, 120, 79.0)

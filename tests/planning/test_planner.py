@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.mapping import VSSM
-from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
 from openfmnav.planning import ObjectGoal, Planner, PointGoal, geodesic_distance
 from openfmnav.types import Action, CameraIntrinsics, Observation, Pose
 

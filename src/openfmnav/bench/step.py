@@ -1,7 +1,7 @@
 """``openfmnav bench step``: per-step time of mapping, frontiers and planning.
 
 The observation stream is generated, not recorded: an exact ray-cast box house
-(:mod:`openfmnav.mapping.synthetic`, 14 × 12 m, six rooms, furniture) at the requested image size,
+(:mod:`openfmnav.envs.boxworld`, 14 × 12 m, six rooms, furniture) at the requested image size,
 explored in closed loop by nearest-frontier navigation with this package's own VSSM, frontier
 search and planner; so the bench needs no simulator. Detections come from the world's instance
 ids (untimed, as a model's time is not the navigation core's). Each step times
@@ -29,9 +29,9 @@ import cv2
 import numpy as np
 
 from openfmnav.config import Config
+from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.exploration import find_frontiers
 from openfmnav.mapping import VSSM
-from openfmnav.mapping.synthetic import Box, BoxWorld, BoxWorldEnv
 from openfmnav.planning import PointGoal
 from openfmnav.planning.fmm import geodesic_distance, inflate
 from openfmnav.planning.planner import Planner
