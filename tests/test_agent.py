@@ -10,7 +10,16 @@ import pytest
 from openfmnav.agent import Agent, NavParts, OpenFMNavAgent
 from openfmnav.config import AgentConfig
 from openfmnav.foundation.roles import Discovery, Proposal, Scores
-from openfmnav.types import Action, CameraIntrinsics, Detection, Observation, Pose, TargetObject
+from openfmnav.types import (
+    Action,
+    AreaDescription,
+    AreaObject,
+    CameraIntrinsics,
+    Detection,
+    Observation,
+    Pose,
+    TargetObject,
+)
 
 K = CameraIntrinsics(4, 3, 79.0)
 
@@ -34,9 +43,16 @@ class Fr:
     id: int
     goal_xy: tuple
     distance_m: float
-    description: str
-    cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 2), np.int64))
     labels: tuple = ()
+    cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 2), np.int64))
+
+    @property
+    def area(self):
+        return AreaDescription.of(self.labels)
+
+    @property
+    def description(self):
+        return self.area.text
 
 
 class FakeMap:
@@ -160,7 +176,7 @@ class FakeRoles:
 
     def score(self, goal, thought, descriptions):
         self.reason_calls.append((goal, thought, list(descriptions)))
-        vals = tuple(0.9 if "bed" in d else 0.1 for d in descriptions)
+        vals = tuple(0.9 if "bed" in str(d) else 0.1 for d in descriptions)
         return Scores(vals, "bed near bedroom", self.reason_fallback)
 
 
@@ -174,9 +190,7 @@ def make(roles=None, frontiers=None, config=None, ablations=(), frontier_open=No
         maps.append(m)
         return m
 
-    fr_fn = frontiers or (
-        lambda vssm, pose: [Fr(0, (1.0, 0.0), 1.0, "This area contains nothing.")]
-    )
+    fr_fn = frontiers or (lambda vssm, pose: [Fr(0, (1.0, 0.0), 1.0, ())])
     nav = NavParts(
         new_map=new_map,
         find_frontiers=fr_fn,
@@ -248,8 +262,8 @@ def test_reasoner_every_delta_steps_and_skipped_when_descriptions_unchanged():
     def changing(vssm, pose):
         n = vssm.updates
         return [
-            Fr(0, (1.0, 0.0), 1.0, f"This area contains {n} towels."),
-            Fr(1, (0.0, 2.0), 2.0, "This area contains a bed."),
+            Fr(0, (1.0, 0.0), 1.0, (f"{n} towels",)),
+            Fr(1, (0.0, 2.0), 2.0, ("bed",)),
         ]
 
     agent, roles, *_ = make(frontiers=changing)
@@ -279,8 +293,8 @@ def test_reasoner_every_delta_steps_and_skipped_when_descriptions_unchanged():
 def test_ties_go_to_the_nearest_frontier_and_scoring_ablation_never_calls_the_reasoner():
     def two(vssm, pose):
         return [
-            Fr(0, (0.0, 3.0), 3.0, "This area contains a bed."),
-            Fr(1, (1.0, 0.0), 1.0, "This area contains nothing."),
+            Fr(0, (0.0, 3.0), 3.0, ("bed",)),
+            Fr(1, (1.0, 0.0), 1.0, ()),
         ]
 
     agent, roles, planner, _ = make(frontiers=two, ablations=("scoring",))
@@ -327,8 +341,8 @@ def test_fallbacks_are_recorded_per_step_and_counted():
 def test_unreachable_frontier_is_replaced_in_the_same_step():
     def two(vssm, pose):
         return [
-            Fr(0, (0.0, 3.0), 3.0, "This area contains a bed."),
-            Fr(1, (1.0, 0.0), 1.0, "This area contains nothing."),
+            Fr(0, (0.0, 3.0), 3.0, ("bed",)),
+            Fr(1, (1.0, 0.0), 1.0, ()),
         ]
 
     agent, roles, planner, _ = make(frontiers=two)
@@ -458,8 +472,8 @@ def test_unreachable_object_is_set_aside_then_retried():
 def test_trapped_agent_asks_to_unstick_after_no_path_to_two_goals():
     def two(vssm, pose):
         return [
-            Fr(0, (0.0, 3.0), 3.0, "This area contains a bed."),
-            Fr(1, (1.0, 0.0), 1.0, "This area contains nothing."),
+            Fr(0, (0.0, 3.0), 3.0, ("bed",)),
+            Fr(1, (1.0, 0.0), 1.0, ()),
         ]
 
     agent, roles, planner, _ = make(frontiers=two)
@@ -489,10 +503,14 @@ def test_frontier_labels_of_another_colour_are_described_as_not_the_goal():
     roles.propose = lambda instruction: Proposal(
         (TargetObject("toilet", {"color": "beige"}),), "a beige toilet"
     )
-    fr = Fr(0, (1.0, 0.0), 1.0, "This area contains toilet and bathtub.")
-    fr.labels = ("toilet", "bathtub")
+    fr = Fr(0, (1.0, 0.0), 1.0, ("toilet", "bathtub"))
     agent, roles, _planner, _maps = make(roles=roles, frontiers=lambda vssm, pose: [fr])
     agent.reset("Find the beige toilet.")
     agent.act(obs())
-    (_goal, _thought, descriptions) = roles.reason_calls[0]
-    assert descriptions == ["This area contains toilet that is not beige and bathtub."]
+    (_goal, _thought, areas) = roles.reason_calls[0]
+    # The Reasoner gets the record: the marking is data, its text is today's description.
+    assert areas == [AreaDescription((AreaObject("toilet", ("beige",)), AreaObject("bathtub")))]
+    assert [str(a) for a in areas] == ["This area contains toilet that is not beige and bathtub."]
+    (entry,) = agent.episode_record()["decisions"][0]["frontiers"]
+    assert entry["description"] == "This area contains toilet that is not beige and bathtub."
+    assert entry["objects"] == ["toilet that is not beige", "bathtub"]

@@ -13,7 +13,7 @@ Conventions (see ``docs/architecture.md``):
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Any
@@ -153,6 +153,112 @@ class TargetObject(ObjectLabel):
 
     reason: str = ""
     score: float = field(default=1.0, compare=False)
+
+
+#: Joins an area object's name and the goal attributes it lacks: ``"toilet that is not beige"``.
+NOT_PHRASE = " that is not "
+#: The text every frontier description starts with.
+AREA_PREFIX = "This area contains "
+
+
+def _one_line(text: object) -> str:
+    return " ".join(str(text).split())
+
+
+@dataclass(frozen=True)
+class AreaObject:
+    """One object named in a frontier area.
+
+    Attributes
+    ----------
+    name : str
+        The map label (a detector prompt, e.g. ``"toilet"``), whitespace made single spaces.
+    not_values : tuple of str
+        Goal attribute values this object was seen without (``("beige",)`` for a toilet mapped
+        without a "beige toilet" detection, see :mod:`openfmnav.exploration.attributes`);
+        empty for a plain object.
+    """
+
+    name: str
+    not_values: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", _one_line(self.name))
+        values = tuple(v for v in (_one_line(v) for v in self.not_values) if v)
+        object.__setattr__(self, "not_values", values)
+
+    def __str__(self) -> str:
+        """``"toilet"`` or ``"toilet that is not beige or white"``."""
+        if not self.not_values:
+            return self.name
+        return f"{self.name}{NOT_PHRASE}{' or '.join(self.not_values)}"
+
+
+@dataclass(frozen=True)
+class AreaDescription:
+    """What is known to lie near one frontier: a structured record, rendered where it is read.
+
+    The Reasoner receives these records; a language-model backend reads :attr:`text`
+    (``"This area contains A, B and C."``), the offline embedding backend reads
+    :attr:`objects`, a person reads :meth:`phrase`. Frozen and hashable: the agent reuses
+    Reasoner scores keyed by these records.
+
+    Attributes
+    ----------
+    objects : tuple of AreaObject
+        The objects in order, without repeats (same rendered text) or empty names; build from
+        labels with :meth:`of`.
+    """
+
+    objects: tuple[AreaObject, ...] = ()
+
+    @classmethod
+    def of(cls, items: Iterable[str | AreaObject]) -> AreaDescription:
+        """The description of ``items`` (labels or objects), order kept, repeats dropped.
+
+        >>> AreaDescription.of(["chair", "bed", "chair"]).text
+        'This area contains chair and bed.'
+        """
+        seen: dict[str, AreaObject] = {}
+        for item in items:
+            obj = item if isinstance(item, AreaObject) else AreaObject(str(item))
+            if obj.name:
+                seen.setdefault(str(obj), obj)
+        return cls(tuple(seen.values()))
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Each object as text, e.g. ``("toilet that is not beige", "bathtub")``."""
+        return tuple(str(o) for o in self.objects)
+
+    def _listed(self) -> str:
+        items = self.names
+        if len(items) <= 1:
+            return "".join(items)
+        return f"{', '.join(items[:-1])} and {items[-1]}"
+
+    @property
+    def text(self) -> str:
+        """``"This area contains A, B and C."`` or ``"This area contains nothing."``.
+
+        >>> AreaDescription.of(["chair", "bed", "tv"]).text
+        'This area contains chair, bed and tv.'
+        """
+        return f"{AREA_PREFIX}{self._listed() or 'nothing'}."
+
+    def __str__(self) -> str:
+        return self.text
+
+    def phrase(self) -> str:
+        """The area as a reader wants it: ``"area with bed and lamp"``.
+
+        >>> AreaDescription.of(["bed", "lamp"]).phrase()
+        'area with bed and lamp'
+        >>> AreaDescription().phrase()
+        'area: no objects seen yet'
+        """
+        listed = self._listed()
+        return f"area with {listed}" if listed else "area: no objects seen yet"
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,6 +422,8 @@ class StepInfo:
     mode: str = ""
     goal_xy: tuple[float, float] | None = None
     goal_label: str | None = None
+    # A frontier goal's area record (``goal_label`` is its text); None for other goals.
+    goal_area: AreaDescription | None = None
     collision: bool = False
     fallbacks: list[str] = field(default_factory=list)
     extra: StepExtra = field(default_factory=StepExtra)

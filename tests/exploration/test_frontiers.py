@@ -9,7 +9,7 @@ import pytest
 from openfmnav.config import ExplorationConfig, MapConfig
 from openfmnav.exploration import describe, find_frontiers, frontier_is_open
 from openfmnav.mapping import VSSM
-from openfmnav.types import Pose
+from openfmnav.types import AreaDescription, AreaObject, Pose
 
 CFG = dataclasses.replace(MapConfig(), map_size_m=12.0, local_size_m=12.0)
 
@@ -84,8 +84,21 @@ def test_descriptions_list_labels_within_a_metre():
     v.refresh()
     door, side = find_frontiers(v, Pose(1.0, 1.5, 0.0))
     assert side.labels == ("bed", "chair")
+    assert side.area == AreaDescription((AreaObject("bed"), AreaObject("chair")))
     assert side.description == "This area contains bed and chair."
-    assert door.description == "This area contains nothing."
+    assert door.area == AreaDescription() and door.description == "This area contains nothing."
+
+
+def test_area_description_is_a_hashable_record_rendered_as_text_and_phrase():
+    area = AreaDescription.of(["  sofa ", "sofa", "", AreaObject("toilet", ("beige", "white"))])
+    assert area.names == ("sofa", "toilet that is not beige or white")
+    assert str(area) == area.text
+    assert area.text == "This area contains sofa and toilet that is not beige or white."
+    assert area.phrase() == "area with sofa and toilet that is not beige or white"
+    # Equal records hash alike (the agent keys reused scores by them); the marking counts.
+    same = AreaDescription((AreaObject("sofa"), AreaObject("toilet", ("beige", "white"))))
+    assert same == area and len({area, same, AreaDescription.of(["sofa", "toilet"])}) == 2
+    assert AreaDescription.of(["mop and bucket"]).objects == (AreaObject("mop and bucket"),)
 
 
 def test_describe_and_open_check():

@@ -10,6 +10,7 @@ from openfmnav.foundation.backends.embedding import (
     goal_objects,
 )
 from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.types import AreaDescription, AreaObject
 
 
 @pytest.fixture(scope="module")
@@ -244,6 +245,14 @@ def test_reasoner_does_not_take_a_seen_other_coloured_instance_for_the_goal(reas
     other, unknown, plain = reasoner.score("beige toilet", "", areas).values
     assert plain == 1.0
     assert other < unknown
+    # The agent's records (the marking as data, no text read back) score as their text does.
+    records = [
+        AreaDescription.of([AreaObject("toilet", ("beige",)), "sink", "bathtub"]),
+        AreaDescription(),
+        AreaDescription.of(["toilet", "sink", "bathtub"]),
+    ]
+    assert [str(r) for r in records] == areas
+    assert reasoner.score("beige toilet", "", records).values == (other, unknown, plain)
     # Marked for a colour the goal does not ask for, it is still the goal's category.
     (bare_goal,) = reasoner.score("toilet", "", areas[:1]).values
     assert bare_goal > unknown

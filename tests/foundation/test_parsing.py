@@ -121,6 +121,20 @@ def test_clean_instruction_and_descriptions():
     assert parse_description("kitchen-ish") is None
 
 
+def test_area_objects_read_records_directly_and_strings_once():
+    from openfmnav.foundation.text import area_objects
+    from openfmnav.types import AreaDescription, AreaObject
+
+    record = AreaDescription.of([AreaObject("Toilet", ("beige", "white")), "bath-tub"])
+    assert area_objects(record) == [("toilet", ("beige", "white")), ("bath tub", ())]
+    assert area_objects(str(record)) == area_objects(record)
+    assert area_objects(AreaDescription()) == [] == area_objects("This area contains nothing.")
+    assert area_objects("kitchen-ish") is None
+    # A label with "and" in it stays one object in a record; its text is split when read back.
+    assert area_objects(AreaDescription.of(["mop and bucket"])) == [("mop and bucket", ())]
+    assert area_objects("This area contains mop and bucket.") == [("mop", ()), ("bucket", ())]
+
+
 def test_prompt_and_data_files_are_covered_by_package_data_globs():
     import fnmatch
     from pathlib import Path

@@ -220,15 +220,28 @@ def test_wrap_lines_marks_cut_text_with_an_ellipsis():
 
 
 def test_goal_phrase_reads_as_exploring():
+    from openfmnav.types import AreaDescription
     from openfmnav.viz.video import goal_phrase
 
-    assert goal_phrase("frontier", "This area contains nothing.") == (
-        "exploring (area: no objects seen yet)"
-    )
-    assert goal_phrase("frontier", "This area contains bed and lamp.") == (
+    # The phrase is built from the area's objects (no text is cut apart).
+    assert goal_phrase("frontier", AreaDescription()) == "exploring (area: no objects seen yet)"
+    assert goal_phrase("frontier", AreaDescription.of(["bed", "lamp"])) == (
         "exploring (area with bed and lamp)"
     )
     assert goal_phrase("object", "bed") == "going to 'bed'"
+
+
+def test_area_phrase_reads_the_objects_of_a_decision_entry():
+    from openfmnav.types import AreaDescription, AreaObject
+    from openfmnav.viz.video import area_phrase
+
+    area = AreaDescription.of([AreaObject("toilet", ("beige",)), "sink", "tv"])
+    assert area_phrase(area) == "area with toilet that is not beige, sink and tv"
+    entry = {"description": area.text, "objects": list(area.names)}
+    assert area_phrase(entry) == area_phrase(area)
+    assert area_phrase({"description": "ignored", "objects": []}) == "area: no objects seen yet"
+    # An entry recorded before objects were: its text as is.
+    assert area_phrase({"description": "This area contains bed."}) == "This area contains bed."
 
 
 def test_video_extent_is_fixed_by_bounds_and_grows_in_steps_without():

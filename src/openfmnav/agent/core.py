@@ -20,7 +20,14 @@ from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
-from openfmnav.types import Action, Observation, StepExtra, StepInfo, TargetObject
+from openfmnav.types import (
+    Action,
+    AreaDescription,
+    Observation,
+    StepExtra,
+    StepInfo,
+    TargetObject,
+)
 from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
@@ -86,8 +93,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self.discovered: list[str] = []
         self.goal: _Goal | None = None
         self._last_reason_step: int | None = None
-        self._last_descriptions: tuple[str, ...] | None = None
-        self._last_scores: dict[str, float] = {}
+        self._last_descriptions: tuple[AreaDescription, ...] | None = None
+        self._last_scores: dict[AreaDescription, float] = {}
         self._blocked_xy: list[tuple[float, float, float]] = []  # (x, y, radius) set aside
         # (label, xy, until step): objects the planner found unreachable, retried later.
         self._blocked_instances: list[tuple[str, tuple[float, float], int]] = []
@@ -241,6 +248,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             mode=goal.kind if goal else "none",
             goal_xy=goal.xy if goal else None,
             goal_label=goal.label if goal else None,
+            goal_area=goal.area if goal else None,
             collision=extra.collision,
             fallbacks=fallbacks,
             extra=extra,

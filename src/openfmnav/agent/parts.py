@@ -13,7 +13,15 @@ from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar, runtime_check
 
 import numpy as np
 
-from openfmnav.types import Action, Detection, Observation, Pose, StepInfo, TargetObject
+from openfmnav.types import (
+    Action,
+    AreaDescription,
+    Detection,
+    Observation,
+    Pose,
+    StepInfo,
+    TargetObject,
+)
 
 if TYPE_CHECKING:
     from openfmnav.foundation.roles import Discoverer, Perceiver, Proposer, Reasoner, Verifier
@@ -103,6 +111,9 @@ class FrontierLike(Protocol):
     def description(self) -> str: ...
 
     @property
+    def area(self) -> AreaDescription: ...
+
+    @property
     def labels(self) -> tuple[str, ...]: ...
 
     @property
@@ -179,7 +190,9 @@ class NavParts(Generic[MapT]):
         ``new_map(center_xy) -> MapT``: an empty VSSM centred on the first pose (world m).
     find_frontiers : callable
         ``find_frontiers(vssm, pose) -> list[Frontier]``; each frontier has ``goal_xy`` (world
-        m), ``distance_m``, ``description`` and ``cells`` ((N, 2) int (row, col) of the map).
+        m), ``distance_m``, ``labels``, ``area`` (an :class:`~openfmnav.types.AreaDescription`
+        of the labels, the record the Reasoner is given), ``description`` (its text) and
+        ``cells`` ((N, 2) int (row, col) of the map).
     planner : PlannerLike
         ``act(vssm, observation, goal)`` returns a result with ``action``, ``reached``,
         ``unreachable`` and ``collision``.
@@ -217,6 +230,7 @@ class _Goal:
     source: FrontierLike | MapInstanceLike
     since_step: int
     reason: str
+    area: AreaDescription | None = None  # a frontier goal's area (``label`` is its text)
 
 
 def _label_text(obj: TargetObject) -> str:

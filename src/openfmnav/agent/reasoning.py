@@ -8,8 +8,7 @@ from typing import Any, cast
 from openfmnav.agent.parts import FrontierLike, MapT, _Goal
 from openfmnav.agent.state import AgentState
 from openfmnav.exploration.attributes import attributed_goals, mark_other_instances
-from openfmnav.exploration.frontiers import describe
-from openfmnav.types import Observation, Pose, StepExtra
+from openfmnav.types import AreaDescription, Observation, Pose, StepExtra
 
 
 class ReasoningMixin(AgentState[MapT]):
@@ -48,8 +47,8 @@ class ReasoningMixin(AgentState[MapT]):
                 self._pending_reason = "no_frontier"
                 self._set_goal(None, extra)
             return
-        descriptions = [self._describe(f) for f in frontiers]
-        scores, how = self._score(descriptions, fallbacks)
+        areas = [self._describe(f) for f in frontiers]
+        scores, how = self._score(areas, fallbacks)
         # argmax of the scores (less a distance cost if configured); ties (e.g. every area
         # "contains nothing") go to the nearest.
         w = self.config.frontier_distance_weight
@@ -68,7 +67,8 @@ class ReasoningMixin(AgentState[MapT]):
                     "id": int(fr.id),
                     "goal_xy": [round(float(fr.goal_xy[0]), 3), round(float(fr.goal_xy[1]), 3)],
                     "distance_m": round(dist[i], 3),
-                    "description": descriptions[i],
+                    "description": areas[i].text,
+                    "objects": list(areas[i].names),
                     "score": round(float(scores[i]), 4),
                 }
                 for i, fr in enumerate(frontiers)
@@ -89,21 +89,30 @@ class ReasoningMixin(AgentState[MapT]):
         else:
             self._set_goal(
                 _Goal(
-                    "frontier", gxy, descriptions[best], self.nav.point_goal(f), f, self._t, reason
+                    "frontier",
+                    gxy,
+                    areas[best].text,
+                    self.nav.point_goal(f),
+                    f,
+                    self._t,
+                    reason,
+                    area=areas[best],
                 ),
                 extra,
             )
 
-    def _describe(self, frontier: FrontierLike) -> str:
-        """The frontier's description, seen instances of attributed goals marked as such.
+    def _describe(self, frontier: FrontierLike) -> AreaDescription:
+        """The frontier's area record, seen instances of attributed goals marked as such.
 
         "This area contains toilet that is not beige." when the goal is a beige toilet and the
         toilet there was mapped without a "beige toilet" detection (``exploration.attributes``).
         """
         labels = tuple(frontier.labels or ())
         goals = attributed_goals(self.proposals)
-        marked = mark_other_instances(labels, goals) if goals and labels else list(labels)
-        return describe(marked) if marked != list(labels) else str(frontier.description)
+        marked = mark_other_instances(labels, goals) if goals and labels else []
+        if any(o.not_values for o in marked):
+            return AreaDescription.of(marked)
+        return frontier.area
 
     def _candidate_frontiers(
         self, pose: Pose, fallbacks: list[str]
@@ -138,11 +147,13 @@ class ReasoningMixin(AgentState[MapT]):
             keep = [i for i in range(len(found)) if math.isfinite(dist[i])]
         return [found[i] for i in keep], [dist[i] for i in keep]
 
-    def _score(self, descriptions: list[str], fallbacks: list[str]) -> tuple[list[float], str]:
+    def _score(
+        self, descriptions: list[AreaDescription], fallbacks: list[str]
+    ) -> tuple[list[float], str]:
         """Reasoner scores for ``descriptions``; skipped when the set is unchanged."""
         if "scoring" in self.ablations:
             return [0.0] * len(descriptions), "nearest"
-        key = tuple(sorted(set(descriptions)))
+        key = tuple(sorted(set(descriptions), key=lambda a: a.text))
         # Same descriptions as at the last call (or some of them, after a frontier was set
         # aside): the scores of that call still hold for the same goal and thought.
         if self._last_descriptions is not None and set(key) <= set(self._last_descriptions):

@@ -11,7 +11,7 @@ from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
-from openfmnav.types import StepExtra, StepInfo, TargetObject
+from openfmnav.types import AreaDescription, StepExtra, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
 
 # The first details kept per episode (the counts stay complete).
@@ -38,8 +38,8 @@ class AgentState(Generic[MapT]):
     discovered: list[str]
     goal: _Goal | None
     _last_reason_step: int | None
-    _last_descriptions: tuple[str, ...] | None
-    _last_scores: dict[str, float]
+    _last_descriptions: tuple[AreaDescription, ...] | None
+    _last_scores: dict[AreaDescription, float]
     _blocked_xy: list[tuple[float, float, float]]
     _blocked_instances: list[tuple[str, tuple[float, float], int]]
     _proposed_labels: set[str]

@@ -218,7 +218,7 @@ class _Recorder:
                 dec["how"], dec["how"]
             )
             order = [dec["chosen"]] + [i for i in range(len(fr)) if i != dec["chosen"]]
-            parts = [f"{area_phrase(fr[i]['description'])} {fr[i]['score']:.2f}" for i in order]
+            parts = [f"{area_phrase(fr[i])} {fr[i]['score']:.2f}" for i in order]
             self.last_reasoning = (
                 f"step {dec['step']} ({dec['reason'].replace('_', ' ')}; {how}): "
                 + (f"chose {parts[0]}" if parts else "no frontier")
@@ -244,8 +244,9 @@ class _Recorder:
             legend_fixed_height=True,
         )
         d = env_info.get("distance_to_goal_m")
+        doing = goal_phrase(info.mode, getattr(info, "goal_area", None) or info.goal_label)
         lines = [
-            f"step {t}  action {action.name}  {goal_phrase(info.mode, info.goal_label)}"
+            f"step {t}  action {action.name}  {doing}"
             + (
                 f"  (true distance to target {d:.1f} m, not known to the agent)"
                 if d is not None and math.isfinite(d)

@@ -6,9 +6,9 @@ detection at the same place was looked at and judged another colour (had it been
 would be a goal on the map and no frontier would be scored). A frontier description that said
 only "This area contains toilet." read as an exact match of the goal's category, and the agent
 spent its step budget around the toilets it had already rejected (``sim-val-v2-0019``, ``-0064``,
-``-0089``). :func:`mark_other_instances` rewrites such labels as ``"toilet that is not beige"``,
-a phrase a language model reads as meant and :func:`openfmnav.foundation.text.split_negation`
-splits back.
+``-0089``). :func:`mark_other_instances` marks such labels as objects that lack the goal's
+values (:class:`openfmnav.types.AreaObject`, ``not_values=("beige",)``): a language model reads
+them as ``"toilet that is not beige"``, the offline reasoner reads the values themselves.
 """
 
 from __future__ import annotations
@@ -16,8 +16,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
-#: Joins an area label and the goal attributes it lacks: ``"toilet that is not beige"``.
-NOT_PHRASE = " that is not "
+from openfmnav.types import NOT_PHRASE, AreaObject
+
+__all__ = ["NOT_PHRASE", "AttributedGoal", "attributed_goals", "mark_other_instances"]
 
 
 @dataclass(frozen=True)
@@ -66,8 +67,11 @@ def _same_category(label: str, category: str) -> bool:
     return label == category or label.endswith(" " + category)
 
 
-def mark_other_instances(labels: Sequence[str], goals: Sequence[AttributedGoal]) -> list[str]:
-    """``labels`` with each same-category label of an attributed goal marked as another instance.
+def mark_other_instances(
+    labels: Sequence[str], goals: Sequence[AttributedGoal]
+) -> list[AreaObject]:
+    """``labels`` as area objects, each same-category label of an attributed goal marked as
+    another instance.
 
     Parameters
     ----------
@@ -78,21 +82,21 @@ def mark_other_instances(labels: Sequence[str], goals: Sequence[AttributedGoal])
 
     Returns
     -------
-    list of str
-        The labels in order; a label of a goal's category is replaced by
-        ``"<label> that is not <values>"`` (several goals of one category: values joined with
-        ``" or "``), unless that goal's own label is among ``labels`` too (the goal itself is
-        mapped there; nothing is rewritten for it).
+    list of AreaObject
+        One per label, in order; a label of a goal's category gets the goal values it lacks as
+        ``not_values`` (several goals of one category: all their values; rendered
+        ``"<label> that is not <a> or <b>"``), unless that goal's own label is among ``labels``
+        too (the goal itself is mapped there; nothing is marked for it).
 
     >>> g = [AttributedGoal("beige toilet", "toilet", ("beige",))]
-    >>> mark_other_instances(["toilet", "bathtub"], g)
+    >>> [str(o) for o in mark_other_instances(["toilet", "bathtub"], g)]
     ['toilet that is not beige', 'bathtub']
-    >>> mark_other_instances(["toilet", "beige toilet"], g)
-    ['toilet', 'beige toilet']
+    >>> mark_other_instances(["toilet", "beige toilet"], g)[0]
+    AreaObject(name='toilet', not_values=())
     """
     keys = [_norm(lb) for lb in labels]
     present = set(keys)
-    out: list[str] = []
+    out: list[AreaObject] = []
     for raw, key in zip(labels, keys, strict=True):
         missing: list[str] = []
         for g in goals:
@@ -101,5 +105,5 @@ def mark_other_instances(labels: Sequence[str], goals: Sequence[AttributedGoal])
             for v in g.values:
                 if v not in missing and v not in key.split():
                     missing.append(v)
-        out.append(f"{raw}{NOT_PHRASE}{' or '.join(missing)}" if missing else raw)
+        out.append(AreaObject(raw, tuple(missing)))
     return out

@@ -21,7 +21,7 @@ import numpy as np
 from openfmnav.config import ExplorationConfig, PlannerConfig
 from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.fmm import block_reduce_any, geodesic_distance, inflate
-from openfmnav.types import Pose
+from openfmnav.types import AreaDescription, Pose
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,8 +42,8 @@ class Frontier:
         Number of frontier cells.
     labels : tuple of str
         Labels scoring above the threshold within the description radius.
-    description : str
-        ``"This area contains A, B and C."`` or ``"This area contains nothing."``.
+    area : AreaDescription
+        Those labels as the record the Reasoner is given (:attr:`description` is its text).
     """
 
     id: int
@@ -52,33 +52,30 @@ class Frontier:
     distance_m: float
     size_cells: int
     labels: tuple[str, ...] = ()
-    description: str = "This area contains nothing."
+    area: AreaDescription = field(default_factory=AreaDescription)
     center_xy: tuple[float, float] = field(default=(0.0, 0.0))
 
     @property
     def reachable(self) -> bool:
         return math.isfinite(self.distance_m)
 
+    @property
+    def description(self) -> str:
+        """``"This area contains A, B and C."`` or ``"This area contains nothing."``."""
+        return self.area.text
+
 
 def describe(labels: Sequence[str]) -> str:
     """``"This area contains A, B and C."`` (order kept, repeats dropped).
+
+    The text of :meth:`openfmnav.types.AreaDescription.of` ``(labels)``.
 
     >>> describe(["chair", "bed", "tv"])
     'This area contains chair, bed and tv.'
     >>> describe([])
     'This area contains nothing.'
     """
-    seen: dict[str, None] = {}
-    for lb in labels:
-        t = " ".join(str(lb).split())
-        if t:
-            seen.setdefault(t, None)
-    items = list(seen)
-    if not items:
-        return "This area contains nothing."
-    if len(items) == 1:
-        return f"This area contains {items[0]}."
-    return f"This area contains {', '.join(items[:-1])} and {items[-1]}."
+    return AreaDescription.of(labels).text
 
 
 def enclosed_pockets(explored: np.ndarray, obstacles: np.ndarray, max_cells: int) -> np.ndarray:
@@ -291,7 +288,7 @@ def find_frontiers(
                 distance_m=dist_m,
                 size_cells=int(rr.size),
                 labels=labels,
-                description=describe(labels),
+                area=AreaDescription.of(labels),
                 center_xy=(float(cx), float(cy)),
             )
             found.append((dist_m, f))

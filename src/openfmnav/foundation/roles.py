@@ -16,7 +16,7 @@ from typing import Protocol, runtime_checkable
 
 from openfmnav.foundation.instruction import Relation
 from openfmnav.labels import normalize_label
-from openfmnav.types import Detection, Observation, TargetObject
+from openfmnav.types import AreaDescription, Detection, Observation, TargetObject
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ class Discovery:
 
 @dataclass(frozen=True)
 class Scores:
-    """ReasonLLM's answer: one score in [0, 1] per frontier description, in order."""
+    """ReasonLLM's answer: one score in [0, 1] per frontier area, in order."""
 
     values: tuple[float, ...]
     thought: str = ""
@@ -97,7 +97,16 @@ class Perceiver(Protocol):
 
 @runtime_checkable
 class Reasoner(Protocol):
-    def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores: ...
+    """ReasonLLM: one score per frontier area for reaching ``goal``.
+
+    The agent passes :class:`~openfmnav.types.AreaDescription` records; a backend renders
+    them (``str(area)`` is ``"This area contains A, B and C."``) or reads their objects. A
+    plain string from a caller is accepted too and read once by the backend.
+    """
+
+    def score(
+        self, goal: str, thought: str, descriptions: Sequence[AreaDescription | str]
+    ) -> Scores: ...
 
 
 @runtime_checkable

@@ -1,4 +1,4 @@
-"""Checking instructions and reading frontier descriptions."""
+"""Checking instructions and reading frontier areas (records, or descriptions a caller wrote)."""
 
 from __future__ import annotations
 
@@ -6,12 +6,14 @@ import logging
 import re
 
 from openfmnav.foundation.vocabulary import normalize
+from openfmnav.types import AreaDescription
 
 log = logging.getLogger(__name__)
 
 _DESCRIPTION = re.compile(r"^\s*this area contains\s+(.*?)\s*\.?\s*$", re.IGNORECASE | re.DOTALL)
 _NOTHING = {"", "nothing", "no objects", "nothing known", "unknown objects", "nothing yet"}
 _NEGATION = re.compile(r"^(.*?)\s+(?:that|which) (?:is|are) not\s+(.+)$", re.IGNORECASE)
+_ARTICLES = {"a", "an", "the", "some"}
 
 
 def clean_instruction(instruction: object, max_chars: int = 2000) -> str:
@@ -82,3 +84,42 @@ def split_negation(name: str) -> tuple[str, tuple[str, ...]]:
         return str(name).strip(), ()
     values = tuple(v.strip() for v in re.split(r"\s+or\s+|,\s*", m.group(2)) if v.strip())
     return m.group(1).strip(), values
+
+
+def _object_name(name: str) -> str:
+    # Normalized as the names of a written description are: a leading article dropped.
+    words = normalize(name).split()
+    if len(words) > 1 and words[0] in _ARTICLES:
+        words = words[1:]
+    return " ".join(words)
+
+
+def area_objects(area: AreaDescription | str) -> list[tuple[str, tuple[str, ...]]] | None:
+    """``(name, not_values)`` of each object of a frontier area, normalized, in order.
+
+    An :class:`~openfmnav.types.AreaDescription` is read from its objects (nothing is parsed);
+    a string a caller wrote is read once with :func:`parse_description` and
+    :func:`split_negation`.
+
+    Returns
+    -------
+    list of (str, tuple of str) or None
+        ``[("toilet", ("beige",)), ("bathtub", ())]``; ``[]`` for an area with no objects;
+        None for a string that does not follow the template.
+
+    >>> from openfmnav.types import AreaObject
+    >>> area_objects(AreaDescription.of([AreaObject("Toilet", ("beige",)), "bathtub"]))
+    [('toilet', ('beige',)), ('bathtub', ())]
+    >>> area_objects("This area contains toilet that is not beige and bathtub.")
+    [('toilet', ('beige',)), ('bathtub', ())]
+    """
+    if isinstance(area, AreaDescription):
+        out = []
+        for o in area.objects:
+            name = _object_name(o.name)
+            if name:
+                values = tuple(v for v in (normalize(v) for v in o.not_values) if v)
+                out.append((name, values))
+        return out
+    names = parse_description(area)
+    return None if names is None else [split_negation(n) for n in names]

@@ -195,8 +195,7 @@ def _decisions_text(agent: Mapping[str, Any], limit: int = 4) -> str:
         c = d.get("chosen")
         if isinstance(c, int) and 0 <= c < len(fr):
             parts.append(
-                f"step {d.get('step')}: {area_phrase(fr[c]['description'])} "
-                f"({fr[c]['score']:.2f}, of {len(fr)})"
+                f"step {d.get('step')}: {area_phrase(fr[c])} ({fr[c]['score']:.2f}, of {len(fr)})"
             )
     more = f" (+{len(decs) - limit} more)" if len(decs) > limit else ""
     return "; ".join(parts) + more

@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import logging
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import cv2
 import numpy as np
+
+from openfmnav.types import AreaDescription
 
 log = logging.getLogger(__name__)
 
@@ -27,28 +29,35 @@ def _fit(img: np.ndarray, height: int) -> np.ndarray:
     return cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
 
 
-AREA_PREFIX = "This area contains "
+def area_phrase(area: AreaDescription | Mapping[str, Any]) -> str:
+    """A frontier area as a reader wants it, from its record or its decision entry.
 
+    Parameters
+    ----------
+    area : AreaDescription or mapping
+        The record, or a frontier entry of a decision in ``episode.json`` (its ``objects``;
+        an entry written before ``objects`` were recorded shows its ``description`` as is).
 
-def area_phrase(description: str) -> str:
-    """A frontier description as a reader wants it.
-
-    >>> area_phrase("This area contains bed and lamp.")
+    >>> area_phrase(AreaDescription.of(["bed", "lamp"]))
     'area with bed and lamp'
-    >>> area_phrase("This area contains nothing.")
+    >>> area_phrase({"description": "This area contains nothing.", "objects": []})
     'area: no objects seen yet'
     """
-    d = description.strip()
-    if d.startswith(AREA_PREFIX):
-        body = d[len(AREA_PREFIX) :].rstrip(".")
-        return "area: no objects seen yet" if body in ("", "nothing") else f"area with {body}"
-    return d
+    if isinstance(area, AreaDescription):
+        return area.phrase()
+    objects = area.get("objects")
+    if objects is None:
+        return str(area.get("description", ""))
+    return AreaDescription.of(str(o) for o in objects).phrase()
 
 
-def goal_phrase(mode: str | None, label: str | None) -> str:
+def goal_phrase(mode: str | None, label: str | AreaDescription | None) -> str:
     """What the agent is doing, e.g. ``going to 'bed'``, ``exploring (area with sink)``.
 
-    >>> goal_phrase("frontier", "This area contains nothing.")
+    ``label`` is the object goal's label, or the frontier goal's area record (a frontier
+    goal's label text is shown as is).
+
+    >>> goal_phrase("frontier", AreaDescription())
     'exploring (area: no objects seen yet)'
     >>> goal_phrase("object", "bed")
     "going to 'bed'"
@@ -56,7 +65,8 @@ def goal_phrase(mode: str | None, label: str | None) -> str:
     if mode == "object":
         return f"going to '{label}'"
     if mode == "frontier":
-        return f"exploring ({area_phrase(label or '')})"
+        shown = label.phrase() if isinstance(label, AreaDescription) else (label or "")
+        return f"exploring ({shown})"
     if mode in (None, "", "none"):
         return "no goal yet (looking around)"
     return f"{mode}" + (f" ({label})" if label else "")

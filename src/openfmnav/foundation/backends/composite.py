@@ -13,7 +13,7 @@ from openfmnav.foundation.vocabulary import (
     parse_label,
     target_from_label,
 )
-from openfmnav.types import Detection, Observation, TargetObject
+from openfmnav.types import AreaDescription, Detection, Observation, TargetObject
 
 
 class Seer(Protocol):
@@ -109,5 +109,7 @@ class UniformReasoner:
         self.usage = usage if usage is not None else Usage()
         self.value = value
 
-    def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores:
+    def score(
+        self, goal: str, thought: str, descriptions: Sequence[AreaDescription | str]
+    ) -> Scores:
         return Scores(values=tuple(self.value for _ in descriptions))

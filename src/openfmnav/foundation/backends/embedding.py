@@ -4,10 +4,11 @@
   (``"find the red chair"`` → chair, colour red); otherwise the instruction is a need and the
   household vocabulary is ranked by how well each object's uses match it (``"I need to lie
   down"`` → bed, couch).
-* :class:`EmbeddingReasoner` (ReasonLLM): each frontier description ``"This area contains A, B
-  and C."`` is scored by the best similarity between one of its objects and one of the goal
-  objects, where every object is embedded as a sentence naming its rooms and uses, so a sink
-  and a towel score high for a toilet and a wardrobe scores low.
+* :class:`EmbeddingReasoner` (ReasonLLM): each frontier area (the record's objects A, B and C;
+  a caller's string ``"This area contains A, B and C."`` is read once) is scored by the best
+  similarity between one of its objects and one of the goal objects, where every object is
+  embedded as a sentence naming its rooms and uses, so a sink and a towel score high for a
+  toilet and a wardrobe scores low.
 * :class:`EmbeddingJudge`: the judging half of DiscoverVLM: which newly seen objects would serve
   the instruction.
 
@@ -37,14 +38,14 @@ from openfmnav.foundation.backends.encoder import (
 from openfmnav.foundation.backends.need_ranker import NeedRanker, _use_phrases, named_objects
 from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.roles import Scores, Usage
-from openfmnav.foundation.text import parse_description, split_negation
+from openfmnav.foundation.text import area_objects
 from openfmnav.foundation.vocabulary import (
     Vocabulary,
     load_vocabulary,
     normalize,
     parse_label,
 )
-from openfmnav.types import TargetObject
+from openfmnav.types import AreaDescription, TargetObject
 
 log = logging.getLogger(__name__)
 
@@ -182,8 +183,15 @@ class EmbeddingReasoner:
                 out[j] = sum(votes.get(r, 0.0) for r in set(et.rooms)) / total
         return out
 
-    def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores:
-        """One score in [0, 1] per description, in order (see the class docstring)."""
+    def score(
+        self, goal: str, thought: str, descriptions: Sequence[AreaDescription | str]
+    ) -> Scores:
+        """One score in [0, 1] per area, in order (see the class docstring).
+
+        Areas are :class:`~openfmnav.types.AreaDescription` records (their objects are read
+        directly) or strings ``"This area contains A, B and C."``; a string that does not
+        follow that template is searched for the vocabulary's objects.
+        """
         self.usage.calls += 1
         targets = self.targets(goal, thought)
         if not descriptions:
@@ -201,13 +209,12 @@ class EmbeddingReasoner:
         t_vec = self.encoder.encode([self.vocab.sentence(t) for t in t_names])
         values: list[float] = []
         for desc in descriptions:
-            names = parse_description(desc)
-            if names is None:
-                names = [o.category for o in named_objects(desc, self.vocab)]
-            if not names:
+            split = area_objects(desc)
+            if split is None:
+                split = [(o.category, ()) for o in named_objects(str(desc), self.vocab)]
+            if not split:
                 values.append(self.config.unknown_area_score)
                 continue
-            split = [split_negation(n) for n in names]
             canon = [self.vocab.canonical(parse_label(n, self.vocab).category) for n, _ in split]
             a_vec = self.encoder.encode([self.vocab.sentence(c) for c in canon])
             cos = a_vec @ t_vec.T  # (areas objects, targets)
@@ -240,7 +247,7 @@ class EmbeddingReasoner:
             best = int(np.argmax(values))
             thought = (
                 f"Looking for {', '.join(t_names)}; area {best} is the most related "
-                f"({descriptions[best]!r})."
+                f"({str(descriptions[best])!r})."
             )
         return Scores(values=tuple(values), thought=thought)
 

@@ -40,7 +40,7 @@ from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage, Verdi
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.usage import add_error
 from openfmnav.foundation.vocabulary import load_vocabulary
-from openfmnav.types import Observation
+from openfmnav.types import AreaDescription, Observation
 
 log = logging.getLogger(__name__)
 
@@ -325,11 +325,14 @@ class OpenAIReasoner(_OpenAIRole):
     frontier), with ``fallback`` set.
     """
 
-    def score(self, goal: str, thought: str, descriptions: Sequence[str]) -> Scores:
+    def score(
+        self, goal: str, thought: str, descriptions: Sequence[AreaDescription | str]
+    ) -> Scores:
         if not descriptions:
             return Scores(values=())
         n = len(descriptions)
-        areas = "\n".join(f"{i + 1}. {quote(d)}" for i, d in enumerate(descriptions))
+        # The model reads the text: an AreaDescription renders as "This area contains ...".
+        areas = "\n".join(f"{i + 1}. {quote(str(d))}" for i, d in enumerate(descriptions))
         prompt = render(
             "reason",
             self.config.chain_of_thought,
