@@ -2,6 +2,8 @@
 
 from openfmnav.types import (
     Action,
+    AreaDescription,
+    AreaObject,
     CameraIntrinsics,
     Detection,
     ObjectLabel,
@@ -15,6 +17,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Action",
+    "AreaDescription",
+    "AreaObject",
     "CameraIntrinsics",
     "Detection",
     "ObjectLabel",
