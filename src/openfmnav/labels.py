@@ -8,6 +8,23 @@ same object everywhere. The vocabulary's looser matching key
 
 from __future__ import annotations
 
+#: The twelve basic colour names: the values of the simulator's ``color`` attribute and the
+#: colours a detector profile's misread colour is drawn from (one list, so they cannot drift).
+BASIC_COLORS: tuple[str, ...] = (
+    "red",
+    "blue",
+    "green",
+    "yellow",
+    "orange",
+    "purple",
+    "pink",
+    "white",
+    "black",
+    "gray",
+    "brown",
+    "beige",
+)
+
 
 def normalize_label(label: object) -> str:
     """The comparison key of an object label.

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from openfmnav.config import PERCEPTION_PROFILES, Config, RoleConfig, SimConfig
+from openfmnav.labels import BASIC_COLORS
 
 PROFILES: tuple[str, ...] = PERCEPTION_PROFILES
 
@@ -58,20 +59,7 @@ LOOKALIKE_GROUPS: tuple[tuple[str, ...], ...] = (
 )
 
 #: Colour names a misread colour is drawn from (the simulator's ``color`` attribute values).
-COLOR_NAMES: tuple[str, ...] = (
-    "red",
-    "blue",
-    "green",
-    "yellow",
-    "orange",
-    "purple",
-    "pink",
-    "white",
-    "black",
-    "gray",
-    "brown",
-    "beige",
-)
+COLOR_NAMES: tuple[str, ...] = BASIC_COLORS
 
 
 def lookalikes(category: str) -> frozenset[str]:

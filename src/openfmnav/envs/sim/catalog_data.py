@@ -65,21 +65,9 @@ from openfmnav.envs.sim.shapes_more import (
     _vase,
     _washing_machine,
 )
+from openfmnav.labels import BASIC_COLORS
 
-_ALL = (
-    "red",
-    "blue",
-    "green",
-    "yellow",
-    "orange",
-    "purple",
-    "pink",
-    "white",
-    "black",
-    "gray",
-    "brown",
-    "beige",
-)
+_ALL = BASIC_COLORS
 _SOFT = (
     "red",
     "blue",
