@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 
 from openfmnav.config import AgentConfig
+from openfmnav.labels import normalize_label
 from openfmnav.types import Detection, Observation
 from openfmnav.verification_geometry import Placed, box_iou, place_detection, world_to_pixel
 from openfmnav.verification_state import Candidate, StopVerdict
@@ -403,7 +404,7 @@ class TargetVerifier:
         an open one, then a rejected one, the nearest within each (one large object seen from
         several sides may hold several candidates; a rejected fragment must not hide a
         confirmed one from the agent)."""
-        key = " ".join(label.lower().split())
+        key = normalize_label(label)
         best: Candidate | None = None
         best_key = (math.inf, math.inf)
         for cand in self.candidates:
@@ -458,7 +459,7 @@ class TargetVerifier:
         if cand is None:
             # No view ever placed a detection there: nothing to look again at. A rejected
             # stand-in keeps the agent from coming back (views of a real object revive it).
-            key = " ".join(label.lower().split())
+            key = normalize_label(label)
             ghost = Candidate(len(self.candidates), key, xy, 0.5, 0.3, 0.0, step, llr=self._lo)
             ghost.status = "rejected"
             self.candidates.append(ghost)

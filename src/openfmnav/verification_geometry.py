@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from openfmnav.labels import normalize_label
 from openfmnav.mapping.projection import pixels_to_world
 from openfmnav.types import Detection, Observation
 
@@ -60,7 +61,7 @@ def place_detection(det: Detection, obs: Observation) -> Placed | None:
     if box is None:
         box = (float(cc.min()), float(rr.min()), float(cc.max() + 1), float(rr.max() + 1))
     return Placed(
-        " ".join(det.label.lower().split()),
+        normalize_label(det.label),
         (mx, my),
         float(np.median(z)),
         radius,

@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
+from openfmnav.labels import normalize_label as _norm
 from openfmnav.types import NOT_PHRASE, AreaObject
 
 __all__ = ["NOT_PHRASE", "AttributedGoal", "attributed_goals", "mark_other_instances"]
@@ -38,10 +39,6 @@ class AttributedGoal:
     text: str
     category: str
     values: tuple[str, ...]
-
-
-def _norm(text: str) -> str:
-    return " ".join(str(text).lower().split()).strip(" .")
 
 
 def attributed_goals(proposals: Iterable[object]) -> list[AttributedGoal]:
