@@ -514,3 +514,24 @@ def test_frontier_labels_of_another_colour_are_described_as_not_the_goal():
     (entry,) = agent.episode_record()["decisions"][0]["frontiers"]
     assert entry["description"] == "This area contains toilet that is not beige and bathtub."
     assert entry["objects"] == ["toilet that is not beige", "bathtub"]
+
+
+def test_a_confirmed_object_comes_before_a_nearer_unconfirmed_one():
+    # sim-val-v2-0006 at realistic: a confirmed TV 9.8 m away, an unconfirmed "tv" 6 m away;
+    # the agent left the confirmed one for the nearer doubtful one and never came back.
+    agent, roles, planner, maps = make(
+        config=AgentConfig(discover_frequency=0.0, initial_scan=False, verification=True)
+    )
+    agent.reset("I'm exhausted, I need to lie down")
+    agent.act(obs())
+    near, far = Inst("bed", 0.9, (2.0, 0.0)), Inst("bed", 0.9, (9.0, 0.0))
+    maps[0].instances = lambda label, thr: [near, far] if label == "bed" else []
+    status = {(2.0, 0.0): "candidate", (9.0, 0.0): "confirmed"}
+    v = agent.verifier
+    assert v is not None
+    v.is_rejected = lambda label, xy: False
+    v.weak = lambda label, xy: False
+    v.is_confirmed = lambda label, xy: status[xy] == "confirmed"
+    assert agent._best_instance(Pose(0.0, 0.0, 0.0))[1] is far
+    status[(9.0, 0.0)] = "candidate"  # neither confirmed: the nearer one
+    assert agent._best_instance(Pose(0.0, 0.0, 0.0))[1] is near

@@ -485,3 +485,51 @@ def test_a_lookalike_on_another_box_beside_a_goal_detection_is_no_confusion():
     # The same look-alike on the goal's own box is counted.
     v.update(o, [det(m, "couch"), det(m, "armchair")], 4)
     assert v.candidates[0].lookalike_views == 1
+
+
+def test_a_map_instance_off_its_rejected_candidate_is_rejected_too():
+    # A large rejected object: the map's instance is centred 0.9 m from the candidate (beyond
+    # the covering radius, within the reach of goal_candidate, which the STOP re-check asks).
+    o, m = frame()
+    v = verifier()
+    v.reset(["tv"])
+    v.update(o, [det(m, "tv")], 0)
+    c = v.candidates[0]
+    c.status = "rejected"
+    off = (c.xy[0], c.xy[1] + 0.9)
+    assert v.candidate_at("tv", off) is None and v.goal_candidate("tv", off) is c
+    assert v.is_rejected("tv", off)
+    assert not v.is_confirmed("tv", off)
+    far = (c.xy[0], c.xy[1] + 3.0)
+    assert not v.is_rejected("tv", far)
+
+
+def test_after_the_rechecks_a_rival_outnumbered_by_the_goal_label_allows_the_stop():
+    # A true chair that the detector also takes for an armchair in most views (sim-val-v2-0020
+    # at realistic: "chair" in 54 views, "armchair" in 44 at its place, rejected): the chair
+    # alone in 4 views, both labels in 12, the armchair alone in one, the chair alone in
+    # ``last`` more. The armchair is a rival (13 >= 0.75 x 17), the shared credit is taken back,
+    # but the chair label explains ``last + 3`` views more than the armchair does.
+    o, m = frame()
+
+    def run(last):
+        v = verifier(verify_max_rechecks=0)
+        v.reset(["chair"])
+        views = (
+            [[det(m, "chair")]] * 4
+            + [[det(m, "chair"), det(m, "armchair")]] * 12
+            + [[det(m, "armchair")]]
+            + [[det(m, "chair")]] * last
+        )
+        for t, d in enumerate(views):
+            v.update(o, d, t)
+        return v, v.check_stop("chair", OBJ[:2], len(views))
+
+    v, verdict = run(1)
+    c = v.candidates[0]
+    assert v.rivalled(c) and c.status == "candidate"
+    assert v.rival_margin(c) == 17 - 13 == v.config.verify_rival_margin
+    assert verdict.kind == "stop" and verdict.reason == "rechecks_done_margin"
+    # One view fewer of the chair alone: the margin is short, the candidate is rejected.
+    v, verdict = run(0)
+    assert v.rival_margin(v.candidates[0]) == 3 and verdict.kind == "reject"

@@ -404,6 +404,12 @@ class AgentConfig:
     # as many views as the goal label is a rival: the object may be that look-alike (a
     # confusing look-alike is seen under the goal label almost as often as under its own).
     verify_rival_ratio: float = field(default=0.75, metadata=bounds(0.0, 10.0))
+    # A rivalled candidate detected under the goal label in verify_rival_margin more views than
+    # under its most frequent look-alike may still be stopped at after the re-checks: views
+    # with both labels cancel, so the difference counts the views only one label explains (a
+    # true target is detected as itself more often than as a look-alike; a confusing look-alike
+    # the other way round).
+    verify_rival_margin: int = field(default=4, metadata=bounds(1, 100000))
     # The agent goes to an object only once its candidate was detected in verify_go_hits views
     # (a single random false positive is not worth the drive) while frontiers remain.
     verify_go_hits: int = field(default=2, metadata=bounds(1, 100000))

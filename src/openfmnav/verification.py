@@ -37,7 +37,9 @@ accept bound.
 
 :meth:`TargetVerifier.check_stop` is the close-range re-check before STOP: the agent stops only
 at a confirmed candidate detected in this view or the previous one; otherwise it looks again (up
-to ``verify_max_rechecks`` times, then stops only with half the accept bound) or rejects.
+to ``verify_max_rechecks`` times, then stops only with half the accept bound and no rival
+look-alike, or with a rival seen ``verify_rival_margin`` fewer views than the goal label) or
+rejects.
 :meth:`TargetVerifier.weak` tells the agent not to drive to an object seen in fewer than
 ``verify_go_hits`` views (a random false positive is seldom repeated at one place).
 
@@ -212,6 +214,13 @@ class TargetVerifier:
     def top_alike(cand: Candidate) -> int:
         """Views of the look-alike label detected most often at ``cand``'s place."""
         return max(cand.alike_views.values(), default=0)
+
+    @classmethod
+    def rival_margin(cls, cand: Candidate) -> int:
+        """Views with the goal label at ``cand``'s place less views with its most frequent
+        look-alike label there: views with both labels cancel, so this is the number of views
+        only the goal label explains minus those only the look-alike explains."""
+        return cand.hits - cls.top_alike(cand)
 
     def effective_llr(self, cand: Candidate) -> float:
         """``cand.llr``, less the credit of views shared with a look-alike while it is a rival."""
@@ -419,8 +428,12 @@ class TargetVerifier:
         return best
 
     def is_rejected(self, label: str, xy: tuple[float, float]) -> bool:
-        """Whether the object of ``label`` at ``xy`` was rejected (the agent should not go)."""
-        cand = self.candidate_at(label, xy)
+        """Whether the object of ``label`` at ``xy`` was rejected (the agent should not go):
+        the candidate speaking for it (:meth:`goal_candidate`, the one the STOP re-check asks)
+        is rejected. A map instance of a large rejected object centred a little off its
+        detections is rejected too (sim-val-v2-0006 at ``realistic``: a painting taken for a TV,
+        rejected, kept drawing the agent back through an instance 0.8 m from its candidate)."""
+        cand = self.goal_candidate(label, xy)
         return cand is not None and cand.status == "rejected"
 
     def goal_candidate(self, label: str, xy: tuple[float, float]) -> Candidate | None:
@@ -428,6 +441,11 @@ class TargetVerifier:
         ``xy``, else one within :data:`GOAL_REACH_M` (the map's instance of a large object is
         centred where its cells are, not where its detections' median points were)."""
         return self.candidate_at(label, xy) or self.candidate_at(label, xy, GOAL_REACH_M)
+
+    def is_confirmed(self, label: str, xy: tuple[float, float]) -> bool:
+        """Whether the candidate speaking for the object of ``label`` at ``xy`` is confirmed."""
+        cand = self.goal_candidate(label, xy)
+        return cand is not None and cand.status == "confirmed"
 
     def weak(self, label: str, xy: tuple[float, float]) -> bool:
         """Whether the object of ``label`` at ``xy`` has too little evidence to drive to yet:
@@ -501,6 +519,9 @@ class TargetVerifier:
             half = 0.5 * self.config.verify_accept_llr
             if cand.llr >= half and not self.rivalled(cand):
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
+            if cand.llr >= half and self.rival_margin(cand) >= self.config.verify_rival_margin:
+                # Rivalled, but seen as the goal in clearly more views than as the look-alike.
+                return StopVerdict("stop", "rechecks_done_margin", cand.id, cand.llr)
             cand.status = "rejected"
             self.events.append(
                 {

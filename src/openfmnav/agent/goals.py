@@ -24,7 +24,8 @@ class GoalMixin(ReasoningMixin[MapT]):
 
         The ProposeLLM's own proposals come before those the DiscoverVLM added during the
         episode (the instruction-level reasoning is trusted over a judgement on one frame).
-        Within each group the largest ``proposal score - proposal_distance_weight * distance``
+        Within each group an object verification confirmed comes before one it has not
+        (yet), then the largest ``proposal score - proposal_distance_weight * distance``
         wins (straight-line metres; equal scores: the nearest). A proposal scoring below
         ``proposal_commit_fraction`` of the best proposal is passed over while frontiers
         remain. The choice is kept in
@@ -35,7 +36,7 @@ class GoalMixin(ReasoningMixin[MapT]):
         rank = self._proposal_rank()
         top = max((s for _r, s, _why in rank.values()), default=1.0)
         patient = self._no_frontier_steps == 0
-        best: tuple[int, float, float, str, Any] | None = None
+        best: tuple[int, int, float, float, str, Any] | None = None
         for label in self.proposal_labels():
             tier = 0 if label in self._proposed_labels else 1
             _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
@@ -52,17 +53,23 @@ class GoalMixin(ReasoningMixin[MapT]):
                     continue  # verification rejected it (a false or look-alike detection)
                 if patient and self.verifier is not None and self.verifier.weak(label, (cx, cy)):
                     continue  # seen once: wait for a second view while frontiers remain
+                # A confirmed object before an unconfirmed one (a candidate nearer by is not
+                # worth leaving the confirmed one for: sim-val-v2-0006 at realistic).
+                doubt = 0
+                if self.verifier is not None and not self.verifier.is_confirmed(label, (cx, cy)):
+                    doubt = 1
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
                 value = -(score - cfg.proposal_distance_weight * d)
-                if best is None or (tier, value, d) < (best[0], best[1], best[2]):
-                    best = (tier, value, d, label, inst)
+                key = (tier, doubt, value, d)
+                if best is None or key < best[:4]:
+                    best = (tier, doubt, value, d, label, inst)
         if best is None:
             return None
         r, score, why = rank.get(
-            best[3], (len(rank), 1.0, "seen, and it can serve the instruction")
+            best[4], (len(rank), 1.0, "seen, and it can serve the instruction")
         )
-        self.chosen = {"label": best[3], "rank": r, "score": round(score, 3), "reason": why}
-        return best[3], best[4]
+        self.chosen = {"label": best[4], "rank": r, "score": round(score, 3), "reason": why}
+        return best[4], best[5]
 
     def _choose_and_plan(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> Action:
         pose = obs.pose
