@@ -294,3 +294,20 @@ def test_no_stop_on_the_far_side_of_the_wall_a_painting_hangs_on():
         )
         res = Planner().act(v, obs, goal)
         assert (res.action is Action.STOP) is expect_stop, (x, res.reason)
+
+
+@pytest.mark.parametrize(("gap_m", "yaw_rad"), [(0.5, 0.26), (0.44, 0.0)])
+def test_a_tight_passage_is_tried_with_less_clearance_before_giving_up(gap_m, yaw_rad):
+    # A 2 m long passage barely wider than the body (0.36 m): the coarse field leads through
+    # it at full clearance, but from the start's heading lattice the forward check at full
+    # clearance never lets the agent in, and it circles in front of it (sim-val-v2-0080,
+    # between a kitchen island and a counter). No progress must relax the clearance before the
+    # goal is reported unreachable.
+    lo, hi = 3.0 - gap_m / 2, 3.0 + gap_m / 2
+    world = BoxWorld(0, 8, 0, 6, boxes=[Box(2.5, 4.5, 0.0, lo), Box(2.5, 4.5, hi, 6.0)])
+    start = Pose(1.0, 3.1, yaw_rad)
+    env, v, res, acts = _drive(world, start, lambda v: PointGoal((6.5, 3.0)), 300)
+    assert res[-1].reached, res[-1].reason
+    assert any(r.reason == "relax clearance" for r in res)
+    assert env.pose.x_m > 4.5  # through the passage
+    assert env.collisions <= 2

@@ -94,6 +94,17 @@ def full_inflation_m(config: PlannerConfig) -> float:
     return config.agent_radius_m + config.inflation_margin_m
 
 
+def clearance_radii(config: PlannerConfig) -> list[float]:
+    """Obstacle inflations tried in turn, metres: full, the body radius, then
+    ``squeeze_inflation_m`` less (the map's obstacle cells are up to a cell larger than the
+    objects)."""
+    return [
+        full_inflation_m(config),
+        config.agent_radius_m,
+        config.agent_radius_m - config.squeeze_inflation_m,
+    ]
+
+
 def crop_box(vssm: VSSM, pose: Pose, goal_cells: np.ndarray, margin_m: float, k: int) -> Box:
     """Crop around the agent, the goal cells and the explored box, ``margin_m`` wide, with its
     top-left corner aligned to ``k``-cell blocks (coarse cells stay put when it grows)."""
@@ -244,6 +255,7 @@ def compute_field(
     start_level: int,
     avoid: Sequence[Disc] = (),
     bad_sources: Sequence[tuple[float, float]] = (),
+    start_clearance: int = 0,
 ) -> tuple[DistanceField, int, int]:
     """Distance field to the goal region; relaxes the stop distance, then the inflation.
 
@@ -253,7 +265,8 @@ def compute_field(
     agent cannot reach any, the inflation is shrunk (to ``agent_radius_m``, then
     ``squeeze_inflation_m`` less) before giving up: the agent often stands in an inflated zone
     after squeezing past furniture, and the map's obstacle cells are up to a cell larger than
-    the objects.
+    the objects. ``start_clearance`` skips the first inflations of :func:`clearance_radii` (the
+    planner relaxes it when the agent makes no progress at full clearance).
 
     Returns
     -------
@@ -269,11 +282,8 @@ def compute_field(
     ca, cb = max(0, ac - c0 - n), max(0, ac - c0 + n + 1)
     cr, cc = (ar - r0) // k, (ac - c0) // k
     n_levels = len(levels) if isinstance(goal, ObjectGoal) else 1
-    radii = [
-        full_inflation_m(config),
-        config.agent_radius_m,
-        config.agent_radius_m - config.squeeze_inflation_m,
-    ]
+    all_radii = clearance_radii(config)
+    radii = all_radii[min(max(0, start_clearance), len(all_radii) - 1) :]
     s = START_NEIGHBOURHOOD_CELLS
     level = start_level
     runs = 0
@@ -356,9 +366,14 @@ def needs_replan(
     key: object,
     config: PlannerConfig,
     avoid: Sequence[Disc] = (),
+    start_inflation_m: float | None = None,
 ) -> bool:
     """Must the field be recomputed (no field, another goal, the agent near the crop's edge or
-    cut off, clearance to restore, or a new obstacle on the current path)?"""
+    cut off, clearance to restore, or a new obstacle on the current path)?
+
+    ``start_inflation_m``: the inflation a new field would start from (default the full one);
+    a field with less is replaced once the agent is out of the tight spot.
+    """
     if f is None or f.key != key:
         return True
     grid = vssm.grid
@@ -373,8 +388,9 @@ def needs_replan(
     d_agent, _, _ = agent_distance(f, grid, pose)
     if not math.isfinite(d_agent):
         return True
+    start = full_inflation_m(config) if start_inflation_m is None else start_inflation_m
     if (
-        f.inflation_m < full_inflation_m(config) - 1e-9
+        f.inflation_m < start - 1e-9
         and math.hypot(pose.x_m - f.origin_xy[0], pose.y_m - f.origin_xy[1]) > CLEARANCE_RESTORE_M
     ):
         return True  # out of the tight spot: plan with the full clearance again

@@ -15,7 +15,10 @@ Each call to :meth:`Planner.act` does:
 4. **Distance field** (:mod:`~openfmnav.planning.field`): fast marching from the goal region,
    reused while it stays exact where it matters; the stop distance and then the inflation are
    relaxed when nothing is reachable. A goal with no path, or with no progress for
-   ``stuck_steps`` steps, is reported unreachable (an object goal first relaxes its stop).
+   ``stuck_steps`` steps, is reported unreachable (an object goal first relaxes its stop; any
+   goal then plans with less clearance, :func:`~openfmnav.planning.field.clearance_radii`:
+   the coarse field may lead through a passage that the body check at full clearance never
+   lets the agent enter, and the agent then circles in front of it).
 5. **Action** (:mod:`~openfmnav.planning.controller`): the best of the forward steps at the
    12 headings, turned to or taken; camera tilt back to level, LOOK_DOWN before unseen floor.
 """
@@ -34,6 +37,7 @@ from openfmnav.planning.controller import Controller
 from openfmnav.planning.field import (
     DistanceField,
     agent_distance,
+    clearance_radii,
     compute_field,
     crop_box,
     field_at,
@@ -94,7 +98,9 @@ class Planner:
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources: list[tuple[float, float]] = []
+        self._clearance = 0  # index into clearance_radii: relaxed on no progress
         self.n_replans = 0
+        self.n_clearance_relaxed = 0
 
     @property
     def n_backtracks(self) -> int:
@@ -132,6 +138,7 @@ class Planner:
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources = []
+        self._clearance = 0
         self._field = None
 
     # ------------------------------------------------------------------ main
@@ -205,11 +212,22 @@ class Planner:
 
         replanned = False
         avoid = self.recovery.avoid
-        if needs_replan(self._field, vssm, pose, key, cfg, avoid):
+        radii = clearance_radii(cfg)
+        if needs_replan(self._field, vssm, pose, key, cfg, avoid, radii[self._clearance]):
             box = crop_box(vssm, pose, cells, cfg.crop_margin_m, cfg.plan_downsample)
             levels = sight.stop_levels(goal, cfg) if isinstance(goal, ObjectGoal) else [0.0]
             self._field, self._level, runs = compute_field(
-                vssm, pose, goal, key, box, cfg, levels, self._level, avoid, self._bad_sources
+                vssm,
+                pose,
+                goal,
+                key,
+                box,
+                cfg,
+                levels,
+                self._level,
+                avoid,
+                self._bad_sources,
+                self._clearance,
             )
             self.n_replans += runs
             replanned = True
@@ -241,6 +259,23 @@ class Planner:
                 Action.TURN_LEFT, distance_m=d_agent, replanned=replanned, reason="relax stop"
             )
         if self._since_progress > cfg.stuck_steps:
+            used = next(
+                (i for i, r in enumerate(radii) if f.inflation_m >= r - 1e-9), len(radii) - 1
+            )
+            if used + 1 < len(radii):
+                # Circling in front of a passage the field leads through but the body check
+                # at this clearance never lets the agent enter: plan with less clearance.
+                self._clearance = used + 1
+                self.n_clearance_relaxed += 1
+                self._since_progress = 0
+                self._best_dist = math.inf
+                self._field = None
+                return PlanResult(
+                    Action.TURN_LEFT,
+                    distance_m=d_agent,
+                    replanned=replanned,
+                    reason="relax clearance",
+                )
             return PlanResult(
                 Action.TURN_LEFT,
                 unreachable=True,
