@@ -75,3 +75,17 @@ def test_stop_is_relaxed_when_the_nearest_is_unreachable():
     f, level, runs = _field(v, pose, goal, levels=[0.4, 0.65, 0.9])
     assert level >= 1 and runs >= 2
     assert math.isfinite(agent_distance(f, v.grid, pose)[0])
+
+
+def test_a_relaxed_start_clearance_is_kept_away_from_the_tight_spot():
+    v = VSSM(center_xy=(0, 0))
+    pose, goal = Pose(0.0, 0.0, 0.0), PointGoal((3.0, 0.0))
+    box = crop_box(v, pose, goal_cells(v.grid, goal), CFG.crop_margin_m, CFG.plan_downsample)
+    key = field_key(goal)
+    f, _, _ = compute_field(v, pose, goal, key, box, CFG, [0.0], 0, start_clearance=1)
+    assert f.inflation_m == pytest.approx(CFG.agent_radius_m)
+    away = Pose(1.0, 0.0, 0.0)  # farther than CLEARANCE_RESTORE_M from where it was computed
+    # Relaxed because nothing was reachable: full clearance is restored out of the spot ...
+    assert needs_replan(f, v, away, key, CFG)
+    # ... but not when the planner itself starts from the relaxed clearance.
+    assert not needs_replan(f, v, away, key, CFG, start_inflation_m=CFG.agent_radius_m)
