@@ -296,13 +296,14 @@ def test_no_stop_on_the_far_side_of_the_wall_a_painting_hangs_on():
         assert (res.action is Action.STOP) is expect_stop, (x, res.reason)
 
 
-@pytest.mark.parametrize(("gap_m", "yaw_rad"), [(0.5, 0.26), (0.44, 0.0)])
-def test_a_tight_passage_is_tried_with_less_clearance_before_giving_up(gap_m, yaw_rad):
+def test_a_tight_passage_is_tried_with_less_clearance_before_giving_up():
     # A 2 m long passage barely wider than the body (0.36 m): the coarse field leads through
     # it at full clearance, but from the start's heading lattice the forward check at full
     # clearance never lets the agent in, and it circles in front of it (sim-val-v2-0080,
     # between a kitchen island and a counter). No progress must relax the clearance before the
-    # goal is reported unreachable.
+    # goal is reported unreachable (but not below the body's radius: squeezed closer, the
+    # agent collides and can end up where no plan leads out).
+    gap_m, yaw_rad = 0.5, 0.26
     lo, hi = 3.0 - gap_m / 2, 3.0 + gap_m / 2
     world = BoxWorld(0, 8, 0, 6, boxes=[Box(2.5, 4.5, 0.0, lo), Box(2.5, 4.5, hi, 6.0)])
     start = Pose(1.0, 3.1, yaw_rad)

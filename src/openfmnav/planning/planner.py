@@ -16,7 +16,8 @@ Each call to :meth:`Planner.act` does:
    reused while it stays exact where it matters; the stop distance and then the inflation are
    relaxed when nothing is reachable. A goal with no path, or with no progress for
    ``stuck_steps`` steps, is reported unreachable (an object goal first relaxes its stop; any
-   goal then plans with less clearance, :func:`~openfmnav.planning.field.clearance_radii`:
+   goal then plans with the body's radius as clearance, the second of
+   :func:`~openfmnav.planning.field.clearance_radii`:
    the coarse field may lead through a passage that the body check at full clearance never
    lets the agent enter, and the agent then circles in front of it).
 5. **Action** (:mod:`~openfmnav.planning.controller`): the best of the forward steps at the
@@ -262,9 +263,11 @@ class Planner:
             used = next(
                 (i for i, r in enumerate(radii) if f.inflation_m >= r - 1e-9), len(radii) - 1
             )
-            if used + 1 < len(radii):
+            if used + 1 < len(radii) and radii[used + 1] >= cfg.agent_radius_m - 1e-9:
                 # Circling in front of a passage the field leads through but the body check
-                # at this clearance never lets the agent enter: plan with less clearance.
+                # at this clearance never lets the agent enter: plan with less clearance, but
+                # not less than the body's radius (squeezed in closer, the agent collides and
+                # can end up where no plan leads out: FBE on sim-val-v2-0037).
                 self._clearance = used + 1
                 self.n_clearance_relaxed += 1
                 self._since_progress = 0
