@@ -200,7 +200,9 @@ class PlannerConfig:
     waypoint_radius_m: float = field(default=0.5, metadata=bounds(0.05, 10.0))
     # A MOVE_FORWARD whose pose moved less than this was a collision.
     collision_move_m: float = field(default=0.05, metadata=bounds(0.0, 1.0))
-    # Give up on a goal (report unreachable) after this many steps without progress.
+    # Give up on a goal (report unreachable) after this many steps without progress (an object
+    # goal first relaxes its stop distance, any goal then its clearance to agent_radius_m,
+    # each after this many steps again).
     stuck_steps: int = field(default=25, metadata=bounds(1, 100000))
     # LOOK_DOWN when the floor ahead is unexplored, at most once per this many steps.
     look_cooldown_steps: int = field(default=15, metadata=bounds(0, 100000))
