@@ -79,6 +79,8 @@ class Planner:
         Fast-marching runs this episode.
     n_backtracks : int
         Times backtracking started this episode.
+    n_clearance_relaxed : int
+        Times no progress made the planner plan with less clearance this episode.
     """
 
     def __init__(self, config: PlannerConfig | None = None, hfov_deg: float = 79.0):
@@ -263,7 +265,10 @@ class Planner:
             used = next(
                 (i for i, r in enumerate(radii) if f.inflation_m >= r - 1e-9), len(radii) - 1
             )
-            if used + 1 < len(radii) and radii[used + 1] >= cfg.agent_radius_m - 1e-9:
+            if (
+                used + 1 < len(radii)
+                and cfg.agent_radius_m - 1e-9 <= radii[used + 1] < f.inflation_m - 1e-9
+            ):
                 # Circling in front of a passage the field leads through but the body check
                 # at this clearance never lets the agent enter: plan with less clearance, but
                 # not less than the body's radius (squeezed in closer, the agent collides and
