@@ -85,6 +85,10 @@ def _union(a: Box | None, b: Box) -> Box:
     return (min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3]))
 
 
+# Views remembered per label for :meth:`VSSM.view_direction` (the latest ones).
+VIEW_MEMORY = 64
+
+
 def _normalise_label(label: str) -> str:
     if not isinstance(label, str):
         raise ValueError(f"label must be a string, got {label!r}")
@@ -149,6 +153,12 @@ class VSSM:
         #: Incremented whenever :attr:`occupied` or :attr:`blocked` changes.
         self.obstacle_version = 0
         self.last_frame: ProjectedFrame | None = None
+        #: Cells (N, 2) ``(row, col)`` where each label's detections of the latest frame
+        #: landed (normalised label -> cells); emptied at every :meth:`update`.
+        self.last_detections: dict[str, np.ndarray] = {}
+        # Per label, the latest views that detected it: (camera x, camera y, detection centre
+        # x, detection centre y), world metres; which side an object was seen from.
+        self._views: dict[str, list[tuple[float, float, float, float]]] = {}
 
     # ------------------------------------------------------------------ channels
     @property
@@ -297,6 +307,7 @@ class VSSM:
             asked.add(key)
         self.steps += 1
         self.last_frame = frame
+        self.last_detections = {}
         fc = rasterize(self.grid, frame, cfg.max_depth_m, tall_height_m=cfg.tall_height_m)
         if fc is None:
             log.warning("observation at %s lies outside the map", observation.pose.xy)
@@ -414,6 +425,7 @@ class VSSM:
                 s_map = per_label[key] = np.zeros(shape, np.float32)
             np.maximum.at(s_map, (rr[inside], cc[inside]), np.float32(det.score))
             zr, zc, zz = rr[inside] + rs.start, cc[inside] + cs.start, z[inside].astype(np.float32)
+            self._note_view(key, observation, zr, zc)
             np.fmin.at(self._det_zmin, (zr, zc), zz)
             np.fmax.at(self._det_zmax, (zr, zc), zz)
         seen = fc.free & self._could_see_objects(observation, fc)
@@ -514,6 +526,61 @@ class VSSM:
         return cleared
 
     # ------------------------------------------------------------------ queries
+    def _note_view(self, key: str, observation: Observation, rr: np.ndarray, cc: np.ndarray) -> None:
+        """Remember that ``key`` was detected in this frame on cells ``rr``, ``cc`` (full-map
+        indices) and where the camera stood."""
+        cells = np.stack([rr, cc], axis=1).astype(np.int64)
+        prev = self.last_detections.get(key)
+        self.last_detections[key] = cells if prev is None else np.concatenate([prev, cells])
+        x, y = self.grid.cell_to_world(rr, cc)
+        pose = observation.pose
+        views = self._views.setdefault(key, [])
+        views.append((float(pose.x_m), float(pose.y_m), float(np.mean(x)), float(np.mean(y))))
+        del views[:-VIEW_MEMORY]
+
+    def seen_in_last_frame(self, label: str, cells: np.ndarray) -> bool:
+        """Did the latest frame detect ``label`` on (or one cell next to) one of ``cells``?
+
+        Parameters
+        ----------
+        label : str
+        cells : np.ndarray
+            (N, 2) int ``(row, col)`` cells of one object instance.
+        """
+        det = self.last_detections.get(_normalise_label(label))
+        cells = np.asarray(cells, np.int64).reshape(-1, 2)
+        if det is None or det.size == 0 or cells.size == 0:
+            return False
+        r0 = int(min(det[:, 0].min(), cells[:, 0].min())) - 1
+        c0 = int(min(det[:, 1].min(), cells[:, 1].min())) - 1
+        r1 = int(max(det[:, 0].max(), cells[:, 0].max())) + 2
+        c1 = int(max(det[:, 1].max(), cells[:, 1].max())) + 2
+        mask = np.zeros((r1 - r0, c1 - c0), np.uint8)
+        mask[cells[:, 0] - r0, cells[:, 1] - c0] = 1
+        mask = cv2.dilate(mask, np.ones((3, 3), np.uint8))
+        return bool(mask[det[:, 0] - r0, det[:, 1] - c0].any())
+
+    def view_direction(
+        self, label: str, xy: tuple[float, float], radius_m: float
+    ) -> tuple[float, float] | None:
+        """Mean unit vector (world frame) from ``xy`` towards the cameras that detected
+        ``label`` within ``radius_m`` of ``xy`` (the side the object was seen from); None if
+        no such view is remembered or the directions cancel out."""
+        views = self._views.get(_normalise_label(label), [])
+        sx = sy = 0.0
+        for cx, cy, dx, dy in views:
+            if math.hypot(dx - xy[0], dy - xy[1]) > radius_m:
+                continue
+            vx, vy = cx - xy[0], cy - xy[1]
+            n = math.hypot(vx, vy)
+            if n > 0:
+                sx += vx / n
+                sy += vy / n
+        n = math.hypot(sx, sy)
+        if n < 1e-9:
+            return None
+        return (sx / n, sy / n)
+
     def cells_above(self, label: str, threshold: float = 0.55) -> np.ndarray:
         """(N, 2) int64 ``(row, col)`` cells of ``label`` with score >= ``threshold``."""
         key = _normalise_label(label)

@@ -47,6 +47,9 @@ PATH_SLACK_COARSE_CELLS = 2
 # A field computed with less than full clearance is replaced once the agent is this far from
 # where it was computed (out of the tight spot).
 CLEARANCE_RESTORE_M = 0.5
+# A remembered view belongs to the goal object when its detection's centre lies within the
+# object's extent plus this margin (metres) of the object's centre.
+VIEW_MATCH_MARGIN_M = 0.5
 # Descent walks strictly downhill; this bound (per cell of the field's height plus width) only
 # guards against a malformed field.
 DESCENT_MAX_STEPS_PER_CELL = 4
@@ -145,7 +148,8 @@ def goal_sources(
     over the map's tall obstacles (all traversible cells of the region if none sees it, so the
     agent does not stop behind the wall the object stands against); a point's region is within
     ``POINT_REGION_FRACTION`` of its reach. Cells within ``bad_source_radius_m`` of a
-    ``bad_sources`` point (world metres) are left out. ``forced``: no traversible cell is in the
+    ``bad_sources`` point (world metres) are left out, and so are an object's
+    :func:`unseen_far_side` cells. ``forced``: no traversible cell is in the
     region, the untraversible region is returned.
     """
     r0, r1, c0, c1 = box
@@ -174,6 +178,8 @@ def goal_sources(
         xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
         for bx, by in bad_sources:
             region &= (xs - bx) ** 2 + (ys - by) ** 2 > bad_source_radius_m**2
+    if isinstance(goal, ObjectGoal):
+        region &= ~unseen_far_side(vssm, goal, box)
     src = region & trav
     if isinstance(goal, ObjectGoal) and src.any():
         tr, tc = np.nonzero(target)
@@ -189,6 +195,31 @@ def goal_sources(
     if src.any():
         return src, False
     return region, True
+
+
+def unseen_far_side(vssm: VSSM, goal: ObjectGoal, box: Box) -> np.ndarray:
+    """(r1 - r0, c1 - c0) bool: unexplored cells on the far side of the object from the
+    cameras that detected it.
+
+    The map holds only the face of the wall a painting hangs on; the unexplored space behind
+    it (another room, outside the house) looks free and in sight of the painting. Such cells
+    are no place to stop: those whose offset from the object's centre points away from the
+    mean direction to the cameras that saw it (:meth:`VSSM.view_direction`) are returned.
+    Explored cells are never returned (the far side of a chair, once seen, is a fine place),
+    nor any cell when no view of the object is remembered.
+    """
+    r0, r1, c0, c1 = box
+    grid = vssm.grid
+    out = np.zeros((r1 - r0, c1 - c0), bool)
+    gx, gy = grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
+    cx, cy = float(np.mean(gx)), float(np.mean(gy))
+    extent = float(np.hypot(gx - cx, gy - cy).max())
+    u = vssm.view_direction(goal.label, (cx, cy), extent + VIEW_MATCH_MARGIN_M)
+    if u is None:
+        return out
+    xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+    known = vssm.explored[r0:r1, c0:c1] | vssm.occupied[r0:r1, c0:c1]
+    return ~known & ((xs - cx) * u[0] + (ys - cy) * u[1] < 0.0)
 
 
 def agent_distance(f: DistanceField, grid: Grid, pose: Pose) -> tuple[float, int, int]:

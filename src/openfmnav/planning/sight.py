@@ -136,14 +136,34 @@ def stop_action(
     turn_towards: Callable[[float], Action],
 ) -> PlanResult | None:
     """The stopping rule: None while the object is farther than ``stop_m`` or out of sight;
-    else turn to face it (``turn_towards(bearing_rad)``), level the camera, then STOP."""
+    else turn to face it (``turn_towards(bearing_rad)``), level the camera, then STOP.
+
+    In sight: the map's line of sight (:func:`line_of_sight`) is clear, or the latest frame
+    detected the object on its cells (:meth:`VSSM.seen_in_last_frame`; then within
+    ``max_stop_distance_m`` is close enough); within ``stop_m``
+    but out of the map's sight and out of the picture, the agent first turns to the object
+    so that the next frame can tell."""
     pose = observation.pose
     clear, dist, j = line_of_sight(vssm, pose, goal)
-    if not (dist <= stop_m and clear):
+    seen_stop_m = max(stop_m, config.max_stop_distance_m)
+    if dist > (stop_m if clear else seen_stop_m):
         return None
     gx, gy = vssm.grid.cell_to_world(goal.cells[j, 0], goal.cells[j, 1])
     bearing = wrap_angle(math.atan2(gy - pose.y_m, gx - pose.x_m) - pose.yaw_rad)
     limit = math.radians(max(MIN_FACE_LIMIT_DEG, hfov_deg / 2 - config.face_margin_deg))
+    if not clear:
+        # The map's sight line is a proxy; a detection of the object on its cells in this
+        # very frame is the camera's own answer (a printer on a tall cabinet: the cabinet's
+        # cells around the printer's are tall, yet the camera sees the printer over them).
+        # It is accepted up to the farthest stop distance, since closer in the object may
+        # drop out of the picture (below the camera's view). Within the stop distance but
+        # out of the picture, turn to it first and let the next frame answer.
+        if vssm.seen_in_last_frame(goal.label, goal.cells):
+            clear = True
+        elif dist <= stop_m and abs(bearing) > limit:
+            return PlanResult(turn_towards(bearing), distance_m=0.0, reason="look at object")
+    if not clear:
+        return None
     if config.face_object_on_stop and abs(bearing) > limit:
         return PlanResult(turn_towards(bearing), distance_m=0.0, reason="face object")
     if observation.tilt_rad > math.radians(config.tilt_deg) * LEVEL_TOLERANCE_TILT_STEPS:
