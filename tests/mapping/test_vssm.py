@@ -143,3 +143,22 @@ def test_object_out_of_the_vertical_view_does_not_fade():
     for _ in range(2):  # back where it was visible, and nothing detected: it fades
         v.update(far, [], labels=["clock"])
     assert v.instances("clock") == []
+
+
+def test_last_frame_detections_and_the_side_an_object_was_seen_from():
+    world = _room(CHAIR)
+    v = VSSM(center_xy=(0, 0))
+    obs, ids = _obs(world, Pose(0, 0, 0))
+    v.update(obs, [Detection("chair", 0.8, ids == 0)])
+    cells = v.cells_above("chair", 0.55)
+    assert v.seen_in_last_frame("Chair", cells)
+    r, c = v.grid.point_to_cell(0.0, 2.0)
+    assert not v.seen_in_last_frame("chair", np.array([[r, c]]))  # not where it landed
+    assert not v.seen_in_last_frame("table", cells)
+    u = v.view_direction("chair", (2.25, 0.0), 1.0)
+    assert u is not None and u[0] == pytest.approx(-1.0, abs=0.05)  # seen from -x
+    assert v.view_direction("chair", (-0.5, 2.5), 0.5) is None  # no view of anything there
+    obs, _ = _obs(world, Pose(0, 0, math.pi))  # looking away: nothing detected
+    v.update(obs, [])
+    assert not v.seen_in_last_frame("chair", cells)
+    assert v.view_direction("chair", (2.25, 0.0), 1.0) is not None  # remembered

@@ -75,3 +75,26 @@ def test_stop_is_relaxed_when_the_nearest_is_unreachable():
     f, level, runs = _field(v, pose, goal, levels=[0.4, 0.65, 0.9])
     assert level >= 1 and runs >= 2
     assert math.isfinite(agent_distance(f, v.grid, pose)[0])
+
+
+def test_no_goal_region_behind_the_wall_a_painting_hangs_on():
+    from openfmnav.envs.boxworld import Box, BoxWorld
+    from openfmnav.planning.field import goal_sources
+    from openfmnav.types import CameraIntrinsics, Detection, Observation
+
+    k = CameraIntrinsics(160, 120, 79.0)
+    # The room ends at x = 3; the painting hangs on that wall, seen from inside.
+    world = BoxWorld(-1.0, 3.0, -3.0, 3.0, boxes=[Box(2.97, 3.0, -0.4, 0.4, 1.0, 1.5, "p")])
+    v = VSSM(center_xy=(0, 0))
+    pose = Pose(1.0, 0.0, 0.0)
+    depth, ids = world.render(pose, 0.0, k)
+    obs = Observation(np.zeros((120, 160, 3), np.uint8), depth, pose, 0.0, k)
+    v.update(obs, [Detection("painting", 0.9, ids == 0)])
+    goal = ObjectGoal("painting", v.cells_above("painting", 0.55))
+    box = crop_box(v, pose, goal.cells, CFG.crop_margin_m, CFG.plan_downsample)
+    trav = traversible(v, box, CFG.agent_radius_m)
+    src, forced = goal_sources(v, goal, box, trav, 0.9, CFG.point_reach_m)
+    rr, cc = np.nonzero(src)
+    x, _ = v.grid.cell_to_world(rr + box[0], cc + box[2])
+    assert not forced and len(x) > 0
+    assert (x < 3.0).all()  # only in the room, none outside the house behind the wall

@@ -265,9 +265,11 @@ def test_a_farther_stop_beats_a_long_way_round_to_the_nearest():
 
     action, path, pose = _approach_tv_on_stand(PlannerConfig())
     assert action is Action.STOP and pose.x_m < 4.8 and path <= 4.5  # in front of the stand
-    # Without the detour check the agent walks round into the pocket behind the TV.
+    # Without the detour check it would walk round into the pocket behind the TV; that pocket
+    # is unexplored and on the far side of the TV from where the camera saw it, so it is no
+    # goal region any more (field.unseen_far_side) and the agent still stops in front.
     action, path_round, pose = _approach_tv_on_stand(PlannerConfig(detour_check_m=1000.0))
-    assert pose.x_m > 5.1 and path_round > path + 1.0
+    assert action is Action.STOP and pose.x_m < 4.8 and path_round <= 4.5
 
 
 def test_no_stop_on_the_far_side_of_the_wall_a_painting_hangs_on():

@@ -71,3 +71,46 @@ def test_stop_rule_faces_then_levels_then_stops():
     res = stop_action(v, obs(math.pi / 2), goal, 0.5, 79.0, cfg, left)
     assert res is not None and res.action is Action.STOP and res.reached
     assert stop_action(v, obs(math.pi / 2), goal, 0.3, 79.0, cfg, left) is None  # too far
+
+
+def _printer_on_a_tall_cabinet():
+    """A printer 0.8 m ahead (+x) whose map sight line crosses tall cabinet cells."""
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(0.8, 0.0)
+    goal = ObjectGoal("printer", np.array([[r, c]]))
+    v.tall[r, c - 6 : c - 2] = True  # the cabinet's rim around the printer
+    k = CameraIntrinsics(16, 12, 79.0)
+    img = np.zeros((12, 16, 3), np.uint8)
+
+    def obs(yaw):
+        return Observation(img, np.zeros((12, 16), np.float32), Pose(0, 0, yaw), 0.0, k)
+
+    return v, goal, obs
+
+
+def test_blocked_map_sight_gives_way_to_a_detection_in_this_frame():
+    cfg = PlannerConfig(stop_distance_m=0.5, max_stop_distance_m=0.9)
+    v, goal, obs = _printer_on_a_tall_cabinet()
+    assert not line_of_sight(v, Pose(0.0, 0.0, 0.0), goal)[0]
+
+    def left(_):
+        return Action.TURN_LEFT
+
+    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left) is None  # not seen now
+    v.last_detections = {"printer": goal.cells.copy()}
+    res = stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left)
+    assert res is not None and res.action is Action.STOP  # 0.8 m: within the farthest stop
+    cfg_near = PlannerConfig(stop_distance_m=0.5, max_stop_distance_m=0.6)
+    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg_near, left) is None  # too far
+
+
+def test_within_the_stop_distance_out_of_sight_and_picture_turns_to_look():
+    cfg = PlannerConfig(stop_distance_m=0.9, max_stop_distance_m=0.9)
+    v, goal, obs = _printer_on_a_tall_cabinet()
+
+    def left(_):
+        return Action.TURN_LEFT
+
+    res = stop_action(v, obs(math.pi / 2), goal, 0.9, 79.0, cfg, left)
+    assert res is not None and res.action is Action.TURN_LEFT and res.reason == "look at object"
+    assert stop_action(v, obs(0.0), goal, 0.9, 79.0, cfg, left) is None  # faces it, unseen

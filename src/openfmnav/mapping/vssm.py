@@ -526,7 +526,9 @@ class VSSM:
         return cleared
 
     # ------------------------------------------------------------------ queries
-    def _note_view(self, key: str, observation: Observation, rr: np.ndarray, cc: np.ndarray) -> None:
+    def _note_view(
+        self, key: str, observation: Observation, rr: np.ndarray, cc: np.ndarray
+    ) -> None:
         """Remember that ``key`` was detected in this frame on cells ``rr``, ``cc`` (full-map
         indices) and where the camera stood."""
         cells = np.stack([rr, cc], axis=1).astype(np.int64)
@@ -557,8 +559,8 @@ class VSSM:
         c1 = int(max(det[:, 1].max(), cells[:, 1].max())) + 2
         mask = np.zeros((r1 - r0, c1 - c0), np.uint8)
         mask[cells[:, 0] - r0, cells[:, 1] - c0] = 1
-        mask = cv2.dilate(mask, np.ones((3, 3), np.uint8))
-        return bool(mask[det[:, 0] - r0, det[:, 1] - c0].any())
+        grown = cv2.dilate(mask, np.ones((3, 3), np.uint8))
+        return bool(grown[det[:, 0] - r0, det[:, 1] - c0].any())
 
     def view_direction(
         self, label: str, xy: tuple[float, float], radius_m: float
