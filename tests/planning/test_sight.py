@@ -74,9 +74,9 @@ def test_stop_rule_faces_then_levels_then_stops():
 
 
 def _printer_on_a_tall_cabinet():
-    """A printer 0.8 m ahead (+x) whose map sight line crosses tall cabinet cells."""
+    """A printer 0.65 m ahead (+x) whose map sight line crosses tall cabinet cells."""
     v = VSSM(center_xy=(0, 0))
-    r, c = v.grid.point_to_cell(0.8, 0.0)
+    r, c = v.grid.point_to_cell(0.65, 0.0)
     goal = ObjectGoal("printer", np.array([[r, c]]))
     v.tall[r, c - 6 : c - 2] = True  # the cabinet's rim around the printer
     k = CameraIntrinsics(16, 12, 79.0)
@@ -99,8 +99,8 @@ def test_blocked_map_sight_gives_way_to_a_detection_in_this_frame():
     assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left) is None  # not seen now
     v.last_detections = {"printer": goal.cells.copy()}
     res = stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left)
-    assert res is not None and res.action is Action.STOP  # 0.8 m: within the farthest stop
-    cfg_near = PlannerConfig(stop_distance_m=0.5, max_stop_distance_m=0.6)
+    assert res is not None and res.action is Action.STOP  # 0.65 m: within the middle stop
+    cfg_near = PlannerConfig(stop_distance_m=0.5, max_stop_distance_m=0.7)  # middle 0.6 m
     assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg_near, left) is None  # too far
 
 

@@ -139,13 +139,16 @@ def stop_action(
     else turn to face it (``turn_towards(bearing_rad)``), level the camera, then STOP.
 
     In sight: the map's line of sight (:func:`line_of_sight`) is clear, or the latest frame
-    detected the object on its cells (:meth:`VSSM.seen_in_last_frame`; then within
-    ``max_stop_distance_m`` is close enough); within ``stop_m``
+    detected the object on its cells (:meth:`VSSM.seen_in_last_frame`; then within the
+    middle of ``stop_distance_m`` and ``max_stop_distance_m`` is close enough); within ``stop_m``
     but out of the map's sight and out of the picture, the agent first turns to the object
     so that the next frame can tell."""
     pose = observation.pose
     clear, dist, j = line_of_sight(vssm, pose, goal)
-    seen_stop_m = max(stop_m, config.max_stop_distance_m)
+    # A stop the camera confirms may be up to the middle stop level away: closer in, the object
+    # can drop out of the picture; farther out, a stop 0.9 m off can miss the target's success
+    # region (a TV on its stand) while a nearer one is reachable.
+    seen_stop_m = max(stop_m, (config.stop_distance_m + config.max_stop_distance_m) / 2)
     if dist > (stop_m if clear else seen_stop_m):
         return None
     gx, gy = vssm.grid.cell_to_world(goal.cells[j, 0], goal.cells[j, 1])
@@ -155,8 +158,7 @@ def stop_action(
         # The map's sight line is a proxy; a detection of the object on its cells in this
         # very frame is the camera's own answer (a printer on a tall cabinet: the cabinet's
         # cells around the printer's are tall, yet the camera sees the printer over them).
-        # It is accepted up to the farthest stop distance, since closer in the object may
-        # drop out of the picture (below the camera's view). Within the stop distance but
+        # It is accepted up to ``seen_stop_m``. Within the stop distance but
         # out of the picture, turn to it first and let the next frame answer.
         if vssm.seen_in_last_frame(goal.label, goal.cells):
             clear = True
