@@ -98,3 +98,20 @@ def test_no_goal_region_behind_the_wall_a_painting_hangs_on():
     x, _ = v.grid.cell_to_world(rr + box[0], cc + box[2])
     assert not forced and len(x) > 0
     assert (x < 3.0).all()  # only in the room, none outside the house behind the wall
+
+
+def test_the_field_says_whether_its_region_sees_the_object():
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(2.0, 0.0)
+    cells = np.array([[r, c]])
+    v.occupied[r, c] = True
+    v.explored[r - 60 : r + 60, c - 60 : c + 60] = True
+    v.refresh()
+    pose = Pose(0.5, 0.0, 0.0)
+    goal = ObjectGoal("printer", cells)
+    f, _, _ = _field(v, pose, goal, levels=[0.5])
+    assert f.sighted
+    v.tall[r - 3 : r + 4, c - 3 : c + 4] = True  # a tall rim all round, 0.1-0.15 m out
+    v.tall[r - 1 : r + 2, c - 1 : c + 2] = False
+    f, _, _ = _field(v, pose, goal, levels=[0.5])
+    assert not f.sighted and f.sources.any()  # the whole region, none of it in sight

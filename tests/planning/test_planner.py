@@ -296,3 +296,94 @@ def test_no_stop_on_the_far_side_of_the_wall_a_painting_hangs_on():
         )
         res = Planner().act(v, obs, goal)
         assert (res.action is Action.STOP) is expect_stop, (x, res.reason)
+
+
+def _printer_in_a_tall_ring(v):
+    """A printer at (2, 0) whose cabinet's tall rim rings it 0.1-0.15 m out: no cell of its
+    stop region sees it over the map's tall cells. Returns its goal."""
+    r, c = v.grid.point_to_cell(2.0, 0.0)
+    cells = np.array([[r + dr, c + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
+    v.occupied[cells[:, 0], cells[:, 1]] = True
+    ring = np.zeros((7 + 2, 7 + 2), bool)
+    ring[1:-1, 1:-1] = True
+    ring[3:-3, 3:-3] = False
+    rr, cc = np.nonzero(ring)
+    v.tall[rr + r - 4, cc + c - 4] = True
+    v.explored[r - 60 : r + 60, c - 60 : c + 60] = True
+    v.refresh()
+    return ObjectGoal("printer", cells)
+
+
+def _obs_at(pose):
+    k = CameraIntrinsics(16, 12, 79.0)
+    return Observation(
+        np.zeros((12, 16, 3), np.uint8), np.zeros((12, 16), np.float32), pose, 0.0, k
+    )
+
+
+def test_the_camera_confirms_a_stop_where_no_stop_place_sees_the_object_on_the_map():
+    v = VSSM(center_xy=(0, 0))
+    goal = _printer_in_a_tall_ring(v)
+    obs = _obs_at(Pose(1.4, 0.0, 0.0))  # 0.55 m from its nearest cell, facing it
+    v.last_detections = {"printer": goal.cells.copy()}
+    planner = Planner()
+    planner.act(v, obs, goal)  # the first step computes the field: its region is out of sight
+    res = planner.act(v, obs, goal)
+    assert res.action is Action.STOP and res.reason == "at object"
+    v.last_detections = {}  # the camera does not see it: the map's veto stands
+    assert planner.act(v, obs, goal).action is not Action.STOP
+
+
+def test_no_camera_stop_through_a_doorway_when_the_room_offers_a_stop_in_sight():
+    # A basket just inside a room; the agent stands outside, 0.64 m off, seeing it through the
+    # doorway past the wall's end (sim-val-v2-0029). Inside the room, cells near the basket
+    # see it on the map: the agent must go there, not stop outside the room.
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(2.2, 0.0)
+    cells = np.array([[r + dr, c + dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
+    v.occupied[cells[:, 0], cells[:, 1]] = True
+    w0 = v.grid.point_to_cell(2.0, -2.0)
+    w1 = v.grid.point_to_cell(2.05, 0.3)
+    rs = slice(min(w0[0], w1[0]), max(w0[0], w1[0]) + 1)
+    cs = slice(min(w0[1], w1[1]), max(w0[1], w1[1]) + 1)
+    v.occupied[rs, cs] = True
+    v.tall[rs, cs] = True  # the wall, up to the doorway at y > 0.3
+    v.explored[r - 60 : r + 60, c - 60 : c + 60] = True
+    v.refresh()
+    goal = ObjectGoal("laundry basket", cells)
+    obs = _obs_at(Pose(1.75, 0.45, -math.pi / 4))  # facing the basket
+    v.last_detections = {"laundry basket": goal.cells.copy()}
+    planner = Planner()
+    for _ in range(3):
+        res = planner.act(v, obs, goal)
+        assert res.action is not Action.STOP, res.reason
+
+
+def test_a_look_the_camera_answered_no_is_not_repeated_for_the_goal():
+    # Within the stop distance of the ringed printer, the object out of the picture: the agent
+    # turns to look once; facing it, the camera does not see it; from then on, the planner's
+    # own way to the goal region must not be undone by a turn back to look (sim-val-v2-0006,
+    # -0033, -0039: 200+ steps of look / turn back in place).
+    v = VSSM(center_xy=(0, 0))
+    goal = _printer_in_a_tall_ring(v)
+    planner = Planner()
+    pose = Pose(1.52, 0.2, math.pi / 2)
+    reasons = []
+    for _ in range(40):
+        v.last_detections = {}
+        res = planner.act(v, _obs_at(pose), goal)
+        reasons.append(res.reason)
+        turn = {Action.TURN_LEFT: math.radians(30), Action.TURN_RIGHT: -math.radians(30)}
+        if res.action in turn:
+            pose = Pose(pose.x_m, pose.y_m, pose.yaw_rad + turn[res.action])
+        elif res.action is Action.MOVE_FORWARD:
+            pose = Pose(
+                pose.x_m + 0.25 * math.cos(pose.yaw_rad),
+                pose.y_m + 0.25 * math.sin(pose.yaw_rad),
+                pose.yaw_rad,
+            )
+        if res.unreachable:
+            break
+    looks = [r == "look at object" for r in reasons]
+    runs = sum(a and not b for a, b in zip(looks, [False, *looks[:-1]], strict=True))
+    assert runs == 1 and sum(looks) <= 4, reasons

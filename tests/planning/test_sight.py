@@ -8,7 +8,13 @@ import pytest
 from openfmnav.config import PlannerConfig
 from openfmnav.mapping import VSSM
 from openfmnav.planning.goals import ObjectGoal
-from openfmnav.planning.sight import line_of_sight, sight_blocked, stop_action, stop_levels
+from openfmnav.planning.sight import (
+    camera_declined,
+    line_of_sight,
+    sight_blocked,
+    stop_action,
+    stop_levels,
+)
 from openfmnav.types import Action, CameraIntrinsics, Observation, Pose
 
 
@@ -96,12 +102,15 @@ def test_blocked_map_sight_gives_way_to_a_detection_in_this_frame():
     def left(_):
         return Action.TURN_LEFT
 
-    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left) is None  # not seen now
+    trust = {"trust_camera": True}
+    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left, **trust) is None  # not seen now
     v.last_detections = {"printer": goal.cells.copy()}
-    res = stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left)
+    res = stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left, **trust)
     assert res is not None and res.action is Action.STOP  # 0.65 m: within the middle stop
+    # Only when asked to: the planner trusts the camera where no stop place sees the object.
+    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg, left) is None
     cfg_near = PlannerConfig(stop_distance_m=0.5, max_stop_distance_m=0.7)  # middle 0.6 m
-    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg_near, left) is None  # too far
+    assert stop_action(v, obs(0.0), goal, 0.5, 79.0, cfg_near, left, **trust) is None  # too far
 
 
 def test_within_the_stop_distance_out_of_sight_and_picture_turns_to_look():
@@ -111,6 +120,15 @@ def test_within_the_stop_distance_out_of_sight_and_picture_turns_to_look():
     def left(_):
         return Action.TURN_LEFT
 
-    res = stop_action(v, obs(math.pi / 2), goal, 0.9, 79.0, cfg, left)
+    trust = {"trust_camera": True}
+    res = stop_action(v, obs(math.pi / 2), goal, 0.9, 79.0, cfg, left, **trust)
     assert res is not None and res.action is Action.TURN_LEFT and res.reason == "look at object"
-    assert stop_action(v, obs(0.0), goal, 0.9, 79.0, cfg, left) is None  # faces it, unseen
+    assert stop_action(v, obs(0.0), goal, 0.9, 79.0, cfg, left, **trust) is None  # faces it, unseen
+    assert camera_declined(v, obs(0.0), goal, 0.9, 79.0, cfg)  # ...and the camera said no
+    assert not camera_declined(v, obs(math.pi / 2), goal, 0.9, 79.0, cfg)  # not asked yet
+    # No second look once the camera has said no, nor any without trust in the camera.
+    assert (
+        stop_action(v, obs(math.pi / 2), goal, 0.9, 79.0, cfg, left, **trust, may_look=False)
+        is None
+    )
+    assert stop_action(v, obs(math.pi / 2), goal, 0.9, 79.0, cfg, left) is None

@@ -75,6 +75,9 @@ class DistanceField:
         (r1 - r0, c1 - c0) bool fine goal region.
     forced : bool
         No traversible cell lay in the goal region: the region itself was used.
+    sighted : bool
+        The region's cells see the object over the map's tall cells (object goals; False when
+        none of them does and the whole region was used, or for a point goal).
     inflation_m : float
         Obstacle inflation the field was computed with, metres.
     origin_xy : tuple of float
@@ -90,6 +93,7 @@ class DistanceField:
     forced: bool
     inflation_m: float = 0.0
     origin_xy: tuple[float, float] = (0.0, 0.0)
+    sighted: bool = False
 
 
 def full_inflation_m(config: PlannerConfig) -> float:
@@ -142,7 +146,25 @@ def goal_sources(
     bad_sources: Sequence[tuple[float, float]] = (),
     bad_source_radius_m: float = 0.0,
 ) -> tuple[np.ndarray, bool]:
-    """The goal region in the crop: (sources, forced).
+    """The goal region in the crop: (sources, forced); :func:`goal_region` without its
+    ``sighted`` flag."""
+    src, forced, _ = goal_region(
+        vssm, goal, box, trav, stop_m, point_reach_m, bad_sources, bad_source_radius_m
+    )
+    return src, forced
+
+
+def goal_region(
+    vssm: VSSM,
+    goal: Goal,
+    box: Box,
+    trav: np.ndarray,
+    stop_m: float,
+    point_reach_m: float,
+    bad_sources: Sequence[tuple[float, float]] = (),
+    bad_source_radius_m: float = 0.0,
+) -> tuple[np.ndarray, bool, bool]:
+    """The goal region in the crop: (sources, forced, sighted).
 
     An object's region is the cells within ``stop_m - SOURCE_INSET_M`` of its cells that see it
     over the map's tall obstacles (all traversible cells of the region if none sees it, so the
@@ -150,7 +172,8 @@ def goal_sources(
     ``POINT_REGION_FRACTION`` of its reach. Cells within ``bad_source_radius_m`` of a
     ``bad_sources`` point (world metres) are left out, and so are an object's
     :func:`unseen_far_side` cells. ``forced``: no traversible cell is in the
-    region, the untraversible region is returned.
+    region, the untraversible region is returned. ``sighted``: the returned cells are those
+    that see the object (False when none does and the whole region is returned).
     """
     r0, r1, c0, c1 = box
     grid = vssm.grid
@@ -169,7 +192,7 @@ def goal_sources(
             target[r - r0, c - c0] = 1
         radius = max(cell, goal.reach_m or point_reach_m) * POINT_REGION_FRACTION
     if not target.any():
-        return target.astype(bool), False
+        return target.astype(bool), False, False
     dt, lab = cv2.distanceTransformWithLabels(
         1 - target, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
     )
@@ -191,10 +214,10 @@ def goal_sources(
         if (~blocked).any():
             vis = np.zeros_like(src)
             vis[rr[~blocked], cc[~blocked]] = True
-            return vis, False
+            return vis, False, True
     if src.any():
-        return src, False
-    return region, True
+        return src, False, False
+    return region, True, False
 
 
 def unseen_far_side(vssm: VSSM, goal: ObjectGoal, box: Box) -> np.ndarray:
@@ -319,11 +342,11 @@ def compute_field(
         # are wider than two coarse cells, so nothing leaks through them.
         coarse = block_reduce_any(trav_plan, k)
         level = start_level
-        # (level, sources, forced, dist, agent distance) of each stop distance tried.
-        tried: list[tuple[int, np.ndarray, bool, np.ndarray, float]] = []
+        # (level, sources, forced, dist, agent distance, sighted) of each stop distance tried.
+        tried: list[tuple[int, np.ndarray, bool, np.ndarray, float, bool]] = []
         while True:
             stop_m = levels[level] if isinstance(goal, ObjectGoal) else 0.0
-            src_f, forced = goal_sources(
+            src_f, forced, sighted = goal_region(
                 vssm,
                 goal,
                 box,
@@ -344,7 +367,7 @@ def compute_field(
             )
             ok = bool(np.isfinite(near).any())
             d_here = float(near.min()) if ok else math.inf
-            tried.append((level, src_f, forced, dist, d_here if not forced else math.inf))
+            tried.append((level, src_f, forced, dist, d_here if not forced else math.inf, sighted))
             if level + 1 >= n_levels:
                 break
             if (
@@ -361,7 +384,7 @@ def compute_field(
             best = min(t[4] for t in tried)
             if math.isfinite(best):
                 pick = next(t for t in tried if t[4] <= best + config.detour_slack_m)
-                level, src_f, forced, dist = pick[0], pick[1], pick[2], pick[3]
+                level, src_f, forced, dist, sighted = pick[0], pick[1], pick[2], pick[3], pick[5]
                 ok = True
         field = DistanceField(
             key,
@@ -373,6 +396,7 @@ def compute_field(
             forced,
             radius,
             (pose.x_m, pose.y_m),
+            sighted,
         )
         if ok:
             break

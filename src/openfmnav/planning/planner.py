@@ -11,7 +11,9 @@ Each call to :meth:`Planner.act` does:
 3. **Goal test** (:mod:`~openfmnav.planning.sight`): a point goal is reached within
    ``point_reach_m``; an object goal is reached (STOP) within the current stop distance of the
    object's nearest cell, with a line of sight over the map's tall obstacles and the object in
-   the field of view (the planner turns to face it first).
+   the field of view (the planner turns to face it first). Where no cell of the goal region
+   sees the object over the map (a printer on a tall cabinet), a detection of it in the
+   current frame stands in for the sight line, and the agent turns to look (once per goal).
 4. **Distance field** (:mod:`~openfmnav.planning.field`): fast marching from the goal region,
    reused while it stays exact where it matters; the stop distance and then the inflation are
    relaxed when nothing is reachable. A goal with no path, or with no progress for
@@ -94,6 +96,8 @@ class Planner:
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources: list[tuple[float, float]] = []
+        # The camera, facing the object of the current goal, did not see it.
+        self._camera_declined = False
         self.n_replans = 0
 
     @property
@@ -132,6 +136,7 @@ class Planner:
         self._best_dist = math.inf
         self._since_progress = 0
         self._bad_sources = []
+        self._camera_declined = False
         self._field = None
 
     # ------------------------------------------------------------------ main
@@ -189,11 +194,31 @@ class Planner:
 
         if isinstance(goal, ObjectGoal):
             stop_m = sight.stop_levels(goal, cfg)[self._level]
+            # The camera's word stands in for the map's sight line only where the map offers
+            # no stop place in sight of the object (the current field's region has none):
+            # elsewhere the agent is on its way to such a place, and a detection through a
+            # doorway would stop it outside the object's room.
+            f = self._field
+            trust = f is not None and f.key == key and not f.sighted
+            # One look per goal: once the camera, facing the object, has not seen it, the
+            # agent goes on with its plan (turning back to look at every step undid it:
+            # hundreds of steps turning in place) and stops only if a later frame sees it.
+            may_look = not self._camera_declined
             done = sight.stop_action(
-                vssm, obs, goal, stop_m, hfov_deg, cfg, self.controller.turn_towards
+                vssm,
+                obs,
+                goal,
+                stop_m,
+                hfov_deg,
+                cfg,
+                self.controller.turn_towards,
+                trust_camera=trust,
+                may_look=may_look,
             )
             if done is not None:
                 return done
+            if trust and may_look and sight.camera_declined(vssm, obs, goal, stop_m, hfov_deg, cfg):
+                self._camera_declined = True
         else:
             d = math.hypot(goal.xy[0] - pose.x_m, goal.xy[1] - pose.y_m)
             if d <= (goal.reach_m or cfg.point_reach_m):
