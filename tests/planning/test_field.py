@@ -115,3 +115,32 @@ def test_the_field_says_whether_its_region_sees_the_object():
     v.tall[r - 1 : r + 2, c - 1 : c + 2] = False
     f, _, _ = _field(v, pose, goal, levels=[0.5])
     assert not f.sighted and f.sources.any()  # the whole region, none of it in sight
+
+
+def test_a_nearer_stop_out_of_sight_loses_to_a_farther_one_in_sight():
+    # A tall wall just west of the object and a low cabinet just east of it: the only 0.5 m
+    # stops lie behind the wall (none sees the object), the 0.7 m ones beyond the cabinet see
+    # it over the cabinet. Both are about as far for an agent coming from the north.
+    v = VSSM(center_xy=(0, 0))
+
+    def fill(x0, x1, y0, y1, tall):
+        a, b = v.grid.point_to_cell(x0, y0)
+        c, d = v.grid.point_to_cell(x1, y1)
+        rs = slice(min(a, c), max(a, c) + 1)
+        cs = slice(min(b, d), max(b, d) + 1)
+        v.occupied[rs, cs] = True
+        v.tall[rs, cs] = tall
+
+    r, c = v.grid.point_to_cell(2.0, 0.0)
+    fill(2.0, 2.0, 0.0, 0.0, False)  # the object
+    fill(1.9, 1.9, -0.6, 0.6, True)  # the wall
+    fill(2.05, 2.3, -0.6, 0.6, False)  # the cabinet
+    v.explored[r - 60 : r + 60, c - 60 : c + 60] = True
+    v.refresh()
+    goal = ObjectGoal("printer", np.array([[r, c]]))
+    pose = Pose(2.0, 1.5, -math.pi / 2)
+    f, level, _ = _field(v, pose, goal, levels=[0.5, 0.7, 0.9])
+    rr, cc = np.nonzero(f.sources)
+    x, _ = v.grid.cell_to_world(rr + f.box[0], cc + f.box[2])
+    assert level == 1 and f.sighted and (x > 2.3).all()
+    assert math.isfinite(agent_distance(f, v.grid, pose)[0])

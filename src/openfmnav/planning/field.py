@@ -302,8 +302,9 @@ def compute_field(
     """Distance field to the goal region; relaxes the stop distance, then the inflation.
 
     Stop distances ``levels[start_level:]`` are tried nearest first until the agent reaches the
-    region (for an object goal also by a path no longer than ``detour_check_m``); of those
-    tried, the nearest whose path is within ``detour_slack_m`` of the shortest wins. If the
+    region (for an object goal also by a path no longer than ``detour_check_m`` and with region
+    cells in sight of the object); of those tried, the nearest whose path is within
+    ``detour_slack_m`` of the shortest wins, one with cells in sight first. If the
     agent cannot reach any, the inflation is shrunk (to ``agent_radius_m``, then
     ``squeeze_inflation_m`` less) before giving up: the agent often stands in an inflated zone
     after squeezing past furniture, and the map's obstacle cells are up to a cell larger than
@@ -370,20 +371,21 @@ def compute_field(
             tried.append((level, src_f, forced, dist, d_here if not forced else math.inf, sighted))
             if level + 1 >= n_levels:
                 break
-            if (
-                ok
-                and not forced
-                and not (isinstance(goal, ObjectGoal) and d_here > config.detour_check_m)
-            ):
+            obj = isinstance(goal, ObjectGoal)
+            # A region none of whose cells sees the object (the far side removed, the rest
+            # behind tall cells) is a last resort: a farther stop may have cells in sight.
+            if ok and not forced and not (obj and (d_here > config.detour_check_m or not sighted)):
                 break
-            level += 1  # nothing reachable that close (or far round): relax the stop
+            level += 1  # nothing reachable that close (far round, out of sight): relax the stop
         if len(tried) > 1:
             # A nearer stop that is reached only by a long way round (the object stands
             # behind furniture: a TV on its stand) loses to a farther stop reached much
-            # sooner: take the nearest stop whose path is within detour_slack_m of the best.
+            # sooner: take the nearest stop whose path is within detour_slack_m of the best,
+            # the nearest with cells in sight of the object if there is one.
             best = min(t[4] for t in tried)
             if math.isfinite(best):
-                pick = next(t for t in tried if t[4] <= best + config.detour_slack_m)
+                fine = [t for t in tried if t[4] <= best + config.detour_slack_m]
+                pick = next((t for t in fine if t[5]), fine[0])
                 level, src_f, forced, dist, sighted = pick[0], pick[1], pick[2], pick[3], pick[5]
                 ok = True
         field = DistanceField(
