@@ -16,7 +16,8 @@ Each call to :meth:`Planner.act` does:
    current frame stands in for the sight line, and the agent turns to look (once per goal).
 4. **Distance field** (:mod:`~openfmnav.planning.field`): fast marching from the goal region,
    reused while it stays exact where it matters; the stop distance and then the inflation are
-   relaxed when nothing is reachable. A goal with no path, or with no progress for
+   relaxed when nothing is reachable (a stop region with no cell in sight of the object is a
+   last resort). A goal with no path, or with no progress for
    ``stuck_steps`` steps, is reported unreachable (an object goal first relaxes its stop).
 5. **Action** (:mod:`~openfmnav.planning.controller`): the best of the forward steps at the
    12 headings, turned to or taken; camera tilt back to level, LOOK_DOWN before unseen floor.
