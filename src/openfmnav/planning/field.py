@@ -47,6 +47,9 @@ PATH_SLACK_COARSE_CELLS = 2
 # A field computed with less than full clearance is replaced once the agent is this far from
 # where it was computed (out of the tight spot).
 CLEARANCE_RESTORE_M = 0.5
+# A remembered view belongs to the goal object when its detection's centre lies within the
+# object's extent plus this margin (metres) of the object's centre.
+VIEW_MATCH_MARGIN_M = 0.5
 # Descent walks strictly downhill; this bound (per cell of the field's height plus width) only
 # guards against a malformed field.
 DESCENT_MAX_STEPS_PER_CELL = 4
@@ -72,6 +75,9 @@ class DistanceField:
         (r1 - r0, c1 - c0) bool fine goal region.
     forced : bool
         No traversible cell lay in the goal region: the region itself was used.
+    sighted : bool
+        The region's cells see the object over the map's tall cells (object goals; False when
+        none of them does and the whole region was used, or for a point goal).
     inflation_m : float
         Obstacle inflation the field was computed with, metres.
     origin_xy : tuple of float
@@ -87,6 +93,7 @@ class DistanceField:
     forced: bool
     inflation_m: float = 0.0
     origin_xy: tuple[float, float] = (0.0, 0.0)
+    sighted: bool = False
 
 
 def full_inflation_m(config: PlannerConfig) -> float:
@@ -150,14 +157,34 @@ def goal_sources(
     bad_sources: Sequence[tuple[float, float]] = (),
     bad_source_radius_m: float = 0.0,
 ) -> tuple[np.ndarray, bool]:
-    """The goal region in the crop: (sources, forced).
+    """The goal region in the crop: (sources, forced); :func:`goal_region` without its
+    ``sighted`` flag."""
+    src, forced, _ = goal_region(
+        vssm, goal, box, trav, stop_m, point_reach_m, bad_sources, bad_source_radius_m
+    )
+    return src, forced
+
+
+def goal_region(
+    vssm: VSSM,
+    goal: Goal,
+    box: Box,
+    trav: np.ndarray,
+    stop_m: float,
+    point_reach_m: float,
+    bad_sources: Sequence[tuple[float, float]] = (),
+    bad_source_radius_m: float = 0.0,
+) -> tuple[np.ndarray, bool, bool]:
+    """The goal region in the crop: (sources, forced, sighted).
 
     An object's region is the cells within ``stop_m - SOURCE_INSET_M`` of its cells that see it
     over the map's tall obstacles (all traversible cells of the region if none sees it, so the
     agent does not stop behind the wall the object stands against); a point's region is within
     ``POINT_REGION_FRACTION`` of its reach. Cells within ``bad_source_radius_m`` of a
-    ``bad_sources`` point (world metres) are left out. ``forced``: no traversible cell is in the
-    region, the untraversible region is returned.
+    ``bad_sources`` point (world metres) are left out, and so are an object's
+    :func:`unseen_far_side` cells. ``forced``: no traversible cell is in the
+    region, the untraversible region is returned. ``sighted``: the returned cells are those
+    that see the object (False when none does and the whole region is returned).
     """
     r0, r1, c0, c1 = box
     grid = vssm.grid
@@ -176,7 +203,7 @@ def goal_sources(
             target[r - r0, c - c0] = 1
         radius = max(cell, goal.reach_m or point_reach_m) * POINT_REGION_FRACTION
     if not target.any():
-        return target.astype(bool), False
+        return target.astype(bool), False, False
     dt, lab = cv2.distanceTransformWithLabels(
         1 - target, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
     )
@@ -185,6 +212,8 @@ def goal_sources(
         xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
         for bx, by in bad_sources:
             region &= (xs - bx) ** 2 + (ys - by) ** 2 > bad_source_radius_m**2
+    if isinstance(goal, ObjectGoal):
+        region &= ~unseen_far_side(vssm, goal, box)
     src = region & trav
     if isinstance(goal, ObjectGoal) and src.any():
         tr, tc = np.nonzero(target)
@@ -196,10 +225,35 @@ def goal_sources(
         if (~blocked).any():
             vis = np.zeros_like(src)
             vis[rr[~blocked], cc[~blocked]] = True
-            return vis, False
+            return vis, False, True
     if src.any():
-        return src, False
-    return region, True
+        return src, False, False
+    return region, True, False
+
+
+def unseen_far_side(vssm: VSSM, goal: ObjectGoal, box: Box) -> np.ndarray:
+    """(r1 - r0, c1 - c0) bool: unexplored cells on the far side of the object from the
+    cameras that detected it.
+
+    The map holds only the face of the wall a painting hangs on; the unexplored space behind
+    it (another room, outside the house) looks free and in sight of the painting. Such cells
+    are no place to stop: those whose offset from the object's centre points away from the
+    mean direction to the cameras that saw it (:meth:`VSSM.view_direction`) are returned.
+    Explored cells are never returned (the far side of a chair, once seen, is a fine place),
+    nor any cell when no view of the object is remembered.
+    """
+    r0, r1, c0, c1 = box
+    grid = vssm.grid
+    out = np.zeros((r1 - r0, c1 - c0), bool)
+    gx, gy = grid.cell_to_world(goal.cells[:, 0], goal.cells[:, 1])
+    cx, cy = float(np.mean(gx)), float(np.mean(gy))
+    extent = float(np.hypot(gx - cx, gy - cy).max())
+    u = vssm.view_direction(goal.label, (cx, cy), extent + VIEW_MATCH_MARGIN_M)
+    if u is None:
+        return out
+    xs, ys = grid.cell_to_world(np.arange(r0, r1)[:, None], np.arange(c0, c1)[None, :])
+    known = vssm.explored[r0:r1, c0:c1] | vssm.occupied[r0:r1, c0:c1]
+    return ~known & ((xs - cx) * u[0] + (ys - cy) * u[1] < 0.0)
 
 
 def agent_distance(f: DistanceField, grid: Grid, pose: Pose) -> tuple[float, int, int]:
@@ -260,8 +314,9 @@ def compute_field(
     """Distance field to the goal region; relaxes the stop distance, then the inflation.
 
     Stop distances ``levels[start_level:]`` are tried nearest first until the agent reaches the
-    region (for an object goal also by a path no longer than ``detour_check_m``); of those
-    tried, the nearest whose path is within ``detour_slack_m`` of the shortest wins. If the
+    region (for an object goal also by a path no longer than ``detour_check_m`` and with region
+    cells in sight of the object); of those tried, the nearest whose path is within
+    ``detour_slack_m`` of the shortest wins, one with cells in sight first. If the
     agent cannot reach any, the inflation is shrunk (to ``agent_radius_m``, then
     ``squeeze_inflation_m`` less) before giving up: the agent often stands in an inflated zone
     after squeezing past furniture, and the map's obstacle cells are up to a cell larger than
@@ -298,11 +353,11 @@ def compute_field(
         # are wider than two coarse cells, so nothing leaks through them.
         coarse = block_reduce_any(trav_plan, k)
         level = start_level
-        # (level, sources, forced, dist, agent distance) of each stop distance tried.
-        tried: list[tuple[int, np.ndarray, bool, np.ndarray, float]] = []
+        # (level, sources, forced, dist, agent distance, sighted) of each stop distance tried.
+        tried: list[tuple[int, np.ndarray, bool, np.ndarray, float, bool]] = []
         while True:
             stop_m = levels[level] if isinstance(goal, ObjectGoal) else 0.0
-            src_f, forced = goal_sources(
+            src_f, forced, sighted = goal_region(
                 vssm,
                 goal,
                 box,
@@ -323,24 +378,25 @@ def compute_field(
             )
             ok = bool(np.isfinite(near).any())
             d_here = float(near.min()) if ok else math.inf
-            tried.append((level, src_f, forced, dist, d_here if not forced else math.inf))
+            tried.append((level, src_f, forced, dist, d_here if not forced else math.inf, sighted))
             if level + 1 >= n_levels:
                 break
-            if (
-                ok
-                and not forced
-                and not (isinstance(goal, ObjectGoal) and d_here > config.detour_check_m)
-            ):
+            obj = isinstance(goal, ObjectGoal)
+            # A region none of whose cells sees the object (the far side removed, the rest
+            # behind tall cells) is a last resort: a farther stop may have cells in sight.
+            if ok and not forced and not (obj and (d_here > config.detour_check_m or not sighted)):
                 break
-            level += 1  # nothing reachable that close (or far round): relax the stop
+            level += 1  # nothing reachable that close (far round, out of sight): relax the stop
         if len(tried) > 1:
             # A nearer stop that is reached only by a long way round (the object stands
             # behind furniture: a TV on its stand) loses to a farther stop reached much
-            # sooner: take the nearest stop whose path is within detour_slack_m of the best.
+            # sooner: take the nearest stop whose path is within detour_slack_m of the best,
+            # the nearest with cells in sight of the object if there is one.
             best = min(t[4] for t in tried)
             if math.isfinite(best):
-                pick = next(t for t in tried if t[4] <= best + config.detour_slack_m)
-                level, src_f, forced, dist = pick[0], pick[1], pick[2], pick[3]
+                fine = [t for t in tried if t[4] <= best + config.detour_slack_m]
+                pick = next((t for t in fine if t[5]), fine[0])
+                level, src_f, forced, dist, sighted = pick[0], pick[1], pick[2], pick[3], pick[5]
                 ok = True
         field = DistanceField(
             key,
@@ -352,6 +408,7 @@ def compute_field(
             forced,
             radius,
             (pose.x_m, pose.y_m),
+            sighted,
         )
         if ok:
             break
