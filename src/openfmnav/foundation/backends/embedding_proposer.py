@@ -41,6 +41,20 @@ _INSTRUMENT_MARGIN = 0.06
 # places stay behind a proposal that can be mapped itself.
 _HANDLED_KINDS = frozenset({"small", "textile"})
 _PATIENT_PLACE_LEAD = 0.55
+# An appliance, fixture or furniture does the work itself (a dishwasher loads the dishes, a
+# wardrobe holds hung clothes, a piano plays music), where a thing handled only helps (dish soap,
+# a hanger). In a need's ranking such a doer is ranked as if its use similarity were _DOER_LEAD
+# higher (the margin of _INSTRUMENT_MARGIN): a smaller thing leads only when it serves the need
+# clearly better. A handled thing named after a tool ("printer paper", "dishwasher tablet") is
+# that tool's consumable or accessory: it ranks _DOER_LEAD behind the tool (kind device too)
+# when the instruction does not name the tool itself.
+_DOER_LEAD = _INSTRUMENT_MARGIN
+_DOER_KINDS = _INSTRUMENT_KINDS | {"decor"}
+_TOOL_KINDS = _INSTRUMENT_KINDS | {"device"}
+# A named thing read as the patient of the activity ("warm up my leftovers") scores this, below
+# the agent's proposal_commit_fraction 0.6: it is what is acted on, not what serves the need,
+# and is only gone to once nothing else is left to explore.
+_PATIENT_SCORE = 0.5
 
 
 class EmbeddingProposer:
@@ -77,6 +91,7 @@ class EmbeddingProposer:
         self._encoder = encoder
         self._ranker: NeedRanker | None = None
         self._names: dict[str, int] | None = None
+        self._doer_mask: np.ndarray | None = None
         self.max_instruction_chars = max_instruction_chars
         self.cache_dir = cache_dir
 
@@ -153,7 +168,9 @@ class EmbeddingProposer:
                 thought = f"The instruction names what to find: {listed}."
         else:
             need = parsed.need or normalize(text)
-            for name, s, _raw in self._need_ranking(need, k, parsed.excluded, parsed.request):
+            for name, s, _raw in self._need_ranking(
+                need, k, parsed.excluded, parsed.request, doers_first=True
+            ):
                 ranked.append(TargetObject(name, {}, self._reason(name), s))
             ranked = self._with_places(ranked, False, parsed)
             listed = "; ".join(f"{o.category}: {o.reason}" for o in ranked)
@@ -190,29 +207,72 @@ class EmbeddingProposer:
         ]
 
     def _need_ranking(
-        self, need: str, k: int, excluded: Sequence[str] = (), request: str = ""
+        self,
+        need: str,
+        k: int,
+        excluded: Sequence[str] = (),
+        request: str = "",
+        *,
+        doers_first: bool = False,
     ) -> list[tuple[str, float, float]]:
         """(name, score in [0, 1], raw similarity) of the ``k`` best objects for ``need``,
         objects in ``excluded`` left out (the score is relative to the best one kept).
 
         With ``request`` (the clauses of a multi-clause need that ask for something), the raw
         similarity is the mean of the need's and the request's: every clause counts, the
-        request most ("it's late, I want to sleep" is about sleeping, not the time)."""
+        request most ("it's late, I want to sleep" is about sleeping, not the time).
+
+        With ``doers_first`` an appliance, fixture or furniture is ranked and scored as if its
+        similarity were ``_DOER_LEAD`` higher ("load the dirty dishes" -> dishwasher before
+        dish soap), and a handled thing named after a tool in the ranking that ``need`` does not
+        name ranks ``_DOER_LEAD`` behind it ("print a document" -> printer before printer
+        paper). The raw similarity returned is the unadjusted one."""
         raw = self._raw(need, request)
-        order = [
+        key = raw + _DOER_LEAD * self._doer() if doers_first else raw
+        pool = [
             int(i)
-            for i in np.argsort(-raw, kind="stable")[: k + len(excluded)]
+            for i in np.argsort(-key, kind="stable")[: k + len(excluded) + 5]
             if self.vocab.entries[int(i)].name not in excluded
-        ][:k]
-        best = float(raw[order[0]])
+        ]
+        if doers_first:
+            key = self._accessories_behind(key, pool, need)
+            pool.sort(key=lambda i: -float(key[i]))
+        order = pool[:k]
+        best = float(key[order[0]])
         return [
             (
                 self.vocab.entries[i].name,
-                round(float(np.clip(1.0 - (best - float(raw[i])) / _SCORE_SPREAD, 0, 1)), 3),
+                round(float(np.clip(1.0 - (best - float(key[i])) / _SCORE_SPREAD, 0, 1)), 3),
                 float(raw[i]),
             )
             for i in order
         ]
+
+    def _doer(self) -> np.ndarray:
+        """(len(vocabulary),) float: 1 for an appliance, fixture or furniture, else 0."""
+        if self._doer_mask is None:
+            self._doer_mask = np.asarray(
+                [float(e.kind in _DOER_KINDS) for e in self.vocab.entries]
+            )
+        return self._doer_mask
+
+    def _accessories_behind(self, key: np.ndarray, pool: Sequence[int], need: str) -> np.ndarray:
+        """``key`` with each handled thing of ``pool`` named after a tool of ``pool`` (its
+        first words are the tool's name: "printer paper", printer) set ``_DOER_LEAD`` behind
+        that tool, unless ``need`` names the tool ("refill the printer with paper")."""
+        words = f" {normalize(need)} "
+        entries = self.vocab.entries
+        tools = [
+            i for i in pool if entries[i].kind in _TOOL_KINDS and f" {entries[i].name} " not in words
+        ]
+        out = key.copy()
+        for i in pool:
+            if entries[i].kind not in _HANDLED_KINDS:
+                continue
+            for t in tools:
+                if entries[i].name.startswith(entries[t].name + " "):
+                    out[i] = min(out[i], key[t] - _DOER_LEAD)
+        return out
 
     def _activity(
         self, named: list[TargetObject], parsed: ParsedInstruction, k: int
@@ -237,7 +297,9 @@ class EmbeddingProposer:
         have = {o.category for o in named}
         ranking = [
             r
-            for r in self._need_ranking(parsed.need, k + len(have), parsed.excluded, parsed.request)
+            for r in self._need_ranking(
+                parsed.need, k + len(have), parsed.excluded, parsed.request, doers_first=True
+            )
             if r[0] not in have
         ][:k]
         raw_all = self._raw(parsed.need, parsed.request)
@@ -265,7 +327,7 @@ class EmbeddingProposer:
                     ahead.setdefault(name, 1.0)
         first = [TargetObject(n, {}, self._reason(n), s) for n, s in ahead.items()]
         kept = [
-            TargetObject(o.category, dict(o.attributes), o.reason + "; acted on", 0.9)
+            TargetObject(o.category, dict(o.attributes), o.reason + "; acted on", _PATIENT_SCORE)
             if o.category in patients
             else o
             for o in named
