@@ -112,3 +112,38 @@ def test_judge_keeps_attributes_written_after_the_noun(encoder):
     judge = EmbeddingJudge(encoder=encoder)
     out = judge.judge("the dresser, the brown one", ["dresser", "bed"])
     assert [(o.category, dict(o.attributes)) for o in out] == [("dresser", {"color": "brown"})]
+
+
+def test_a_tools_consumable_ranks_behind_the_tool(proposer):
+    # "printer paper" is named after the printer: it helps, the printer does the printing.
+    cats = _cats(proposer.propose("I have to print a letter"))
+    assert cats[0] == "printer", cats
+    if "printer paper" in cats:
+        assert cats.index("printer paper") > 0
+
+
+def test_a_doer_leads_a_handled_helper_and_weak_proposals_fall_below_commit(proposer):
+    # The dishwasher cleans the cups; the cups are acted on, a dish rack only helps: neither
+    # may reach the agent's commit fraction (0.6 of the best) and compete with it on the map.
+    p = proposer.propose("I want to clean the dirty cups")
+    assert p.objects[0].category == "dishwasher", _cats(p)
+    top = p.objects[0].score
+    assert all(o.score < 0.6 * top for o in p.objects[1:]), [(o.text, o.score) for o in p.objects]
+
+
+@pytest.mark.parametrize(
+    ("instruction", "patient"),
+    [("I need to charge my phone", "telephone"), ("I need to wash a load of towels", "towel")],
+)
+def test_the_thing_acted_on_scores_below_the_commit_fraction(proposer, instruction, patient):
+    p = proposer.propose(instruction)
+    top = max(o.score for o in p.objects)
+    acted_on = [o for o in p.objects if o.category == patient]
+    assert p.objects[0].category != patient
+    assert all(o.score < 0.6 * top for o in acted_on)
+
+
+def test_dishes_are_plates_and_their_places_answer_where(proposer):
+    parsed = parse_instruction("where should the dishes go", load_vocabulary())
+    assert [t.category for t in parsed.targets] == ["plate"]
+    assert _cats(proposer.propose("where should the dishes go"))[0] == "cabinet"

@@ -55,6 +55,10 @@ _TOOL_KINDS = _INSTRUMENT_KINDS | {"device"}
 # the agent's proposal_commit_fraction 0.6: it is what is acted on, not what serves the need,
 # and is only gone to once nothing else is left to explore.
 _PATIENT_SCORE = 0.5
+# A thing's places (kept_in, most likely first) score these fractions of the first place's: the
+# usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
+# nightstand) only once nothing else is left to explore (below the agent's commit fraction).
+_PLACE_STEPS = (1.0, 0.75, 0.55)
 
 
 class EmbeddingProposer:
@@ -251,9 +255,7 @@ class EmbeddingProposer:
     def _doer(self) -> np.ndarray:
         """(len(vocabulary),) float: 1 for an appliance, fixture or furniture, else 0."""
         if self._doer_mask is None:
-            self._doer_mask = np.asarray(
-                [float(e.kind in _DOER_KINDS) for e in self.vocab.entries]
-            )
+            self._doer_mask = np.asarray([float(e.kind in _DOER_KINDS) for e in self.vocab.entries])
         return self._doer_mask
 
     def _accessories_behind(self, key: np.ndarray, pool: Sequence[int], need: str) -> np.ndarray:
@@ -263,7 +265,9 @@ class EmbeddingProposer:
         words = f" {normalize(need)} "
         entries = self.vocab.entries
         tools = [
-            i for i in pool if entries[i].kind in _TOOL_KINDS and f" {entries[i].name} " not in words
+            i
+            for i in pool
+            if entries[i].kind in _TOOL_KINDS and f" {entries[i].name} " not in words
         ]
         out = key.copy()
         for i in pool:
@@ -284,9 +288,11 @@ class EmbeddingProposer:
         (higher use similarity), or is an appliance, fixture or furniture within
         ``_INSTRUMENT_MARGIN`` of it and of the best object not named: "charge my phone" ->
         charger, "toast some bread" ->
-        toaster, "press my trousers" -> clothes iron. Those instruments rank first, then the
-        named objects (a patient at 0.9), then the rest of the need's ranking at 0.8 of its
-        score. Otherwise ("I want to read a book") the named object stays first.
+        toaster, "press my trousers" -> clothes iron. Those instruments rank first (scored as in
+        the need's ranking, the best at 1), then the named objects (a patient at
+        ``_PATIENT_SCORE``, below the agent's commit fraction), then the rest of the need's
+        ranking at 0.8 of its score. Otherwise ("I want to read a book") the named object stays
+        first.
 
         Returns
         -------
@@ -313,8 +319,8 @@ class EmbeddingProposer:
                 continue
             r = float(raw_all[index[o.category]])
             better = [
-                name
-                for name, _s, raw in ranking
+                (name, s)
+                for name, s, raw in ranking
                 if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
                 or (
                     raw >= max(r, top) - _INSTRUMENT_MARGIN
@@ -323,9 +329,15 @@ class EmbeddingProposer:
             ]
             if better:
                 patients.add(o.category)
-                for name in better:
-                    ahead.setdefault(name, 1.0)
-        first = [TargetObject(n, {}, self._reason(n), s) for n, s in ahead.items()]
+                for name, s in better:
+                    ahead.setdefault(name, s)
+        # The instruments keep their ranking's spread (the best at 1): a sink close behind the
+        # dishwasher stays close, a weak one falls below the agent's commit fraction.
+        lead = max(ahead.values(), default=1.0) or 1.0
+        first = [
+            TargetObject(n, {}, self._reason(n), round(min(1.0, s / lead), 3))
+            for n, s in ahead.items()
+        ]
         kept = [
             TargetObject(o.category, dict(o.attributes), o.reason + "; acted on", _PATIENT_SCORE)
             if o.category in patients
@@ -392,8 +404,8 @@ class EmbeddingProposer:
                 # An accessory's place (the desk where printer paper is kept) stays behind an
                 # instrument that serves the need itself (the printer).
                 lead = _PATIENT_PLACE_LEAD
-            for j, place in enumerate(entry.kept_in[:3]):
-                s = round(o.score * lead * (1.0 - 0.1 * j), 3)
+            for place, step in zip(entry.kept_in, _PLACE_STEPS, strict=False):
+                s = round(o.score * lead * step, 3)
                 if place not in out or out[place].score < s:
                     out[place] = TargetObject(place, {}, f"where {o.category} is kept", s)
         # Stable sort: equal scores keep the order above (the named thing before its places).
