@@ -286,6 +286,9 @@ class RoleConfig:
     min_confidence: float = field(default=0.3, metadata=bounds(0.0, 1.0))
     # embedding reasoner: score of an area with no known object ("This area contains nothing.").
     unknown_area_score: float = field(default=0.4, metadata=bounds(0.0, 1.0))
+    # embedding reasoner: no area scores below this (a frontier leads into unexplored space
+    # whatever the objects on this side of it are; 0: no floor).
+    area_score_floor: float = field(default=0.0, metadata=bounds(0.0, 1.0))
     # oracle: seeded detector errors. profile (percept role) picks an error model
     # (docs/perception.md): "perfect" is the exact oracle; "realistic" and "hard" add misses
     # that grow with distance and small masks, persistent look-alike confusions, overlapping

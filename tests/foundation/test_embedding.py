@@ -256,3 +256,20 @@ def test_reasoner_does_not_take_a_seen_other_coloured_instance_for_the_goal(reas
     # Marked for a colour the goal does not ask for, it is still the goal's category.
     (bare_goal,) = reasoner.score("toilet", "", areas[:1]).values
     assert bare_goal > unknown
+
+
+def test_reasoner_area_floor_keeps_an_unrelated_room_in_play(encoder):
+    # sim-val-v2-0021: the door out of a living room toward the toilet was described by the
+    # living room's objects and scored near 0, so "nothing" areas (0.4) won every decision.
+    areas = ["This area contains couch, tv and coffee table.", "This area contains nothing."]
+    bare = EmbeddingReasoner(RoleConfig(backend="embedding", area_score_floor=0.0), encoder=encoder)
+    floored = EmbeddingReasoner(
+        RoleConfig(backend="embedding", area_score_floor=0.2), encoder=encoder
+    )
+    low, unknown = bare.score("toilet", "", areas).values
+    assert low < 0.2 and unknown == pytest.approx(0.4)
+    low2, unknown2 = floored.score("toilet", "", areas).values
+    assert low2 == pytest.approx(0.2) and unknown2 == pytest.approx(0.4)
+    # Related areas are not touched.
+    good = "This area contains sink, towel and bathtub."
+    assert floored.score("toilet", "", [good]).values == bare.score("toilet", "", [good]).values

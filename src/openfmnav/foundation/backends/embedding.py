@@ -241,7 +241,8 @@ class EmbeddingReasoner:
             cap = _OTHER_INSTANCE_FRACTION * self.config.unknown_area_score
             per_target = np.where(other & ~exact, np.minimum(per_target, cap), per_target)
             per_target = per_target * t_weight
-            values.append(float(np.clip(per_target.max(), 0.0, 1.0)))
+            value = max(float(per_target.max()), self.config.area_score_floor)
+            values.append(float(np.clip(value, 0.0, 1.0)))
         thought = ""
         if self.config.chain_of_thought:
             best = int(np.argmax(values))
