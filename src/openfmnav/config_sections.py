@@ -287,8 +287,9 @@ class RoleConfig:
     # embedding reasoner: score of an area with no known object ("This area contains nothing.").
     unknown_area_score: float = field(default=0.4, metadata=bounds(0.0, 1.0))
     # embedding reasoner: no area scores below this (a frontier leads into unexplored space
-    # whatever the objects on this side of it are; 0: no floor).
-    area_score_floor: float = field(default=0.0, metadata=bounds(0.0, 1.0))
+    # whatever the objects on this side of it are: the door out of a living room toward the
+    # bathroom is described by the living room's objects; 0: no floor).
+    area_score_floor: float = field(default=0.2, metadata=bounds(0.0, 1.0))
     # oracle: seeded detector errors. profile (percept role) picks an error model
     # (docs/perception.md): "perfect" is the exact oracle; "realistic" and "hard" add misses
     # that grow with distance and small masks, persistent look-alike confusions, overlapping

@@ -171,9 +171,12 @@ def test_reasoner_reads_the_room_from_all_objects_not_the_vaguest_one(reasoner):
     ]
     couch = reasoner.score("couch", "", areas).values
     assert couch[0] < couch[1] < couch[2], couch
-    assert couch[3] < 0.2, couch
+    # The kitchen is the least likely, held at the reasoner's floor (area_score_floor 0.2).
+    assert couch[3] == pytest.approx(0.2) and couch[3] < couch[0], couch
     stove = reasoner.score("stove", "", areas).values
-    assert max(range(4), key=lambda i: stove[i]) == 3 and stove[0] < 0.1, stove
+    # The bedroom is no place for a stove: at the floor, below an unexplored area.
+    assert max(range(4), key=lambda i: stove[i]) == 3, stove
+    assert stove[0] == pytest.approx(0.2) and stove[0] < stove[1], stove
 
 
 def test_proposals_are_ranked_with_scores_and_confidence(proposer):

@@ -115,7 +115,11 @@ class EmbeddingReasoner:
     (``"This area contains nothing."``) gets ``config.unknown_area_score``, between related and
     unrelated areas. An object named as another instance of the goal (``"toilet that is not
     beige"`` when the goal is a beige toilet) is no exact match, and the area scores at most
-    half of ``unknown_area_score`` for that goal object.
+    half of ``unknown_area_score`` for that goal object. No area scores below
+    ``config.area_score_floor`` (0.2): a frontier leads into unexplored space whatever the
+    objects on this side of it are (the door out of a living room toward a bathroom is
+    described by the living room's objects), so an unrelated room's frontier stays worth a
+    drive when it is much nearer than an unknown area's.
     """
 
     def __init__(
