@@ -171,9 +171,12 @@ def test_reasoner_reads_the_room_from_all_objects_not_the_vaguest_one(reasoner):
     ]
     couch = reasoner.score("couch", "", areas).values
     assert couch[0] < couch[1] < couch[2], couch
-    assert couch[3] < 0.2, couch
+    # The kitchen is the least likely, held at the reasoner's floor (area_score_floor 0.2).
+    assert couch[3] == pytest.approx(0.2) and couch[3] < couch[0], couch
     stove = reasoner.score("stove", "", areas).values
-    assert max(range(4), key=lambda i: stove[i]) == 3 and stove[0] < 0.1, stove
+    # The bedroom is no place for a stove: at the floor, below an unexplored area.
+    assert max(range(4), key=lambda i: stove[i]) == 3, stove
+    assert stove[0] == pytest.approx(0.2) and stove[0] < stove[1], stove
 
 
 def test_proposals_are_ranked_with_scores_and_confidence(proposer):
@@ -256,3 +259,20 @@ def test_reasoner_does_not_take_a_seen_other_coloured_instance_for_the_goal(reas
     # Marked for a colour the goal does not ask for, it is still the goal's category.
     (bare_goal,) = reasoner.score("toilet", "", areas[:1]).values
     assert bare_goal > unknown
+
+
+def test_reasoner_area_floor_keeps_an_unrelated_room_in_play(encoder):
+    # sim-val-v2-0021: the door out of a living room toward the toilet was described by the
+    # living room's objects and scored near 0, so "nothing" areas (0.4) won every decision.
+    areas = ["This area contains couch, tv and coffee table.", "This area contains nothing."]
+    bare = EmbeddingReasoner(RoleConfig(backend="embedding", area_score_floor=0.0), encoder=encoder)
+    floored = EmbeddingReasoner(
+        RoleConfig(backend="embedding", area_score_floor=0.2), encoder=encoder
+    )
+    low, unknown = bare.score("toilet", "", areas).values
+    assert low < 0.2 and unknown == pytest.approx(0.4)
+    low2, unknown2 = floored.score("toilet", "", areas).values
+    assert low2 == pytest.approx(0.2) and unknown2 == pytest.approx(0.4)
+    # Related areas are not touched.
+    good = "This area contains sink, towel and bathtub."
+    assert floored.score("toilet", "", [good]).values == bare.score("toilet", "", [good]).values
