@@ -93,7 +93,7 @@ def test_a_relaxed_start_clearance_is_kept_away_from_the_tight_spot():
 
 def test_no_goal_region_behind_the_wall_a_painting_hangs_on():
     from openfmnav.envs.boxworld import Box, BoxWorld
-    from openfmnav.planning.field import goal_sources
+    from openfmnav.planning.field import goal_region
     from openfmnav.types import CameraIntrinsics, Detection, Observation
 
     k = CameraIntrinsics(160, 120, 79.0)
@@ -107,7 +107,7 @@ def test_no_goal_region_behind_the_wall_a_painting_hangs_on():
     goal = ObjectGoal("painting", v.cells_above("painting", 0.55))
     box = crop_box(v, pose, goal.cells, CFG.crop_margin_m, CFG.plan_downsample)
     trav = traversible(v, box, CFG.agent_radius_m)
-    src, forced = goal_sources(v, goal, box, trav, 0.9, CFG.point_reach_m)
+    src, forced, _ = goal_region(v, goal, box, trav, 0.9, CFG.point_reach_m)
     rr, cc = np.nonzero(src)
     x, _ = v.grid.cell_to_world(rr + box[0], cc + box[2])
     assert not forced and len(x) > 0

@@ -147,24 +147,6 @@ def traversible(vssm: VSSM, box: Box, inflation_m: float, avoid: Sequence[Disc] 
     return trav
 
 
-def goal_sources(
-    vssm: VSSM,
-    goal: Goal,
-    box: Box,
-    trav: np.ndarray,
-    stop_m: float,
-    point_reach_m: float,
-    bad_sources: Sequence[tuple[float, float]] = (),
-    bad_source_radius_m: float = 0.0,
-) -> tuple[np.ndarray, bool]:
-    """The goal region in the crop: (sources, forced); :func:`goal_region` without its
-    ``sighted`` flag."""
-    src, forced, _ = goal_region(
-        vssm, goal, box, trav, stop_m, point_reach_m, bad_sources, bad_source_radius_m
-    )
-    return src, forced
-
-
 def goal_region(
     vssm: VSSM,
     goal: Goal,
