@@ -18,12 +18,14 @@ from openfmnav.agent.goals import GoalMixin
 from openfmnav.agent.parts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig
+from openfmnav.foundation.roles import Settler
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import (
     Action,
     AreaDescription,
     Observation,
+    Pose,
     StepExtra,
     StepInfo,
     TargetObject,
@@ -99,6 +101,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         # (label, xy, until step): objects the planner found unreachable, retried later.
         self._blocked_instances: list[tuple[str, tuple[float, float], int]] = []
         self._proposed_labels: set[str] = set()
+        self._settled_labels: set[str] = set()  # proposals the settle step added
+        self._last_settle_step: int | None = None
         self.chosen: dict[str, Any] = {}  # why the current object goal was chosen
         self._proposal_confidence = 1.0
         self._pending_reason: str | None = None
@@ -234,7 +238,10 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         vssm.update(observation, detections)
         extra.detections = sorted({d.label for d in detections})
 
-        # 3. Goal: a proposed object on the map, else a frontier.
+        # 3. Goal: a proposed object on the map, else a frontier (settling for the best object
+        # on the map after a long search that found nothing proposed).
+        if self._settle_due(pose):
+            self._settle(fallbacks, extra)
         action = self._choose_and_plan(observation, fallbacks, extra)
         if self.sensors.stops(faults):
             action = Action.STOP  # a blind or lost robot stops rather than wander
@@ -257,6 +264,58 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self.last_step = info
         self._t += 1
         return action, info
+
+    def _settle_due(self, pose: Pose) -> bool:
+        """Whether to ask which object on the map serves best (see ``settle_after_steps``)."""
+        if "discovery" in self.ablations or not self._settling():
+            return False
+        if not isinstance(self.roles.discoverer, Settler):
+            return False
+        last = self._last_settle_step
+        if last is not None and self._t - last < self.config.settle_every_steps:
+            return False
+        return self._best_instance(pose) is None
+
+    def _settle(self, fallbacks: list[str], extra: StepExtra) -> None:
+        """Add the object on the map that the DiscoverVLM says serves best, as a last proposal."""
+        self._last_settle_step = self._t
+        vssm = self._map()
+        thr = self.config.detection_threshold
+        have = set(self.proposal_labels())
+        seen = [
+            key
+            for label in vssm.labels
+            if (key := normalize_label(label)) and key not in have and vssm.instances(label, thr)
+        ]
+        if not seen:
+            return
+        settler = self.roles.discoverer
+        assert isinstance(settler, Settler)
+        d = settler.settle(self._instruction, seen)
+        self.discover_calls += 1
+        if d.fallback:
+            self._fallback(fallbacks, "settle:fallback", d.fallback)
+        new_prop = []
+        for obj in d.new_proposals:
+            key = normalize_label(_label_text(obj))
+            if key and key not in have:
+                self.proposals.append(obj)
+                self._settled_labels.add(key)
+                have.add(key)
+                new_prop.append(key)
+        if new_prop and self.verifier is not None:
+            self.verifier.set_goal_labels(self.proposal_labels())
+        entry = {
+            "step": self._t,
+            "settle": True,
+            "seen": seen,
+            "new_objects": [],
+            "new_proposals": new_prop,
+            "thought": d.thought,
+            "fallback": d.fallback,
+        }
+        self.discoveries.append(entry)
+        extra.discovery = entry
 
     def _discover(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> None:
         d = self.roles.discoverer.discover(obs, self._instruction, self.prompt())

@@ -28,17 +28,18 @@ class GoalMixin(ReasoningMixin[MapT]):
         (yet), then the largest ``proposal score - proposal_distance_weight * distance``
         wins (straight-line metres; equal scores: the nearest). A proposal scoring below
         ``proposal_commit_fraction`` of the best proposal is passed over while frontiers
-        remain. The choice is kept in
+        remain and the agent is not settling (``settle_after_steps``); objects the settle step
+        added come after all others. The choice is kept in
         ``self.chosen`` (label, rank, score, reason) for the record.
         """
         thr = self.config.detection_threshold
         cfg = self.config
         rank = self._proposal_rank()
         top = max((s for _r, s, _why in rank.values()), default=1.0)
-        patient = self._no_frontier_steps == 0
+        patient = self._no_frontier_steps == 0 and not self._settling()
         best: tuple[int, int, float, float, str, Any] | None = None
         for label in self.proposal_labels():
-            tier = 0 if label in self._proposed_labels else 1
+            tier = 0 if label in self._proposed_labels else 2 if label in self._settled_labels else 1
             _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
             if tier == 0 and patient and score < cfg.proposal_commit_fraction * top:
                 continue

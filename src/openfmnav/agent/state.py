@@ -43,6 +43,8 @@ class AgentState(Generic[MapT]):
     _blocked_xy: list[tuple[float, float, float]]
     _blocked_instances: list[tuple[str, tuple[float, float], int]]
     _proposed_labels: set[str]
+    _settled_labels: set[str]
+    _last_settle_step: int | None
     chosen: dict[str, Any]
     _proposal_confidence: float
     _proposal_fallback: str | None
@@ -83,11 +85,17 @@ class AgentState(Generic[MapT]):
                 out.setdefault(key, None)
         return list(out)
 
+    def _settling(self) -> bool:
+        """Every proposal counts now: a long search, or no frontier left (see the config)."""
+        after = self.config.settle_after_steps
+        return (after > 0 and self._t >= after) or self._no_frontier_steps > 0
+
     def _goal_text(self) -> str:
-        # The Reasoner looks for the well-ranked proposals only (see _best_instance).
+        # The Reasoner looks for the well-ranked proposals only (see _best_instance), every
+        # proposal once the agent is settling.
         rank = self._proposal_rank()
         top = max((sc for _r, sc, _w in rank.values()), default=1.0)
-        cut = self.config.proposal_commit_fraction * top
+        cut = 0.0 if self._settling() else self.config.proposal_commit_fraction * top
         labels = [k for k in self.proposal_labels() if rank.get(k, (0, 1.0, ""))[1] >= cut]
         return ", ".join(labels) if labels else self._instruction
 

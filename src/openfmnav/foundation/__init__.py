@@ -34,6 +34,7 @@ from openfmnav.foundation.roles import (
     Proposer,
     Reasoner,
     Scores,
+    Settler,
     Usage,
     object_prompt,
 )
@@ -50,6 +51,7 @@ __all__ = [
     "Reasoner",
     "Roles",
     "Scores",
+    "Settler",
     "Usage",
     "UsageBook",
     "build_roles",

@@ -12,7 +12,7 @@ import ast
 import json
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
@@ -246,6 +246,26 @@ def parse_proposal(reply: str | None) -> tuple[tuple[TargetObject, ...], str]:
     if not thought and isinstance(data, Mapping) and isinstance(data.get("thought"), str):
         thought = data["thought"]
     return objects, thought
+
+
+def parse_settle(reply: str | None, seen: Sequence[str]) -> tuple[tuple[TargetObject, ...], str]:
+    """(objects, thought) from a settle reply: the listed objects of ``seen`` it names.
+
+    An empty list is an answer (nothing on the map serves); names not in ``seen`` are dropped.
+
+    Raises
+    ------
+    ReplyError
+        If the reply has no JSON object list.
+    """
+    data = extract_json(reply)
+    items: Any = data.get("objects") if isinstance(data, Mapping) else data
+    if not isinstance(items, list):
+        raise ReplyError('the reply has no "objects" list')
+    vocab = load_vocabulary()
+    allowed = {vocab.canonical(s) for s in seen if normalize(s)}
+    objects = tuple(o for o in parse_targets(items, vocab) if vocab.canonical(o.category) in allowed)
+    return objects, extract_thought(reply)
 
 
 def parse_discovery(

@@ -18,7 +18,7 @@ import re
 from dataclasses import dataclass
 from importlib import resources
 
-PROMPT_NAMES: tuple[str, ...] = ("propose", "discover", "reason", "verify", "repair")
+PROMPT_NAMES: tuple[str, ...] = ("propose", "discover", "settle", "reason", "verify", "repair")
 
 _USER_SPLIT = "=== user ==="
 _FIELD = re.compile(r"<<([a-z_]+)>>")

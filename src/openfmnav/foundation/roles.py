@@ -91,6 +91,18 @@ class Discoverer(Protocol):
 
 
 @runtime_checkable
+class Settler(Protocol):
+    """What a DiscoverVLM may also do: say which object already on the map serves best.
+
+    Asked when the agent has searched a long time and found nothing it proposed: ``seen`` are
+    the object labels on its map; the answer's ``new_proposals`` are the ones (usually one, or
+    none) that serve the instruction, best first. A backend without ``settle`` is not asked.
+    """
+
+    def settle(self, instruction: str, seen: Sequence[str]) -> Discovery: ...
+
+
+@runtime_checkable
 class Perceiver(Protocol):
     def detect(self, observation: Observation, labels: Sequence[str]) -> list[Detection]: ...
 

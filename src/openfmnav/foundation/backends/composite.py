@@ -62,6 +62,26 @@ class SeeAndJudgeDiscoverer:
                 thought += f" Could serve the instruction: {', '.join(p.text for p in proposals)}."
         return Discovery(new_objects=tuple(new), new_proposals=tuple(proposals), thought=thought)
 
+    def settle(self, instruction: str, seen: Sequence[str]) -> Discovery:
+        """Which object on the map serves best (see :class:`~openfmnav.foundation.Settler`).
+
+        Asks the judge's ``settle`` (a judge without one settles for nothing).
+        """
+        settle = getattr(self.judge, "settle", None)
+        if settle is None:
+            return Discovery()
+        self.usage.calls += 1
+        proposals = list(settle(instruction, seen))
+        thought = ""
+        if self.chain_of_thought:
+            thought = f"Nothing proposed was found. On the map: {', '.join(seen) or 'nothing'}."
+            thought += (
+                f" Best for the instruction: {', '.join(p.text for p in proposals)}."
+                if proposals
+                else " None of them serves the instruction."
+            )
+        return Discovery(new_proposals=tuple(proposals), thought=thought)
+
 
 class NoDiscoverer:
     """``discover.backend: none`` (the paper's "w/o Discovery" ablation): never finds anything."""

@@ -314,6 +314,29 @@ class EmbeddingJudge:
                 out.append(TargetObject(name, {}, "seen, and it can serve the instruction"))
         return out
 
+    def settle(self, instruction: str, candidates: Sequence[str]) -> list[TargetObject]:
+        """The one candidate that serves a need best, when nothing proposed was found.
+
+        Only for a need ("I need to press my trousers"): an instruction that only names an
+        object is served by that object alone. The best candidate by the proposer's use-phrase score, if it
+        reaches the proposer's minimum score (else none: nothing seen serves the need).
+        """
+        names = list(dict.fromkeys(self.vocab.canonical(c) for c in candidates if normalize(c)))
+        if not names:
+            return []
+        parsed = parse_instruction(instruction, self.vocab)
+        if not parsed.need and (parsed.targets or named_objects(instruction, self.vocab)):
+            return []  # "the white wardrobe": only that object serves
+        if parsed.confidence < self.config.min_confidence:
+            return []
+        scores = self._proposer.ranker.candidate_scores(instruction, names)
+        best = int(np.argmax(scores))
+        s = float(scores[best])
+        if s < _MIN_PROPOSAL_SCORE:
+            return []
+        why = f"the best object on the map for the need (score {s:.2f}); nothing proposed was found"
+        return [TargetObject(names[best], {}, why, round(s, 3))]
+
 
 __all__ = [
     "EmbeddingJudge",

@@ -33,6 +33,7 @@ from openfmnav.foundation.parsing import (
     parse_discovery,
     parse_proposal,
     parse_scores,
+    parse_settle,
     parse_verdict,
 )
 from openfmnav.foundation.prompting import Prompt, quote, render, repair_message
@@ -382,6 +383,25 @@ class OpenAIDiscoverer(_OpenAIRole):
         self.usage.fallbacks += 1
         log.warning("DiscoverVLM reply unusable (%s); fallback: nothing discovered", error)
         return Discovery(fallback=f"discover: reply unusable ({error}); nothing discovered")
+
+    def settle(self, instruction: str, seen: Sequence[str]) -> Discovery:
+        """Which object on the map serves best (text only; see
+        :class:`~openfmnav.foundation.Settler`). Fallback: none, with ``fallback`` set."""
+        text = clean_instruction(instruction, self.max_instruction_chars)
+        prompt = render(
+            "settle",
+            self.config.chain_of_thought,
+            instruction=quote(text),
+            seen="[" + ", ".join(quote(k) for k in seen) + "]",
+        )
+        parsed, error = _ask(self.client, prompt, lambda r: parse_settle(r, seen))
+        if parsed is not None:
+            objects, thought = parsed
+            objects = tuple(sorted(objects, key=lambda o: -o.score))[:1]
+            return Discovery((), objects, thought if self.config.chain_of_thought else "")
+        self.usage.fallbacks += 1
+        log.warning("DiscoverVLM settle reply unusable (%s); fallback: nothing", error)
+        return Discovery(fallback=f"settle: reply unusable ({error}); nothing chosen")
 
 
 def crop_box(
