@@ -535,3 +535,72 @@ def test_a_confirmed_object_comes_before_a_nearer_unconfirmed_one():
     assert agent._best_instance(Pose(0.0, 0.0, 0.0))[1] is far
     status[(9.0, 0.0)] = "candidate"  # neither confirmed: the nearer one
     assert agent._best_instance(Pose(0.0, 0.0, 0.0))[1] is near
+
+
+class SettlingRoles(FakeRoles):
+    """Fake roles whose DiscoverVLM can also settle: it names the first seen label it likes."""
+
+    def __init__(self, likes=("couch",), **kw):
+        super().__init__(**kw)
+        self.likes = likes
+        self.settle_calls = []
+
+    def settle(self, instruction, seen):
+        self.settle_calls.append(list(seen))
+        best = [s for s in seen if s in self.likes][:1]
+        return Discovery((), tuple(TargetObject(s, {}, "best on the map", 0.5) for s in best), "")
+
+
+def test_after_a_long_search_the_agent_settles_for_the_best_object_on_the_map():
+    roles = SettlingRoles(proposals=("hammock",))
+    cfg = AgentConfig(
+        discover_frequency=0.0, initial_scan=False, settle_after_steps=5, settle_every_steps=3
+    )
+    agent, roles, _p, maps = make(roles=roles, config=cfg)
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))  # on the map, never proposed
+    modes = [agent.act(obs())[1] for _ in range(3)]
+    assert [i.mode for i in modes] == ["frontier"] * 3 and roles.settle_calls == []
+    _a, info = agent.act(obs())  # step 4: still searching
+    _a, info = agent.act(obs())  # step 5: settle
+    assert roles.settle_calls and "couch" in roles.settle_calls[0]
+    assert "hammock" not in roles.settle_calls[0]  # proposals are not asked about again
+    assert info.mode == "object" and info.goal_label == "couch"
+    rec = agent.episode_record()
+    assert rec["chosen"]["reason"] == "best on the map"
+    assert any(d.get("settle") and d["new_proposals"] == ["couch"] for d in rec["discoveries"])
+    # A proposal found later wins over the settled object.
+    maps[0].objects["hammock"] = (0, 0.9, (6.0, 0.0))
+    _a, info = agent.act(obs())
+    assert info.goal_label == "hammock"
+
+
+def test_settling_can_be_switched_off_and_is_part_of_the_discovery_ablation():
+    for cfg_kw, ablations in (({"settle_after_steps": 0}, ()), ({"settle_after_steps": 3}, ("discovery",))):
+        roles = SettlingRoles(proposals=("hammock",))
+        cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, **cfg_kw)
+        agent, roles, _p, maps = make(roles=roles, config=cfg, ablations=ablations)
+        agent.reset("I need to lie down")
+        agent.act(obs())
+        maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))
+        infos = [agent.act(obs())[1] for _ in range(10)]
+        assert roles.settle_calls == [] and all(i.mode == "frontier" for i in infos)
+
+
+def test_a_weak_proposal_waits_for_better_ones_until_the_agent_settles():
+    class Scored(FakeRoles):
+        def propose(self, instruction):
+            objs = (TargetObject("bed", {}, "best", 1.0), TargetObject("couch", {}, "weak", 0.3))
+            return Proposal(objs, "")
+
+    cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, settle_after_steps=6)
+    agent, roles, _p, maps = make(roles=Scored(), config=cfg)
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))
+    early = [agent.act(obs())[1].mode for _ in range(4)]  # steps 1-4
+    assert early == ["frontier"] * 4  # 0.3 < 0.6 x 1.0: passed over while frontiers remain
+    agent.act(obs())  # step 5
+    _a, info = agent.act(obs())  # step 6: settling, every proposal counts
+    assert info.mode == "object" and info.goal_label == "couch"

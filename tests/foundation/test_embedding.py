@@ -276,3 +276,18 @@ def test_reasoner_area_floor_keeps_an_unrelated_room_in_play(encoder):
     # Related areas are not touched.
     good = "This area contains sink, towel and bathtub."
     assert floored.score("toilet", "", [good]).values == bare.score("toilet", "", [good]).values
+
+
+def test_judge_settles_for_the_best_object_on_the_map_for_a_need_only(encoder):
+    j = EmbeddingJudge(encoder=encoder)
+    seen = ["sink", "bed", "toilet", "washing machine"]
+    best = j.settle("the baby needs a nap", seen)
+    assert [o.category for o in best] == ["bed"] and best[0].score > 0.35
+    assert "nothing proposed was found" in best[0].reason
+    # An instruction that only names its object is served by that object alone.
+    assert j.settle("the white wardrobe", ["wardrobe", "bed"]) == []
+    assert j.settle("find the red chair", ["chair", "couch"]) == []
+    # Gibberish, and a need none of the seen objects serves, settle for nothing.
+    assert j.settle("qwzx vbnm plkj", seen) == []
+    assert j.settle("I want to bake a cake", ["toilet", "bathtub", "towel"]) == []
+    assert j.settle("the baby needs a nap", []) == []

@@ -235,3 +235,24 @@ def test_build_roles_with_openai_text_roles(fake_server, tmp_path, encoder):
     assert [o.category for o in roles.proposer.propose("I need to pee").objects] == ["toilet"]
     assert roles.snapshot()["propose"]["calls"] == 1
     roles.close()
+
+
+def test_discoverer_settle_keeps_only_an_object_on_the_map(fake_server):
+    fake_server.script = [
+        (
+            "reply",
+            'Thought: no iron; the ironing board is where one irons.\n{"objects": ['
+            '{"category": "iron", "score": 0.9}, {"category": "ironing board", "score": 0.7}]}',
+        )
+    ]
+    d = OpenAIDiscoverer(role(fake_server))
+    out = d.settle("I need to press my trousers", ["chair", "ironing board", "sink"])
+    assert [o.category for o in out.new_proposals] == ["ironing board"]  # "iron" not on the map
+    assert out.fallback is None and out.new_objects == ()
+    user = fake_server.requests[0]["body"]["messages"][-1]["content"]
+    assert '"ironing board"' in str(user) and "press my trousers" in str(user)
+    fake_server.script = [("reply", 'Thought: none.\n{"objects": []}')]
+    assert d.settle("I need to press my trousers", ["chair"]).new_proposals == ()
+    fake_server.script = [("reply", "no idea"), ("reply", "still no")]
+    out = d.settle("I need to press my trousers", ["chair"])
+    assert out.new_proposals == () and out.fallback and d.usage.fallbacks == 1
