@@ -577,7 +577,10 @@ def test_after_a_long_search_the_agent_settles_for_the_best_object_on_the_map():
 
 
 def test_settling_can_be_switched_off_and_is_part_of_the_discovery_ablation():
-    for cfg_kw, ablations in (({"settle_after_steps": 0}, ()), ({"settle_after_steps": 3}, ("discovery",))):
+    for cfg_kw, ablations in (
+        ({"settle_after_steps": 0}, ()),
+        ({"settle_after_steps": 3}, ("discovery",)),
+    ):
         roles = SettlingRoles(proposals=("hammock",))
         cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, **cfg_kw)
         agent, roles, _p, maps = make(roles=roles, config=cfg, ablations=ablations)

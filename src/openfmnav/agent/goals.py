@@ -39,7 +39,9 @@ class GoalMixin(ReasoningMixin[MapT]):
         patient = self._no_frontier_steps == 0 and not self._settling()
         best: tuple[int, int, float, float, str, Any] | None = None
         for label in self.proposal_labels():
-            tier = 0 if label in self._proposed_labels else 2 if label in self._settled_labels else 1
+            tier = (
+                0 if label in self._proposed_labels else 2 if label in self._settled_labels else 1
+            )
             _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
             if tier == 0 and patient and score < cfg.proposal_commit_fraction * top:
                 continue

@@ -264,7 +264,9 @@ def parse_settle(reply: str | None, seen: Sequence[str]) -> tuple[tuple[TargetOb
         raise ReplyError('the reply has no "objects" list')
     vocab = load_vocabulary()
     allowed = {vocab.canonical(s) for s in seen if normalize(s)}
-    objects = tuple(o for o in parse_targets(items, vocab) if vocab.canonical(o.category) in allowed)
+    objects = tuple(
+        o for o in parse_targets(items, vocab) if vocab.canonical(o.category) in allowed
+    )
     return objects, extract_thought(reply)
 
 

@@ -318,8 +318,8 @@ class EmbeddingJudge:
         """The one candidate that serves a need best, when nothing proposed was found.
 
         Only for a need ("I need to press my trousers"): an instruction that only names an
-        object is served by that object alone. The best candidate by the proposer's use-phrase score, if it
-        reaches the proposer's minimum score (else none: nothing seen serves the need).
+        object is served by that object alone. The best candidate by the proposer's use-phrase
+        score, if it reaches the proposer's minimum score (else none: nothing seen serves).
         """
         names = list(dict.fromkeys(self.vocab.canonical(c) for c in candidates if normalize(c)))
         if not names:
