@@ -607,3 +607,21 @@ def test_a_weak_proposal_waits_for_better_ones_until_the_agent_settles():
     agent.act(obs())  # step 5
     _a, info = agent.act(obs())  # step 6: settling, every proposal counts
     assert info.mode == "object" and info.goal_label == "couch"
+
+
+def test_by_default_the_agent_settles_only_once_the_house_is_explored():
+    roles = SettlingRoles(proposals=("hammock",))
+    cfg = AgentConfig(discover_frequency=0.0, initial_scan=False)
+    assert cfg.settle_after_steps == 0
+    left = {"frontiers": [Fr(0, (1.0, 0.0), 1.0, ())]}
+    agent, roles, _p, maps = make(
+        roles=roles, config=cfg, frontiers=lambda vssm, pose: list(left["frontiers"])
+    )
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))
+    assert all(agent.act(obs())[1].mode == "frontier" for _ in range(30))
+    assert roles.settle_calls == []
+    left["frontiers"] = []  # explored: nothing proposed was found
+    modes = [agent.act(obs())[1] for _ in range(40)]  # the last frontier goal runs out first
+    assert roles.settle_calls and modes[-1].goal_label == "couch"

@@ -359,11 +359,12 @@ class AgentConfig:
     # frontiers remain (a better one may still be found).
     proposal_distance_weight: float = field(default=0.02, metadata=bounds(0.0, 10.0))
     proposal_commit_fraction: float = field(default=0.6, metadata=bounds(0.0, 1.0))
-    # Settling: from step settle_after_steps on (or once no frontier is left) every proposal
-    # counts, whatever its score, and while no proposal is on the map the DiscoverVLM is asked
-    # every settle_every_steps which object already on the map serves the instruction best (the
-    # best the house has, when nothing proposed was found); 0 = never settle.
-    settle_after_steps: int = field(default=350, metadata=bounds(0, 100000))
+    # Settling: once no frontier is left (or from step settle_after_steps on, if not 0) every
+    # proposal counts, whatever its score, and while no proposal is on the map the DiscoverVLM is
+    # asked every settle_every_steps which object already on the map serves the instruction best
+    # (the best the house has, when nothing proposed was found). settle_after_steps = 0 (the
+    # default): only when the house is explored; 350 lost 5 of 27 long dev episodes (README).
+    settle_after_steps: int = field(default=0, metadata=bounds(0, 100000))
     settle_every_steps: int = field(default=25, metadata=bounds(1, 100000))
     # With no frontier and no object goal the agent turns in place; it calls STOP after this
     # many such steps.

@@ -287,6 +287,8 @@ def test_judge_settles_for_the_best_object_on_the_map_for_a_need_only(encoder):
     # An instruction that only names its object is served by that object alone.
     assert j.settle("the white wardrobe", ["wardrobe", "bed"]) == []
     assert j.settle("find the red chair", ["chair", "couch"]) == []
+    assert j.settle("I want the white toilet", ["toilet", "sink"]) == []
+    assert j.settle("I need the bathtub that's pink", ["bathtub", "shower"]) == []
     # Gibberish, and a need none of the seen objects serves, settle for nothing.
     assert j.settle("qwzx vbnm plkj", seen) == []
     assert j.settle("I want to bake a cake", ["toilet", "bathtub", "towel"]) == []

@@ -325,10 +325,13 @@ class EmbeddingJudge:
         if not names:
             return []
         parsed = parse_instruction(instruction, self.vocab)
-        if not parsed.need and (parsed.targets or named_objects(instruction, self.vocab)):
-            return []  # "the white wardrobe": only that object serves
         if parsed.confidence < self.config.min_confidence:
             return []
+        if not parsed.need and (parsed.targets or named_objects(instruction, self.vocab)):
+            return []  # "the white wardrobe": only that object serves
+        first = self._proposer.propose(instruction).objects[:1]
+        if first and first[0].reason.startswith("named in the instruction"):
+            return []  # "I want the white toilet": a need that asks for a named object
         scores = self._proposer.ranker.candidate_scores(instruction, names)
         best = int(np.argmax(scores))
         s = float(scores[best])
