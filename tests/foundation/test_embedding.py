@@ -237,6 +237,28 @@ def test_filled_data_gaps(proposer, instruction, expected):
     assert expected in cats, cats
 
 
+@pytest.mark.parametrize(
+    ("instruction", "expected"),
+    [
+        # States, complaints and goals in everyday (British and American) wording: before the
+        # vocabulary had needs these ranked a clothes iron, a couch, a thermostat, a sleep mask,
+        # a kettle, deodorant, milk, a piano and a watering can first.
+        ("my shirt is all creased", "ironing board"),
+        ("I'm shattered, I need a lie-down", "bed"),
+        ("I'm dead tired", "bed"),
+        ("I can't keep my eyes open", "bed"),
+        ("I'm boiling in here", "fan"),
+        ("I'm all sweaty and gross", "shower"),
+        ("the milk will go off if I leave it out", "refrigerator"),
+        ("I want to strum some chords", "guitar"),
+        ("the flowers I was given need some water", "vase"),
+    ],
+)
+def test_everyday_phrasings_of_a_need_rank_the_object_first(proposer, instruction, expected):
+    cats = [o.category for o in proposer.propose(instruction).objects]
+    assert cats and cats[0] == expected, (instruction, cats)
+
+
 def test_reasoner_does_not_take_a_seen_other_coloured_instance_for_the_goal(reasoner):
     # Goal "beige toilet": the toilet mapped there was looked at and is not beige (the agent
     # names it so). The area must rank below an unseen area, not as an exact match (1.0).

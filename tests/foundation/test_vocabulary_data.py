@@ -203,3 +203,31 @@ def test_everyday_entries_have_several_use_phrasings(raw, vocab):
         assert len({p.lower() for p in phrases}) == len(phrases), e.name
         assert all(" " in p for p in phrases), (e.name, "no bare one-word use phrases")
     assert not short
+
+
+def test_mappable_objects_have_many_use_phrasings(raw, vocab):
+    # What the agent can stop at (simulator categories) and what stays put in a house
+    # (furniture, fixtures, appliances, structures) is described by many phrasings of the
+    # needs it serves, uses and needs together (docs/vocabulary.md): at least 15 and 8.
+    sim = set(CATEGORIES)
+    few = []
+    for e in vocab.entries:
+        n = len(e.phrases)
+        if (e.name in sim and n < 15) or (
+            e.kind in {"furniture", "fixture", "appliance", "structure"} and n < 8
+        ):
+            few.append((e.name, n))
+    assert not few
+    # Needs are phrases like uses: several words, none repeated, none already a use.
+    for o in raw["objects"]:
+        if "needs" not in o:
+            continue
+        needs = [p.strip() for p in o["needs"].split(",")]
+        uses = {p.strip().lower() for p in o["uses"].split(",")}
+        assert all(" " in p for p in needs), o["name"]
+        assert len({p.lower() for p in needs}) == len(needs), o["name"]
+        assert not uses & {p.lower() for p in needs}, o["name"]
+    board = vocab.get("ironing board")
+    assert board.phrases[:2] == ("iron a shirt", "remove wrinkles from clothes")
+    assert "my shirt is all creased" in board.phrases
+    assert "creased" not in board.sentence

@@ -185,7 +185,7 @@ def _vocab_data(
             words.update(k.split())
             if " " not in k:
                 keys.append(k)
-        words.update(normalize(e.uses).split())
+        words.update(normalize(f"{e.uses} {e.needs}").split())
         for r in e.rooms:
             words.update(normalize(r).split())
     by_len: dict[int, list[str]] = {}

@@ -6,7 +6,9 @@ The vocabulary is package data (``foundation/data/vocabulary.json``). It serves 
   the map agree on one channel per category;
 * label parsing: ``"red chair"`` → ``ObjectLabel("chair", {"color": "red"})``;
 * text for the offline embedding backends: each entry is embedded as a short sentence that names
-  its rooms and uses, which carries the commonsense the embedding proposer and reasoner rank by.
+  its rooms and uses, which carries the commonsense the embedding proposer and reasoner rank by,
+  and each of its use and need phrases (:attr:`VocabEntry.phrases`) on its own, which the
+  proposer's need ranking matches instructions against.
 
 Nothing here imports the simulator.
 """
@@ -68,6 +70,20 @@ class VocabEntry:
     # Vocabulary names of the places this object is usually kept or found, most likely first
     # ("knife" -> drawer, kitchen counter): where to look for a thing too small to map.
     kept_in: tuple[str, ...] = ()
+    # More comma-separated phrasings of the needs it serves (bodily states, complaints, goals:
+    # "I'm shattered", "my shirt is all creased"), matched like ``uses`` but kept out of the
+    # sentence: the reasoner compares objects by their sentences, and a sentence of 20 needs
+    # would blur what the object is.
+    needs: str = ""
+
+    @property
+    def phrases(self) -> tuple[str, ...]:
+        """Every distinct use and need phrase, ``uses`` first (what the need ranker matches)."""
+        out: dict[str, str] = {}
+        for p in f"{self.uses},{self.needs}".split(","):
+            if p.strip():
+                out.setdefault(p.strip().lower(), p.strip())
+        return tuple(out.values())
 
     @property
     def sentence(self) -> str:
@@ -167,6 +183,7 @@ def load_vocabulary() -> Vocabulary:
             plurals=tuple(o.get("plurals", ())),
             kind=o.get("kind", ""),
             kept_in=tuple(o.get("kept_in", ())),
+            needs=o.get("needs", ""),
         )
         for o in data["objects"]
     )

@@ -36,10 +36,9 @@ def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
     phrases: list[str] = []
     owner: list[int] = []
     for i, e in enumerate(vocab.entries):
-        for use in e.uses.split(","):
-            if use.strip():
-                phrases.append(use.strip())
-                owner.append(i)
+        for use in e.phrases:
+            phrases.append(use)
+            owner.append(i)
         phrases.append(f"use the {e.name}")
         owner.append(i)
     return phrases, np.asarray(owner, dtype=np.int64)
@@ -50,10 +49,11 @@ class NeedRanker:
 
     The score of an object is ``0.7 * best use-phrase similarity + 0.3 * similarity to its full
     sentence``: sharp on a use that is spelt out ("wash your hands") and still sensible on a need
-    phrased differently. Every comma-separated use phrase is embedded on its own; the phrase and
-    sentence matrices are built once per ranker, batch-encoded, and kept on disk in
-    ``cache_dir`` (see :mod:`~openfmnav.foundation.backends.embedding_store`) so that a new
-    process does not embed the ~5,000 phrases again.
+    phrased differently. Every use and need phrase (``VocabEntry.phrases``) is embedded on its
+    own; the sentence names the rooms and uses only. The phrase and sentence matrices are built
+    once per ranker, batch-encoded, and kept on disk in ``cache_dir`` (see
+    :mod:`~openfmnav.foundation.backends.embedding_store`) so that a new process does not embed
+    the ~6,000 phrases again.
 
     Parameters
     ----------
