@@ -33,15 +33,20 @@ _OPEN_SET = re.compile(
 
 
 def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
+    """(phrases, owner): every entry's comma-separated uses, and the entry index of each.
+
+    An entry's name is no use phrase ("use the NAME" only for an entry without uses): a need
+    that shares a word with a name ("do my online banking": power bank) would otherwise rank
+    the thing by its name, not by what it does. Measured on
+    the dev set's tune half (top-1 124 -> 125 of 139, hit unchanged) and dev4 (no loss).
+    """
     phrases: list[str] = []
     owner: list[int] = []
     for i, e in enumerate(vocab.entries):
-        for use in e.uses.split(","):
-            if use.strip():
-                phrases.append(use.strip())
-                owner.append(i)
-        phrases.append(f"use the {e.name}")
-        owner.append(i)
+        uses = [u.strip() for u in e.uses.split(",") if u.strip()]
+        for use in uses or [f"use the {e.name}"]:
+            phrases.append(use)
+            owner.append(i)
     return phrases, np.asarray(owner, dtype=np.int64)
 
 
@@ -73,7 +78,7 @@ class NeedRanker:
         self.cache_dir = cache_dir
         self._phrases, self._owner = _use_phrases(vocabulary)
         # _use_phrases lists each entry's phrases together, in vocabulary order, at least one
-        # ("use the X") per entry: the start of each entry's run, for np.maximum.reduceat.
+        # per entry: the start of each entry's run, for np.maximum.reduceat.
         self._starts = np.flatnonzero(np.r_[True, self._owner[1:] != self._owner[:-1]])
         if len(self._starts) != len(vocabulary.entries):  # pragma: no cover - invariant
             raise ValueError("every vocabulary entry needs at least one use phrase")
