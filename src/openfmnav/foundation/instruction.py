@@ -121,6 +121,16 @@ _NEG_OBJECT = re.compile(
     r"\b(?:not|never|except|other than|rather than|instead of|anything but|without)\s+"
     r"(?:(?:on|in|at|to|into|onto|use|using|with|the|a|an|my|our|your|that|this|any)\s+)*$"
 )
+# The named thing itself is wanted, directly after a want or have frame: "i need a teaspoon
+# for my tea", "i want fresh socks", "have we got any orange juice", "is there any milk left".
+# Not "i need to toast some bread" (an activity: its instrument serves). Up to one describing
+# word ("a clean towel") may stand between the frame and the thing.
+_WANTED = re.compile(
+    r"(?:\b(?:need|needs|want|wanted|would like|'d like|d like|wanna|could use|could do with)"
+    r"|\b(?:got|have|there|had)\s+(?:any|some|more|enough))\s+"
+    r"(?:(?:a|an|some|any|the|my|our|more|another|a few|a couple of)\s+)*"
+    r"(?:(?!to\b|for\b|of\b)[a-z']+\s+)?$"
+)
 # "where do I put / keep / store X", "the place for X": the place itself is asked for.
 _PLACE_ASKED = re.compile(
     r"\b(?:place for|place to (?:put|keep|store)|where (?:do|does|can|should|would) (?:i|we|you|"
@@ -236,6 +246,9 @@ class ParsedInstruction:
     # The clauses of a need that carry a request frame ("it's late, i want to sleep" -> "sleep"),
     # when the need has other clauses too; the proposer weighs it as much as the whole need.
     request: str = ""
+    # A named thing is itself what is wanted ("i need a teaspoon for my tea", "have we got any
+    # juice?"): it and where it is kept serve, not an instrument that acts on it (a juicer).
+    wanted: bool = False
 
     @property
     def names_object(self) -> bool:
@@ -433,6 +446,9 @@ def parse_instruction(
                 )
 
     where_kept = bool(mentions) and bool(_WHERE_KEPT.search(norm))
+    wanted = any(
+        m.known and m.span != (0, 0) and _WANTED.search(norm[: m.span[0]]) for m in mentions
+    )
     place_asked = bool(mentions) and bool(_PLACE_ASKED.search(norm))
     problem = (
         bool(mentions)
@@ -475,6 +491,7 @@ def parse_instruction(
         problem=problem,
         excluded=tuple(dict.fromkeys(excluded)),
         request=request if request != need else "",
+        wanted=wanted,
     )
 
 
@@ -512,15 +529,29 @@ def _strip_frame(sentences: list[str]) -> tuple[str, str]:
     for sentence in sentences:
         # Every clause keeps its own frame: "i'm exhausted, i need to lie down" -> "i'm
         # exhausted. lie down" (the state and the need both count in the ranking).
-        for clause in _CLAUSE.split(sentence):
+        clauses = _CLAUSE.split(sentence)
+        for clause in clauses:
             s = clause.strip(" ,")
             if not s:
                 continue
+            core = _TRAILING_FILLER.sub("", f" {s}").strip(" ,")
+            if not core and (len(clauses) > 1 or len(sentences) > 1):
+                continue  # a clause that is only filler ("..., please")
+            s = core or s
             stripped = _FRAME.sub("", s, count=1).strip()
             parts.append(stripped or s)
             if stripped and stripped != s:
                 requests.append(stripped)
     return ". ".join(parts), ". ".join(requests)
+
+
+# Words at the end of a clause that say how soon or how much, not what is needed ("heat up my
+# soup real quick pls", "need a nap, badly", "... tonight"): they only dilute the need.
+_TRAILING_FILLER = re.compile(
+    r"(?:\s+(?:(?:real|really|very|so)\s+)?(?:quick|quickly|fast|badly|asap|soon)|"
+    r"\s+(?:right now|right away|now|tonight|today|this evening|please|pls|plz|thanks|"
+    r"thank you|for me))+$"
+)
 
 
 # Clause breaks inside a sentence: a comma, or and/but/so/because before a new subject.

@@ -59,6 +59,9 @@ _PATIENT_SCORE = 0.5
 # usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
 # nightstand) only once nothing else is left to explore (below the agent's commit fraction).
 _PLACE_STEPS = (1.0, 0.75, 0.55)
+# The furniture a container place is kept in ("kitchen drawer" -> counter) scores this fraction
+# of the container's score.
+_HOLDER_STEP = 0.9
 
 
 class EmbeddingProposer:
@@ -162,6 +165,10 @@ class EmbeddingProposer:
                     if name not in have
                 ]
                 ranked = [*extra, *ranked]
+            elif parsed.wanted and not parsed.where_kept:
+                # "I need a teaspoon for my tea": the spoon and where it is kept serve; what the
+                # rest of the need calls for (a kettle) stays below the commit fraction.
+                ranked = self._wanted(ranked, parsed, k)
             elif parsed.need and _names_more_than_targets(parsed):
                 ranked, patients = self._activity(ranked, parsed, k)
             ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed, patients)
@@ -351,6 +358,21 @@ class EmbeddingProposer:
         ]
         return [*first, *kept, *rest], patients
 
+    def _wanted(
+        self, named: list[TargetObject], parsed: ParsedInstruction, k: int
+    ) -> list[TargetObject]:
+        """The named things first, as asked; then the need's ranking at ``_PATIENT_SCORE`` of
+        its score (below the agent's commit fraction: only gone to once nothing else is left)."""
+        have = {o.category for o in named}
+        rest = [
+            TargetObject(n, {}, self._reason(n), round(_PATIENT_SCORE * s, 3))
+            for n, s, _raw in self._need_ranking(
+                parsed.need, k + len(have), parsed.excluded, parsed.request, doers_first=True
+            )
+            if n not in have and parsed.need and _names_more_than_targets(parsed)
+        ][:k]
+        return [*named, *rest]
+
     def _raw(self, need: str, request: str = "") -> np.ndarray:
         if request and request != need:
             return np.asarray(self.ranker.vocabulary_scores_many([need, request]).mean(axis=0))
@@ -390,12 +412,16 @@ class EmbeddingProposer:
             entry = self.vocab.get(o.category)
             if entry is None or not entry.kept_in:
                 continue
-            if not (asked or entry.kind == "small"):
+            # A wanted thing handled ("have we got any juice?") is asked for like "where is it".
+            thing_asked = asked or (
+                parsed.wanted and o.category in named_things and entry.kind in _HANDLED_KINDS
+            )
+            if not (thing_asked or entry.kind == "small"):
                 continue
-            lead = 1.0 if parsed.place_asked else 0.9 if asked else 0.8
+            lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
             if o.category in patients:
                 lead = _PATIENT_PLACE_LEAD
-            elif not asked and any(
+            elif not thing_asked and any(
                 self.vocab.get(p.category) is not None
                 and getattr(self.vocab.get(p.category), "kind", "") not in _HANDLED_KINDS
                 and p.score >= 0.9 * o.score
@@ -408,6 +434,13 @@ class EmbeddingProposer:
                 s = round(o.score * lead * step, 3)
                 if place not in out or out[place].score < s:
                     out[place] = TargetObject(place, {}, f"where {o.category} is kept", s)
+                holder = self.vocab.get(place)
+                if holder is not None and holder.kind == "container" and holder.kept_in:
+                    # A container place (the kitchen drawer spoons are in) is itself kept in
+                    # furniture (the counter): that serves nearly as well, and can be seen.
+                    outer, s2 = holder.kept_in[0], round(_HOLDER_STEP * s, 3)
+                    if outer not in out or out[outer].score < s2:
+                        out[outer] = TargetObject(outer, {}, f"where {place} is", s2)
         # Stable sort: equal scores keep the order above (the named thing before its places).
         return sorted(out.values(), key=lambda o: -o.score)
 

@@ -1,0 +1,87 @@
+"""Instruction forms and lexical traps of the offline proposer (sentences written for these tests).
+
+Each class: a wanted thing read as wanted (it and where it is kept lead, not an instrument that
+acts on it), missing synonyms, an object's name word in the need, filler words at a clause end.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from openfmnav.foundation.backends.embedding import EmbeddingProposer
+from openfmnav.foundation.backends.need_ranker import _use_phrases
+from openfmnav.foundation.instruction import parse_instruction
+from openfmnav.foundation.vocabulary import load_vocabulary
+
+VOCAB = load_vocabulary()
+
+
+@pytest.fixture(scope="module")
+def proposer(encoder):
+    return EmbeddingProposer(encoder=encoder)
+
+
+def _committed(p, fraction=0.6):
+    """Categories the agent commits to: score >= fraction x the best, in order."""
+    top = max(o.score for o in p.objects)
+    return [o.category for o in p.objects if o.score >= fraction * top]
+
+
+@pytest.mark.parametrize(
+    ("text", "wanted"),
+    [
+        ("I need a fork for my salad", True),
+        ("do we have any apple juice left?", True),
+        ("is there any milk?", True),
+        ("I want a clean towel", True),
+        ("I need to iron my shirt", False),
+        ("I want to read a book", False),
+        ("I need something to cut the bread with", False),
+    ],
+)
+def test_a_thing_right_after_a_want_or_have_frame_is_wanted(text, wanted):
+    assert parse_instruction(text, VOCAB).wanted is wanted
+
+
+def test_wanted_thing_leads_with_its_places_not_what_acts_on_it(proposer):
+    p = proposer.propose("do we have any apple juice left?")
+    committed = _committed(p)
+    assert committed[:2] == ["juice", "refrigerator"], committed
+    assert "juicer" not in committed
+
+
+def test_wanted_utensil_brings_the_furniture_its_drawer_is_in(proposer):
+    # A fork is kept in the kitchen drawer, and the drawer in the counter (a thing one can see).
+    p = proposer.propose("I need a fork for my salad")
+    committed = _committed(p)
+    assert committed[0] == "fork", committed
+    assert "kitchen drawer" in committed and "counter" in committed, committed
+
+
+@pytest.mark.parametrize(
+    ("text", "category"),
+    [("where do you keep the veg?", "vegetable"), ("find the scrubbing brush", "scrub brush")],
+)
+def test_added_synonyms_name_their_object(text, category):
+    assert [m.category for m in parse_instruction(text, VOCAB).targets] == [category]
+
+
+def test_an_entry_with_uses_gets_no_name_phrase():
+    # "use the power bank" would match any need with the word "bank" in it.
+    phrases, owner = _use_phrases(VOCAB)
+    for i, e in enumerate(VOCAB.entries):
+        uses = [u.strip() for u in e.uses.split(",") if u.strip()]
+        assert [p for p, o in zip(phrases, owner, strict=True) if o == i] == uses, e.name
+
+
+@pytest.mark.parametrize(
+    ("text", "need"),
+    [
+        ("I need to take a bath right now please", "take a bath"),
+        ("I need to lie down, badly", "lie down"),
+        ("I want to watch a film tonight", "watch a film"),
+        ("I need a quick snack", "a quick snack"),  # not at the end: kept
+    ],
+)
+def test_filler_at_a_clause_end_leaves_the_need(text, need):
+    assert parse_instruction(text, VOCAB).need == need
