@@ -33,6 +33,7 @@ def _committed(p, fraction=0.6):
         ("I need a fork for my salad", True),
         ("do we have any apple juice left?", True),
         ("is there any milk?", True),
+        ("have you got any milk for my coffee?", True),
         ("I want a clean towel", True),
         ("I need to iron my shirt", False),
         ("I want to read a book", False),
@@ -44,10 +45,18 @@ def test_a_thing_right_after_a_want_or_have_frame_is_wanted(text, wanted):
 
 
 def test_wanted_thing_leads_with_its_places_not_what_acts_on_it(proposer):
-    p = proposer.propose("do we have any apple juice left?")
+    p = proposer.propose("I want some bread for a sandwich")
     committed = _committed(p)
-    assert committed[:2] == ["juice", "refrigerator"], committed
-    assert "juicer" not in committed
+    assert committed[:2] == ["bread", "bread box"], committed
+    assert "sandwich maker" not in committed
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [("nature is calling, quick", "toilet"), ("time to hit the sack", "bed")],
+)
+def test_idioms_are_read_by_their_meaning(proposer, text, expected):
+    assert proposer.propose(text).objects[0].category == expected
 
 
 def test_wanted_utensil_brings_the_furniture_its_drawer_is_in(proposer):
@@ -85,3 +94,22 @@ def test_an_entry_with_uses_gets_no_name_phrase():
 )
 def test_filler_at_a_clause_end_leaves_the_need(text, need):
     assert parse_instruction(text, VOCAB).need == need
+
+
+def test_a_named_textile_brings_the_furniture_it_lies_on(proposer):
+    # A throw blanket is not a thing the map can hold; the couch it lies on is.
+    committed = _committed(proposer.propose("go to the green throw blanket"))
+    assert committed[0] == "throw blanket" and "couch" in committed, committed
+
+
+def test_im_after_is_a_want_frame():
+    p = parse_instruction("I'm after a clean towel", VOCAB)
+    assert p.wanted and p.need == "a clean towel"
+
+
+def test_thats_opens_a_relative_clause_not_a_problem(proposer):
+    # "the lamp that's blue" describes the lamp, like "the lamp that is blue".
+    assert not parse_instruction("the lamp that's blue", VOCAB).problem
+    assert [o.text for o in proposer.propose("the oven that's silver, over there").objects] == [
+        "silver oven"
+    ]

@@ -11,11 +11,17 @@ blue"``, ``"the lamp next to the sofa"`` or ``"I got mud all over my fingers"`` 
   never made targets;
 * ``where_kept`` / ``plural``: the person asks where a thing is kept (``"where are the plates?"``,
   ``"the place for my shoes"``), so the places it is kept in serve too;
+* ``wanted``: a named thing right after a want or have frame (``"i need a teaspoon for my
+  tea"``, ``"have we got any juice?"``) is itself wanted, not acted on;
 * ``need``: the request with its frame removed (``"I need something to cut food"`` → ``"cut
   food"``) when no object is named, or for a first-person activity (``"I want to read a book"``);
 * ``confidence`` in [0, 1]: the share of the text's words that are English words the offline
   models can read (the embedding model's own whole-word vocabulary, less common French, Spanish,
   German, Italian and Portuguese function words). Non-English text, emoji and gibberish score low.
+
+Idioms are read by their meaning (``"nature calls"`` -> ``"i need the toilet"``,
+:func:`~openfmnav.foundation.lexicon.literal`) and words at a clause end that say only how
+soon or how much (``"real quick pls"``, ``"tonight"``, ``"badly"``) leave the need.
 
 Typos are corrected against the vocabulary's names and synonyms with :mod:`difflib` (a word
 that is itself an English word is never corrected: ``"hair"`` stays ``"hair"``); only words
@@ -44,6 +50,7 @@ from openfmnav.foundation.lexicon import (
     _correct_typos,
     _rooms,
     english_lexicon,
+    literal,
     readability,
 )
 from openfmnav.foundation.vocabulary import (
@@ -109,7 +116,7 @@ _PROBLEM = re.compile(
     r"\b(?:is|are|was|were|'s|has|have|got|gone|looks?|looking|seems?|says|needs|keeps|"
     r"won't|wont|can't|cant|isn't|isnt|hurts?|broke|burned|burnt|spilled)\b"
 )
-_REL_CLAUSE = re.compile(r"\b(?:that|which|who)\s+(?:is|are|'s|was|were|looks?)\b")
+_REL_CLAUSE = re.compile(r"\b(?:that|which|who)(?:\s+(?:is|are|was|were|looks?)\b|'s\b)")
 _WHERE_KEPT = re.compile(
     r"\b(?:where\s+(?:is|are|do|does|did|can|could|should|would|'s|re|might)\b|"
     r"where's|wheres|where'd|place for|place to (?:put|keep|store)|kept|stored|put away|belong|"
@@ -126,7 +133,8 @@ _NEG_OBJECT = re.compile(
 # Not "i need to toast some bread" (an activity: its instrument serves). Up to one describing
 # word ("a clean towel") may stand between the frame and the thing.
 _WANTED = re.compile(
-    r"(?:\b(?:need|needs|want|wanted|would like|'d like|d like|wanna|could use|could do with)"
+    r"(?:\b(?:need|needs|want|wanted|would like|'d like|d like|wanna|could use|could do with|"
+    r"(?:i'm|im|i am|we're|we are) after)"
     r"|\b(?:got|have|there|had)\s+(?:any|some|more|enough))\s+"
     r"(?:(?:a|an|some|any|the|my|our|more|another|a few|a couple of)\s+)*"
     r"(?:(?!to\b|for\b|of\b)[a-z']+\s+)?$"
@@ -141,8 +149,12 @@ _FRAME = re.compile(
     r"^(?:(?:hey|hi|hello|ok|okay|so|um|uh|well|robot|please|pls|kindly)\s+)*"
     r"(?:(?:can|could|would|will) you\s+(?:please\s+)?(?:help me\s+)?)?"
     r"(?:(?:please\s+)?(?:find|get|bring|show|fetch|give)\s+(?:me\s+)?|help me\s+|"
-    r"i\s+(?:really\s+)?(?:need|want|would like|'d like|d like|am looking for|m looking for|"
-    r"wanna|have to|must|gotta)\s+(?:to\s+)?|i'm\s+looking for\s+|where can i\s+|"
+    r"(?:i\s+|we\s+)?(?:really\s+|just\s+|still\s+)?(?:need|want|would like|'d like|d like|"
+    r"am looking for|m looking for|wanna|have to|must|gotta|should)\s+(?:to\s+)?|"
+    r"(?:i'm|i am|we're|we are)\s+after\s+|"
+    r"i\s*(?:would|'d|d)\s+(?:really\s+)?love\s+(?:to\s+)?|i\s+(?:fancy|feel like)\s+|"
+    r"(?:can|could|may|shall)\s+(?:i|we)\s+(?:please\s+)?|let's\s+|let\s+(?:me|us)\s+|"
+    r"i'm\s+looking for\s+|where can i\s+|"
     r"is there\s+|do you have\s+|take me somewhere\s+(?:to|i can)\s+)?"
     r"(?:(?:something|somewhere|a place|anything|a thing|some place|an object|a spot)\s+"
     r"(?:to|for|i can|where i can|that can|that|which can|in which i can|on which i can)?\s*)?"
@@ -309,6 +321,8 @@ def parse_instruction(
     if confidence >= 0.5:
         # Text mostly in other words ("je cherche une chaise") is not "corrected" into English.
         norm, typos = _correct_typos(norm, vocabulary, lex)
+        # "nature calls" -> "i need the toilet": idioms are read by their meaning.
+        norm = literal(norm)
     # "dark green" -> "green"; "red colored chair" -> "red chair"; "blue and big bed" -> "blue
     # big bed".
     norm = re.sub(rf"\b(?:dark|light|bright|pale|deep)\s+({_ATTR_RE})\b", r"\1", norm)
@@ -463,7 +477,12 @@ def parse_instruction(
     if not mentions or problem or (personal and not finding and not where_kept):
         fixed = dict(typos)
         need, request = _strip_frame(
-            [" ".join(fixed.get(w, w) for w in normalize(p).split()) for p in pieces]
+            [
+                literal(" ".join(fixed.get(w, w) for w in normalize(p).split()))
+                if confidence >= 0.5
+                else normalize(p)
+                for p in pieces
+            ]
         )
         for word in excluded_words:
             # The ruled-out object leaves the need too ("sleep but not on the couch" -> "sleep").

@@ -3,7 +3,8 @@
 :func:`readability` is the share of words that are English (the embedding model's whole-word
 vocabulary less common foreign function words, plus the household vocabulary's words);
 :func:`_correct_typos` repairs unknown words against the vocabulary's single-word keys with
-:mod:`difflib`.
+:mod:`difflib`; :func:`literal` replaces household idioms ("nature calls", "hit the hay") by
+their literal meaning.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import difflib
 import functools
 import logging
+import re
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -277,3 +279,33 @@ def _correct_typos(
                 continue
         out.append(w)
     return " ".join(out), tuple(fixes)
+
+
+# Idioms of household requests that the sentence encoder reads word by word ("nature calls"
+# -> a telephone, "hit the hay" -> hay fever medicine), each with its literal meaning, which
+# replaces it before the instruction is read. Whole phrases only (and single words that have
+# no other household sense), in normalized form. Hand-written from everyday English.
+_IDIOMS: tuple[tuple[str, str], ...] = (
+    (r"nature(?:'s| is)? call(?:s|ing)?|the call of nature|spend a penny", "i need the toilet"),
+    (r"powder my nose|the little (?:boys|girls|boy's|girl's) room", "i need the toilet"),
+    (
+        r"hit the (?:hay|sack)|catch (?:some|a few) z's|get some shut ?eye|turn in for the night",
+        "go to sleep",
+    ),
+    (r"forty winks|a kip|have a kip", "take a nap"),
+    (r"i could eat a horse|(?:i'm|i am) (?:starving|famished|peckish)", "i am hungry"),
+    (r"grab a bite|a bite to eat", "eat something"),
+    (r"wet my whistle|(?:i'm|i am) parched", "i am thirsty and want a drink"),
+    (r"put my feet up|take a load off", "sit down and relax"),
+    (r"veg out|chill out|kick back", "relax on the couch"),
+    (r"(?:i'm|i am) (?:knackered|pooped|wiped out|dead on my feet)", "i am exhausted"),
+    (r"a cuppa", "a cup of tea"),
+)
+_IDIOM_RE = tuple((re.compile(rf"\b(?:{p})(?![a-z'])"), lit) for p, lit in _IDIOMS)
+
+
+def literal(text: str) -> str:
+    """``text`` (normalized) with each household idiom replaced by its literal meaning."""
+    for pattern, meaning in _IDIOM_RE:
+        text = pattern.sub(meaning, text)
+    return text

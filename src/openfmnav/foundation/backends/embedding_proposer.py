@@ -41,6 +41,8 @@ _INSTRUMENT_MARGIN = 0.06
 # places stay behind a proposal that can be mapped itself.
 _HANDLED_KINDS = frozenset({"small", "textile"})
 _PATIENT_PLACE_LEAD = 0.55
+# Kinds whose places are proposed whenever they are named (a blanket is looked for on the bed).
+_PLACED_KINDS = frozenset({"small", "textile"})
 # An appliance, fixture or furniture does the work itself (a dishwasher loads the dishes, a
 # wardrobe holds hung clothes, a piano plays music), where a thing handled only helps (dish soap,
 # a hanger). In a need's ranking such a doer is ranked as if its use similarity were _DOER_LEAD
@@ -416,7 +418,7 @@ class EmbeddingProposer:
             thing_asked = asked or (
                 parsed.wanted and o.category in named_things and entry.kind in _HANDLED_KINDS
             )
-            if not (thing_asked or entry.kind == "small"):
+            if not (thing_asked or entry.kind in _PLACED_KINDS):
                 continue
             lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
             if o.category in patients:
