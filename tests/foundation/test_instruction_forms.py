@@ -38,6 +38,8 @@ def _committed(p, fraction=0.6):
         ("I need to iron my shirt", False),
         ("I want to read a book", False),
         ("I need something to cut the bread with", False),
+        ("I need my phone charged", False),  # a participle: the work is asked for
+        ("I want the plates washed", False),
     ],
 )
 def test_a_thing_right_after_a_want_or_have_frame_is_wanted(text, wanted):

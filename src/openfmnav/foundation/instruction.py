@@ -139,6 +139,11 @@ _WANTED = re.compile(
     r"(?:(?:a|an|some|any|the|my|our|more|another|a few|a couple of)\s+)*"
     r"(?:(?!to\b|for\b|of\b)[a-z']+\s+)?$"
 )
+# A participle after the thing makes it the patient again: "i need my phone charged", "i want
+# the dishes done" ask for the work (a charger, the sink), not for the thing.
+_DONE_TO = re.compile(
+    r"\s+(?:to be\s+)?(?:[a-z]+ed|done|made|cut|set|sewn|hung|fed|lit|brought|taken|ready)\b"
+)
 # "where do I put / keep / store X", "the place for X": the place itself is asked for.
 _PLACE_ASKED = re.compile(
     r"\b(?:place for|place to (?:put|keep|store)|where (?:do|does|can|should|would) (?:i|we|you|"
@@ -461,7 +466,11 @@ def parse_instruction(
 
     where_kept = bool(mentions) and bool(_WHERE_KEPT.search(norm))
     wanted = any(
-        m.known and m.span != (0, 0) and _WANTED.search(norm[: m.span[0]]) for m in mentions
+        m.known
+        and m.span != (0, 0)
+        and _WANTED.search(norm[: m.span[0]])
+        and not _DONE_TO.match(norm[m.span[1] :])
+        for m in mentions
     )
     place_asked = bool(mentions) and bool(_PLACE_ASKED.search(norm))
     problem = (
