@@ -33,14 +33,21 @@ _OPEN_SET = re.compile(
 
 
 def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
+    """(phrases, owner): every entry's use and need phrases, and the entry index of each.
+
+    An entry's name is no use phrase ("use the NAME" only for an entry without phrases): a need
+    that shares a word with a name ("do my online banking": power bank) would otherwise rank
+    the thing by its name, not by what it does. Measured on
+    the dev set's tune half (top-1 124 -> 125 of 139, hit unchanged) and dev4 (no loss).
+    """
     phrases: list[str] = []
     owner: list[int] = []
     for i, e in enumerate(vocab.entries):
-        for use in e.phrases:
+        # No "use the NAME" phrase for an entry that has phrases: a word of the instruction
+        # that is part of a name ("online banking" -> power bank) won by name alone.
+        for use in e.phrases or (f"use the {e.name}",):
             phrases.append(use)
             owner.append(i)
-        phrases.append(f"use the {e.name}")
-        owner.append(i)
     return phrases, np.asarray(owner, dtype=np.int64)
 
 
@@ -73,7 +80,7 @@ class NeedRanker:
         self.cache_dir = cache_dir
         self._phrases, self._owner = _use_phrases(vocabulary)
         # _use_phrases lists each entry's phrases together, in vocabulary order, at least one
-        # ("use the X") per entry: the start of each entry's run, for np.maximum.reduceat.
+        # per entry: the start of each entry's run, for np.maximum.reduceat.
         self._starts = np.flatnonzero(np.r_[True, self._owner[1:] != self._owner[:-1]])
         if len(self._starts) != len(vocabulary.entries):  # pragma: no cover - invariant
             raise ValueError("every vocabulary entry needs at least one use phrase")
