@@ -81,8 +81,8 @@ def test_an_entry_with_uses_gets_no_name_phrase():
     # "use the power bank" would match any need with the word "bank" in it.
     phrases, owner = _use_phrases(VOCAB)
     for i, e in enumerate(VOCAB.entries):
-        uses = [u.strip() for u in e.uses.split(",") if u.strip()]
-        assert [p for p, o in zip(phrases, owner, strict=True) if o == i] == uses, e.name
+        mine = [p for p, o in zip(phrases, owner, strict=True) if o == i]
+        assert mine == list(e.phrases) and f"use the {e.name}" not in mine, e.name
 
 
 @pytest.mark.parametrize(
