@@ -82,7 +82,7 @@ def test_an_entry_with_uses_gets_no_name_phrase():
     phrases, owner = _use_phrases(VOCAB)
     for i, e in enumerate(VOCAB.entries):
         mine = [p for p, o in zip(phrases, owner, strict=True) if o == i]
-        assert mine == list(e.phrases) and f"use the {e.name}" not in mine, e.name
+        assert mine == list(e.phrases), e.name  # no added "use the NAME"
 
 
 @pytest.mark.parametrize(
