@@ -359,6 +359,12 @@ class AgentConfig:
     # frontiers remain (a better one may still be found).
     proposal_distance_weight: float = field(default=0.02, metadata=bounds(0.0, 10.0))
     proposal_commit_fraction: float = field(default=0.6, metadata=bounds(0.0, 1.0))
+    # Rank patience: for the first rank_patience_steps steps of an episode a proposal must also
+    # score rank_patience_fraction of the best proposal that stays put (furniture, fixtures,
+    # appliances: not a small, textile or device thing, which may not be found at all), so a
+    # weak second proposal seen near the start does not end the search for the first; 0 = off.
+    rank_patience_steps: int = field(default=150, metadata=bounds(0, 100000))
+    rank_patience_fraction: float = field(default=0.8, metadata=bounds(0.0, 1.0))
     # Settling: once no frontier is left (or from step settle_after_steps on, if not 0) every
     # proposal counts, whatever its score, and while no proposal is on the map the DiscoverVLM is
     # asked every settle_every_steps which object already on the map serves the instruction best

@@ -27,15 +27,16 @@ class GoalMixin(ReasoningMixin[MapT]):
         Within each group an object verification confirmed comes before one it has not
         (yet), then the largest ``proposal score - proposal_distance_weight * distance``
         wins (straight-line metres; equal scores: the nearest). A proposal scoring below
-        ``proposal_commit_fraction`` of the best proposal is passed over while frontiers
-        remain and the agent is not settling (``settle_after_steps``); objects the settle step
-        added come after all others. The choice is kept in
+        ``proposal_commit_fraction`` of the best proposal (early in the episode also
+        ``rank_patience_fraction`` of the best one that stays put) is passed over while
+        frontiers remain and the agent is not settling; objects the settle step added come
+        after all others. The choice is kept in
         ``self.chosen`` (label, rank, score, reason) for the record.
         """
         thr = self.config.detection_threshold
         cfg = self.config
         rank = self._proposal_rank()
-        top = max((s for _r, s, _why in rank.values()), default=1.0)
+        cut = self._commit_cut(rank)
         patient = self._no_frontier_steps == 0 and not self._settling()
         best: tuple[int, int, float, float, str, Any] | None = None
         for label in self.proposal_labels():
@@ -43,7 +44,7 @@ class GoalMixin(ReasoningMixin[MapT]):
                 0 if label in self._proposed_labels else 2 if label in self._settled_labels else 1
             )
             _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
-            if tier == 0 and patient and score < cfg.proposal_commit_fraction * top:
+            if tier == 0 and score < cut:
                 continue
             for inst in self._map().instances(label, thr):
                 cx, cy = (float(v) for v in inst.center_xy)

@@ -9,10 +9,15 @@ import numpy as np
 
 from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
+from openfmnav.foundation.vocabulary import load_vocabulary
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import AreaDescription, StepExtra, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
+
+#: Kinds of things that are carried about (and may not be found at all): rank patience counts
+#: the best proposal of another kind (see ``AgentConfig.rank_patience_steps``).
+_CARRIED_KINDS = frozenset({"small", "textile", "device"})
 
 # The first details kept per episode (the counts stay complete).
 MAX_FALLBACK_DETAILS = 50
@@ -90,12 +95,35 @@ class AgentState(Generic[MapT]):
         after = self.config.settle_after_steps
         return (after > 0 and self._t >= after) or self._no_frontier_steps > 0
 
-    def _goal_text(self) -> str:
-        # The Reasoner looks for the well-ranked proposals only (see _best_instance), every
-        # proposal once the agent is settling.
-        rank = self._proposal_rank()
+    def _commit_cut(self, rank: dict[str, tuple[int, float, str]]) -> float:
+        """The least score a proposal needs to be gone to or explored for, now.
+
+        ``proposal_commit_fraction`` of the best proposal; during the first
+        ``rank_patience_steps`` also ``rank_patience_fraction`` of the best proposal that stays
+        put (a kind the vocabulary does not list as a small, textile or device thing; an
+        unknown name counts as one). 0 while settling.
+        """
+        if self._settling():
+            return 0.0
+        cfg = self.config
         top = max((sc for _r, sc, _w in rank.values()), default=1.0)
-        cut = 0.0 if self._settling() else self.config.proposal_commit_fraction * top
+        cut = cfg.proposal_commit_fraction * top
+        if self._t < cfg.rank_patience_steps:
+            vocab = load_vocabulary()
+            fixed = [
+                sc
+                for label, (_r, sc, _w) in rank.items()
+                if label in self._proposed_labels
+                and getattr(vocab.get(label), "kind", "") not in _CARRIED_KINDS
+            ]
+            if fixed:
+                cut = max(cut, cfg.rank_patience_fraction * max(fixed))
+        return cut
+
+    def _goal_text(self) -> str:
+        # The Reasoner looks for the proposals the agent would go to now (see _best_instance).
+        rank = self._proposal_rank()
+        cut = self._commit_cut(rank)
         labels = [k for k in self.proposal_labels() if rank.get(k, (0, 1.0, ""))[1] >= cut]
         return ", ".join(labels) if labels else self._instruction
 
