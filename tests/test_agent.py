@@ -625,3 +625,31 @@ def test_by_default_the_agent_settles_only_once_the_house_is_explored():
     left["frontiers"] = []  # explored: nothing proposed was found
     modes = [agent.act(obs())[1] for _ in range(40)]  # the last frontier goal runs out first
     assert roles.settle_calls and modes[-1].goal_label == "couch"
+
+
+class ScoredRoles(FakeRoles):
+    def __init__(self, scored, **kw):
+        super().__init__(**kw)
+        self.scored = scored
+
+    def propose(self, instruction):
+        return Proposal(tuple(TargetObject(c, {}, "", s) for c, s in self.scored), "")
+
+
+def test_rank_patience_waits_early_for_the_best_proposal_that_stays_put():
+    cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, rank_patience_steps=6)
+    agent, roles, _p, maps = make(roles=ScoredRoles((("desk", 1.0), ("chair", 0.69))), config=cfg)
+    agent.reset("somewhere to study")
+    agent.act(obs())
+    maps[0].objects["chair"] = (0, 0.9, (1.0, 0.0))  # the weaker one, seen at once
+    early = [agent.act(obs())[1].mode for _ in range(5)]  # steps 1-5
+    assert early == ["frontier"] * 5  # 0.69 < 0.8 x 1.0 (desk)
+    _a, info = agent.act(obs())  # step 6: patience over, 0.69 >= 0.6 x 1.0
+    assert info.mode == "object" and info.goal_label == "chair"
+    # A carried thing first (a pencil may never be found): its place is the best that stays put.
+    agent, roles, _p, maps = make(roles=ScoredRoles((("pencil", 1.0), ("desk", 0.8))), config=cfg)
+    agent.reset("I need a pencil")
+    agent.act(obs())
+    maps[0].objects["desk"] = (0, 0.9, (1.0, 0.0))
+    _a, info = agent.act(obs())
+    assert info.mode == "object" and info.goal_label == "desk"
