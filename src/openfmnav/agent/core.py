@@ -265,6 +265,25 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self._t += 1
         return action, info
 
+    def _adopt(self, objects: Sequence[TargetObject], settled: bool = False) -> list[str]:
+        """Add the objects not proposed yet as proposals (``settled``: by the settle step).
+
+        Returns their labels; the verifier learns the new goal labels.
+        """
+        current = set(self.proposal_labels())
+        new: list[str] = []
+        for obj in objects:
+            key = normalize_label(_label_text(obj))
+            if key and key not in current:
+                self.proposals.append(obj)
+                current.add(key)
+                new.append(key)
+                if settled:
+                    self._settled_labels.add(key)
+        if new and self.verifier is not None:
+            self.verifier.set_goal_labels(self.proposal_labels())
+        return new
+
     def _settle_due(self, pose: Pose) -> bool:
         """Whether to ask which object on the map serves best (see ``settle_after_steps``)."""
         if "discovery" in self.ablations or not self._settling():
@@ -295,16 +314,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self.discover_calls += 1
         if d.fallback:
             self._fallback(fallbacks, "settle:fallback", d.fallback)
-        new_prop = []
-        for obj in d.new_proposals:
-            key = normalize_label(_label_text(obj))
-            if key and key not in have:
-                self.proposals.append(obj)
-                self._settled_labels.add(key)
-                have.add(key)
-                new_prop.append(key)
-        if new_prop and self.verifier is not None:
-            self.verifier.set_goal_labels(self.proposal_labels())
+        new_prop = self._adopt(d.new_proposals, settled=True)
         entry = {
             "step": self._t,
             "settle": True,
@@ -330,16 +340,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
                 self.discovered.append(key)
                 have.add(key)
                 new_obj.append(key)
-        new_prop = []
-        current = set(self.proposal_labels())
-        for obj in d.new_proposals:
-            key = normalize_label(_label_text(obj))
-            if key and key not in current:
-                self.proposals.append(obj)
-                current.add(key)
-                new_prop.append(key)
-        if new_prop and self.verifier is not None:
-            self.verifier.set_goal_labels(self.proposal_labels())
+        new_prop = self._adopt(d.new_proposals)
         entry = {
             "step": self._t,
             "new_objects": new_obj,
