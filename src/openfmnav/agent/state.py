@@ -9,15 +9,11 @@ import numpy as np
 
 from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.foundation.vocabulary import CARRIED_KINDS, load_vocabulary
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import AreaDescription, StepExtra, StepInfo, TargetObject
 from openfmnav.verification import TargetVerifier
-
-#: Kinds of things that are carried about (and may not be found at all): rank patience counts
-#: the best proposal of another kind (see ``AgentConfig.rank_patience_steps``).
-_CARRIED_KINDS = frozenset({"small", "textile", "device"})
 
 # The first details kept per episode (the counts stay complete).
 MAX_FALLBACK_DETAILS = 50
@@ -114,7 +110,7 @@ class AgentState(Generic[MapT]):
                 sc
                 for label, (_r, sc, _w) in rank.items()
                 if label in self._proposed_labels
-                and getattr(vocab.get(label), "kind", "") not in _CARRIED_KINDS
+                and getattr(vocab.get(label), "kind", "") not in CARRIED_KINDS
             ]
             if fixed:
                 cut = max(cut, cfg.rank_patience_fraction * max(fixed))

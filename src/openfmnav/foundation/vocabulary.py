@@ -54,6 +54,14 @@ _ATTRIBUTE_KIND = {word: kind for kind, words in ATTRIBUTE_WORDS.items() for wor
 _CANONICAL_ATTRIBUTE = {"grey": "gray"}
 
 
+#: Kinds of things that are handled rather than mapped (small things and textiles): their
+#: places are looked in, and they never lead an activity over a named object.
+HANDLED_KINDS: frozenset[str] = frozenset({"small", "textile"})
+#: Kinds of things that are carried about (handled things and devices) and may not be found at
+#: all: the thing acted on in an activity, and what the agent's rank patience looks past.
+CARRIED_KINDS: frozenset[str] = HANDLED_KINDS | {"device"}
+
+
 @dataclass(frozen=True)
 class VocabEntry:
     """One household object of the vocabulary."""

@@ -18,6 +18,8 @@ from openfmnav.foundation.roles import Proposal, Usage
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.vocabulary import (
     ATTRIBUTE_WORDS,
+    CARRIED_KINDS,
+    HANDLED_KINDS,
     Vocabulary,
     load_vocabulary,
     normalize,
@@ -34,15 +36,13 @@ _SCORE_SPREAD = 0.2
 # of instruments/places that perform the activity, the similarity margin an instrument may be
 # behind the named object and still lead, and the lead of a patient's (or an accessory's)
 # storage places (below the agent's proposal_commit_fraction 0.6 of the best).
-_PATIENT_KINDS = frozenset({"small", "textile", "device"})
+_PATIENT_KINDS = CARRIED_KINDS
 _INSTRUMENT_KINDS = frozenset({"appliance", "fixture", "furniture"})
 _INSTRUMENT_MARGIN = 0.06
 # Things handled rather than mapped: they never lead an activity over a named object, and their
 # places stay behind a proposal that can be mapped itself.
-_HANDLED_KINDS = frozenset({"small", "textile"})
+_HANDLED_KINDS = HANDLED_KINDS
 _PATIENT_PLACE_LEAD = 0.55
-# Kinds whose places are proposed whenever they are named (a blanket is looked for on the bed).
-_PLACED_KINDS = frozenset({"small", "textile"})
 # An appliance, fixture or furniture does the work itself (a dishwasher loads the dishes, a
 # wardrobe holds hung clothes, a piano plays music), where a thing handled only helps (dish soap,
 # a hanger). In a need's ranking such a doer is ranked as if its use similarity were _DOER_LEAD
@@ -365,13 +365,15 @@ class EmbeddingProposer:
     ) -> list[TargetObject]:
         """The named things first, as asked; then the need's ranking at ``_PATIENT_SCORE`` of
         its score (below the agent's commit fraction: only gone to once nothing else is left)."""
+        if not (parsed.need and _names_more_than_targets(parsed)):
+            return list(named)
         have = {o.category for o in named}
         rest = [
             TargetObject(n, {}, self._reason(n), round(_PATIENT_SCORE * s, 3))
             for n, s, _raw in self._need_ranking(
                 parsed.need, k + len(have), parsed.excluded, parsed.request, doers_first=True
             )
-            if n not in have and parsed.need and _names_more_than_targets(parsed)
+            if n not in have
         ][:k]
         return [*named, *rest]
 
@@ -418,7 +420,8 @@ class EmbeddingProposer:
             thing_asked = asked or (
                 parsed.wanted and o.category in named_things and entry.kind in _HANDLED_KINDS
             )
-            if not (thing_asked or entry.kind in _PLACED_KINDS):
+            # A handled thing's places are proposed whenever it is named (a blanket: the bed).
+            if not (thing_asked or entry.kind in _HANDLED_KINDS):
                 continue
             lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
             if o.category in patients:
