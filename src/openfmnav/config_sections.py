@@ -371,6 +371,15 @@ class AgentConfig:
     # (the best the house has, when nothing proposed was found). settle_after_steps = 0 (the
     # default): only when the house is explored; 350 lost 5 of 27 long dev episodes (README).
     settle_after_steps: int = field(default=0, metadata=bounds(0, 100000))
+    # Rooms: when the proposal points to rooms ("where do you keep the brush for the pans?":
+    # the kitchen), an instance whose surroundings on the map (labels within room_radius_m in
+    # sight of it) vote less than room_off_fit for those rooms (a sink beside a toilet and a
+    # shower) is passed over for the first room_patience_steps steps while frontiers remain,
+    # and comes after every other instance later; the room-telling objects
+    # (openfmnav.foundation.rooms.ROOM_MARKERS) join the detector prompt. 0 = off.
+    room_patience_steps: int = field(default=300, metadata=bounds(0, 100000))
+    room_radius_m: float = field(default=2.5, metadata=bounds(0.1, 20.0))
+    room_off_fit: float = field(default=0.25, metadata=bounds(0.0, 1.0))
     settle_every_steps: int = field(default=25, metadata=bounds(1, 100000))
     # With no frontier and no object goal the agent turns in place; it calls STOP after this
     # many such steps.

@@ -149,10 +149,14 @@ class TargetObject(ObjectLabel):
 
     ``score`` in [0, 1] ranks the proposals of one instruction (1: named in it or the best
     match); it is not compared for equality, so a target is the same object whatever its rank.
+    ``rooms`` are the rooms where this object serves the instruction, most likely first (the
+    kitchen sink for "where do you keep the brush for the pans?"); empty: any room. Not
+    compared either.
     """
 
     reason: str = ""
     score: float = field(default=1.0, compare=False)
+    rooms: tuple[str, ...] = field(default=(), compare=False)
 
 
 #: Joins an area object's name and the goal attributes it lacks: ``"toilet that is not beige"``.

@@ -105,6 +105,9 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self._last_settle_step: int | None = None
         self.chosen: dict[str, Any] = {}  # why the current object goal was chosen
         self._proposal_confidence = 1.0
+        # Proposal label -> the rooms where it serves (TargetObject.rooms; room_patience_steps).
+        self.rooms: dict[str, tuple[str, ...]] = {}
+        self._room_fits: dict[tuple[str, int, int], tuple[int, float | None]] = {}
         self._pending_reason: str | None = None
         self._no_frontier_steps = 0
         self.decisions: list[dict[str, Any]] = []
@@ -160,6 +163,12 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self.thought = str(proposal.thought or "")
         self._proposal_fallback = proposal.fallback
         self._proposal_confidence = float(proposal.confidence)
+        if self.config.room_patience_steps > 0:
+            self.rooms = {
+                normalize_label(_label_text(p)): tuple(str(r) for r in p.rooms)
+                for p in self.proposals
+                if getattr(p, "rooms", ())
+            }
         if proposal.fallback:
             self._fallback([], "propose:fallback", proposal.fallback)
         if not self.proposals:

@@ -30,7 +30,10 @@ class GoalMixin(ReasoningMixin[MapT]):
         ``proposal_commit_fraction`` of the best proposal (early in the episode also
         ``rank_patience_fraction`` of the best one that stays put) is passed over while
         frontiers remain and the agent is not settling; objects the settle step added come
-        after all others. The choice is kept in
+        after all others. When the proposal points to rooms, an instance whose surroundings
+        fit them less than ``room_off_fit`` (:meth:`_room_fit`) is passed over for the first
+        ``room_patience_steps`` while frontiers remain, then comes after the others of its
+        group. The choice is kept in
         ``self.chosen`` (label, rank, score, reason) for the record.
         """
         thr = self.config.detection_threshold
@@ -38,7 +41,7 @@ class GoalMixin(ReasoningMixin[MapT]):
         rank = self._proposal_rank()
         cut = self._commit_cut(rank)
         patient = self._no_frontier_steps == 0 and not self._settling()
-        best: tuple[int, int, float, float, str, Any] | None = None
+        best: tuple[int, int, int, float, float, str, Any, float | None] | None = None
         for label in self.proposal_labels():
             tier = (
                 0 if label in self._proposed_labels else 2 if label in self._settled_labels else 1
@@ -62,18 +65,25 @@ class GoalMixin(ReasoningMixin[MapT]):
                 doubt = 0
                 if self.verifier is not None and not self.verifier.is_confirmed(label, (cx, cy)):
                     doubt = 1
+                # In another room than the instruction points to: later, and only after it.
+                fit = self._room_fit(label, inst) if tier < 2 else None
+                off = int(fit is not None and fit < cfg.room_off_fit)
+                if off and patient and self._t < cfg.room_patience_steps:
+                    continue
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
                 value = -(score - cfg.proposal_distance_weight * d)
-                key = (tier, doubt, value, d)
-                if best is None or key < best[:4]:
-                    best = (tier, doubt, value, d, label, inst)
+                key = (tier, off, doubt, value, d)
+                if best is None or key < best[:5]:
+                    best = (tier, off, doubt, value, d, label, inst, fit)
         if best is None:
             return None
-        r, score, why = rank.get(
-            best[4], (len(rank), 1.0, "seen, and it can serve the instruction")
-        )
-        self.chosen = {"label": best[4], "rank": r, "score": round(score, 3), "reason": why}
-        return best[4], best[5]
+        label, inst, fit = best[5], best[6], best[7]
+        r, score, why = rank.get(label, (len(rank), 1.0, "seen, and it can serve the instruction"))
+        self.chosen = {"label": label, "rank": r, "score": round(score, 3), "reason": why}
+        if self.rooms.get(label):
+            self.chosen["rooms"] = list(self.rooms[label])
+            self.chosen["room_fit"] = None if fit is None else round(fit, 3)
+        return label, inst
 
     def _choose_and_plan(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> Action:
         pose = obs.pose

@@ -46,6 +46,7 @@ class RecordMixin(AgentState[MapT]):
                     "text": _label_text(p),
                     "reason": p.reason,
                     "score": float(p.score),
+                    **({"rooms": list(p.rooms)} if getattr(p, "rooms", ()) else {}),
                 }
                 for p in self.proposals
             ],

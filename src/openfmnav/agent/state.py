@@ -9,6 +9,7 @@ import numpy as np
 
 from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
+from openfmnav.foundation.rooms import ROOM_MARKERS, room_fit
 from openfmnav.foundation.vocabulary import CARRIED_KINDS, load_vocabulary
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
@@ -17,6 +18,9 @@ from openfmnav.verification import TargetVerifier
 
 # The first details kept per episode (the counts stay complete).
 MAX_FALLBACK_DETAILS = 50
+# A map instance's room fit is recomputed after this many steps (its surroundings fill in as
+# the agent looks around; every step would redo the same sight lines).
+ROOM_FIT_STEPS = 5
 
 
 class AgentState(Generic[MapT]):
@@ -48,6 +52,8 @@ class AgentState(Generic[MapT]):
     _last_settle_step: int | None
     chosen: dict[str, Any]
     _proposal_confidence: float
+    rooms: dict[str, tuple[str, ...]]
+    _room_fits: dict[tuple[str, int, int], tuple[int, float | None]]
     _proposal_fallback: str | None
     _pending_reason: str | None
     _no_frontier_steps: int
@@ -78,9 +84,16 @@ class AgentState(Generic[MapT]):
         return [k for k in out if k]
 
     def prompt(self) -> list[str]:
-        """The object prompt p_t: proposed, then discovered, then prior objects (no repeats)."""
+        """The object prompt p_t: proposed, then discovered, then prior objects (no repeats);
+        when the proposal points to rooms, then the objects that tell rooms apart."""
         out: dict[str, None] = {}
-        for label in [*self.proposal_labels(), *self.discovered, *self.config.prior_objects]:
+        markers = ROOM_MARKERS if self.rooms else ()
+        for label in [
+            *self.proposal_labels(),
+            *self.discovered,
+            *self.config.prior_objects,
+            *markers,
+        ]:
             key = normalize_label(label)
             if key:
                 out.setdefault(key, None)
@@ -115,6 +128,37 @@ class AgentState(Generic[MapT]):
             if fixed:
                 cut = max(cut, cfg.rank_patience_fraction * max(fixed))
         return cut
+
+    def _room_fit(self, label: str, inst: Any) -> float | None:
+        """How well the surroundings of a map instance fit its proposal's rooms, in [0, 1].
+
+        The share of the room votes of the labels mapped within ``room_radius_m`` in sight of
+        it (:meth:`openfmnav.mapping.VSSM.labels_in_sight`, its own label left out) that go to
+        the proposal's rooms (:attr:`rooms`); None for a proposal without rooms, on a map that
+        cannot tell, or with nothing around.
+        Kept for ``ROOM_FIT_STEPS`` steps per instance (keyed by its label and 10 cm position).
+        """
+        rooms = self.rooms.get(label)
+        if not rooms:
+            return None
+        vssm = self._map()
+        near = getattr(vssm, "labels_in_sight", None)
+        if near is None:
+            return None
+        cx, cy = (float(v) for v in inst.center_xy)
+        key = (label, round(cx * 10), round(cy * 10))
+        got = self._room_fits.get(key)
+        if got is not None and self._t - got[0] < ROOM_FIT_STEPS:
+            return got[1]
+        cfg = self.config
+        labels = [
+            lab
+            for lab in near(inst.cells, cfg.room_radius_m, cfg.detection_threshold)
+            if lab != label
+        ]
+        fit = room_fit(labels, rooms, load_vocabulary())
+        self._room_fits[key] = (self._t, fit)
+        return fit
 
     def _goal_text(self) -> str:
         # The Reasoner looks for the proposals the agent would go to now (see _best_instance).

@@ -26,7 +26,9 @@ class Proposal:
     ``objects`` are ranked, best first, each with a ``score`` in [0, 1] and a ``reason``.
     ``confidence`` in [0, 1] says how well the instruction could be read at all (low for
     non-English text, emoji or gibberish); ``context`` holds the relations the instruction gives
-    (``"the lamp next to the sofa"``: lamp next to couch), which are never targets.
+    (``"the lamp next to the sofa"``: lamp next to couch), which are never targets. Each
+    object may name the rooms where it serves (:attr:`TargetObject.rooms`, see
+    :mod:`openfmnav.foundation.rooms`).
     """
 
     objects: tuple[TargetObject, ...]

@@ -14,6 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+# The sight line is sampled twice per cell of its length so that no cell it crosses is missed.
+SIGHT_SAMPLES_PER_CELL = 2
+# The last cell before the target is ignored (projection noise at the object's surface). One
+# cell, not more: a painting's cells lie on its wall, and from the far side of that wall the
+# line crosses it right before reaching them.
+SIGHT_SKIP_END_CELLS = 1.0
+
 
 @dataclass(frozen=True)
 class Grid:
@@ -95,3 +102,41 @@ class Grid:
         """Scalar version of :meth:`world_to_cell`."""
         r, c = self.world_to_cell(x_m, y_m)
         return int(r), int(c)
+
+
+def sight_blocked(
+    tall: np.ndarray,
+    own: np.ndarray,
+    r_from: np.ndarray,
+    c_from: np.ndarray,
+    r_to: np.ndarray,
+    c_to: np.ndarray,
+    skip_end_cells: float = SIGHT_SKIP_END_CELLS,
+) -> np.ndarray:
+    """(n,) bool: does a tall obstacle lie between cell pairs (from -> to) of one array?
+
+    Parameters
+    ----------
+    tall : np.ndarray
+        (r, c) bool, cells that block the sight.
+    own : np.ndarray
+        (r, c) bool, the object's own cells, which never block.
+    r_from, c_from, r_to, c_to : np.ndarray
+        (n,) int cells of ``tall``: the viewpoints and the object cells they look at.
+    skip_end_cells : float
+        The last cells before the target that are ignored.
+    """
+    dr = (r_to - r_from).astype(np.float64)
+    dc = (c_to - c_from).astype(np.float64)
+    length = np.hypot(dr, dc)
+    # Samples along the longest line, plus both end points.
+    m = int(np.ceil(length.max() * SIGHT_SAMPLES_PER_CELL)) + 2 if length.size else 2
+    t = np.linspace(0.0, 1.0, m)[None, :]
+    rr = np.rint(r_from[:, None] + t * dr[:, None]).astype(np.int64)
+    cc = np.rint(c_from[:, None] + t * dc[:, None]).astype(np.int64)
+    ok = (rr >= 0) & (rr < tall.shape[0]) & (cc >= 0) & (cc < tall.shape[1])
+    rr = np.clip(rr, 0, tall.shape[0] - 1)
+    cc = np.clip(cc, 0, tall.shape[1] - 1)
+    along = t * length[:, None]
+    consider = ok & (along < length[:, None] - skip_end_cells) & ~own[rr, cc]
+    return (tall[rr, cc] & consider).any(axis=1)

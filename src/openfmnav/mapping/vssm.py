@@ -37,7 +37,7 @@ import numpy as np
 
 from openfmnav.config import MapConfig
 from openfmnav.labels import normalize_label
-from openfmnav.mapping.grid import Grid
+from openfmnav.mapping.grid import Grid, sight_blocked
 from openfmnav.mapping.projection import (
     FrameCells,
     ProjectedFrame,
@@ -51,6 +51,9 @@ from openfmnav.types import Detection, Observation
 log = logging.getLogger(__name__)
 
 Box = tuple[int, int, int, int]  # (r0, r1, c0, c1), half-open
+
+# Cells of a label tried by VSSM.labels_in_sight (one line in sight is enough).
+LABELS_IN_SIGHT_SAMPLES = 12
 
 
 @dataclass(frozen=True, eq=False)
@@ -644,6 +647,70 @@ class VSSM:
             if self._chan_box[key] is None:
                 continue
             if (ch[r0:r1, c0:c1][disc] >= threshold).any():
+                out.append(key)
+        return out
+
+    def labels_in_sight(
+        self,
+        cells: np.ndarray,
+        radius_m: float,
+        threshold: float = 0.55,
+        samples: int = LABELS_IN_SIGHT_SAMPLES,
+    ) -> list[str]:
+        """Labels mapped within ``radius_m`` of an object that a straight line from it reaches
+        over no tall cell (a wall, a wardrobe): what stands in the same room as it.
+
+        Parameters
+        ----------
+        cells : np.ndarray
+            (N, 2) int ``(row, col)`` cells of the object (a :class:`MapInstance`'s ``cells``);
+            its own labels are not left out (the caller drops what it wants).
+        radius_m : float
+            Distance from the object's mean position, metres.
+        threshold : float
+            Least cell score of a label.
+        samples : int
+            Cells of each label tried (spread over its cells in the disc); one line in sight is
+            enough.
+        """
+        if not (math.isfinite(radius_m) and radius_m >= 0):
+            raise ValueError(f"radius_m must be a non-negative number, got {radius_m!r}")
+        cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        if cells.shape[0] == 0:
+            return []
+        cr, cc = np.rint(cells.mean(axis=0)).astype(np.int64)
+        n = int(math.ceil(radius_m / self.grid.cell_m))
+        r0, r1 = max(0, int(cr) - n), min(self.grid.rows, int(cr) + n + 1)
+        c0, c1 = max(0, int(cc) - n), min(self.grid.cols, int(cc) + n + 1)
+        if r0 >= r1 or c0 >= c1:
+            return []
+        rr, cg = np.mgrid[r0:r1, c0:c1]
+        disc = (rr - cr) ** 2 + (cg - cc) ** 2 <= n * n
+        tall = self.tall[r0:r1, c0:c1]
+        own = np.zeros(tall.shape, bool)
+        inb = (cells[:, 0] >= r0) & (cells[:, 0] < r1) & (cells[:, 1] >= c0) & (cells[:, 1] < c1)
+        own[cells[inb, 0] - r0, cells[inb, 1] - c0] = True
+        # The line starts from the object's cell nearest to its mean (inside it: never blocked).
+        start = cells[int(np.argmin(((cells - [cr, cc]) ** 2).sum(axis=1)))] - [r0, c0]
+        out = []
+        for key, ch in self._channels.items():
+            if self._chan_box[key] is None:
+                continue
+            hit = (ch[r0:r1, c0:c1] >= threshold) & disc
+            if not hit.any():
+                continue
+            hr, hc = np.nonzero(hit)
+            pick = np.unique(np.linspace(0, hr.size - 1, min(samples, hr.size)).astype(np.int64))
+            mine = own | hit
+            blocked = sight_blocked(
+                tall,
+                mine,
+                np.full(pick.size, start[0]),
+                np.full(pick.size, start[1]),
+                hr[pick],
+                hc[pick],
+            )
+            if not blocked.all():
                 out.append(key)
         return out
 

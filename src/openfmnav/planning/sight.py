@@ -13,16 +13,11 @@ from typing import NamedTuple
 import numpy as np
 
 from openfmnav.config import PlannerConfig
+from openfmnav.mapping.grid import sight_blocked
 from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.goals import ObjectGoal, PlanResult, wrap_angle
 from openfmnav.types import Action, Observation, Pose
 
-# The sight line is sampled twice per cell of its length so that no cell it crosses is missed.
-SIGHT_SAMPLES_PER_CELL = 2
-# The last cell before the target is ignored (projection noise at the object's surface). One
-# cell, not more: a painting's cells lie on its wall, and from the far side of that wall the
-# line crosses it right before reaching them.
-SIGHT_SKIP_END_CELLS = 1.0
 # The map crop for one sight line: the box spanned by its ends plus this margin.
 SIGHT_CROP_PAD_CELLS = 2
 # Stop distances are rounded to the millimetre (so that equal levels collapse into one).
@@ -32,44 +27,6 @@ STOP_LEVEL_DECIMALS = 3
 MIN_FACE_LIMIT_DEG = 5.0
 # The camera counts as level within half a tilt step (tilts come in whole steps).
 LEVEL_TOLERANCE_TILT_STEPS = 0.5
-
-
-def sight_blocked(
-    tall: np.ndarray,
-    own: np.ndarray,
-    r_from: np.ndarray,
-    c_from: np.ndarray,
-    r_to: np.ndarray,
-    c_to: np.ndarray,
-    skip_end_cells: float = SIGHT_SKIP_END_CELLS,
-) -> np.ndarray:
-    """(n,) bool: does a tall obstacle lie between cell pairs (from -> to) of one array?
-
-    Parameters
-    ----------
-    tall : np.ndarray
-        (r, c) bool, cells that block the sight.
-    own : np.ndarray
-        (r, c) bool, the object's own cells, which never block.
-    r_from, c_from, r_to, c_to : np.ndarray
-        (n,) int cells of ``tall``: the viewpoints and the object cells they look at.
-    skip_end_cells : float
-        The last cells before the target that are ignored.
-    """
-    dr = (r_to - r_from).astype(np.float64)
-    dc = (c_to - c_from).astype(np.float64)
-    length = np.hypot(dr, dc)
-    # Samples along the longest line, plus both end points.
-    m = int(np.ceil(length.max() * SIGHT_SAMPLES_PER_CELL)) + 2 if length.size else 2
-    t = np.linspace(0.0, 1.0, m)[None, :]
-    rr = np.rint(r_from[:, None] + t * dr[:, None]).astype(np.int64)
-    cc = np.rint(c_from[:, None] + t * dc[:, None]).astype(np.int64)
-    ok = (rr >= 0) & (rr < tall.shape[0]) & (cc >= 0) & (cc < tall.shape[1])
-    rr = np.clip(rr, 0, tall.shape[0] - 1)
-    cc = np.clip(cc, 0, tall.shape[1] - 1)
-    along = t * length[:, None]
-    consider = ok & (along < length[:, None] - skip_end_cells) & ~own[rr, cc]
-    return (tall[rr, cc] & consider).any(axis=1)
 
 
 def line_of_sight(vssm: VSSM, pose: Pose, goal: ObjectGoal) -> tuple[bool, float, int]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ from openfmnav.foundation.backends.encoder import TextEncoder, shared_encoder
 from openfmnav.foundation.backends.need_ranker import NeedRanker
 from openfmnav.foundation.instruction import ParsedInstruction, parse_instruction
 from openfmnav.foundation.roles import Proposal, Usage
+from openfmnav.foundation.rooms import instruction_rooms, object_rooms
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.vocabulary import (
     ATTRIBUTE_WORDS,
@@ -193,6 +195,21 @@ class EmbeddingProposer:
         objects = tuple(o for o in ranked if o.category not in ruled_out)[:cap]
         if ruled_out:
             thought += f" Ruled out: {', '.join(parsed.excluded)}."
+        named = [m.category for m in parsed.targets]
+        rooms, said = instruction_rooms(
+            text,
+            self.vocab,
+            sought=parsed.where_kept or parsed.wanted,
+            need=bool(parsed.need),
+            named=named,
+            proposals=[o.category for o in objects],
+        )
+        if rooms:
+            objects = tuple(
+                replace(o, rooms=object_rooms(rooms, said, o.category, named, self.vocab))
+                for o in objects
+            )
+            thought += f" Most likely in the {' or '.join(rooms)}."
         if not self.config.chain_of_thought:
             thought = ""
         return Proposal(

@@ -1,0 +1,283 @@
+"""Rooms: the rooms an instruction points to, and the room an object on the map stands in.
+
+"Where do you keep the scrubbing brush for pans?" is answered by the kitchen sink, not the one
+in the bathroom; "where is the toothpaste?" by the bathroom sink. Each proposal carries the
+rooms where it serves the instruction (:attr:`openfmnav.types.TargetObject.rooms`, from
+:func:`instruction_rooms` and :func:`object_rooms`), and the agent passes over an instance whose
+surroundings on the map look like another room (:func:`room_fit`). Both use the vocabulary's
+``rooms`` (where each household object is usually found), so no room is hand-coded per
+instruction.
+
+Room names are the vocabulary's (``"kitchen"``, ``"living room"``, ...), made canonical with
+:func:`canonical_room` (an entryway is a hallway, a study an office).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping, Sequence
+
+from openfmnav.foundation.vocabulary import CARRIED_KINDS, HANDLED_KINDS, Vocabulary, normalize
+
+#: Room names that mean the same room to a person looking for an object.
+ROOM_ALIASES: Mapping[str, str] = {
+    "entryway": "hallway",
+    "entrance": "hallway",
+    "study": "office",
+}
+
+#: Words and phrases a user names a room with, beyond the vocabulary's room names.
+ROOM_WORDS: Mapping[str, str] = {
+    "lounge": "living room",
+    "sitting room": "living room",
+    "front room": "living room",
+    "family room": "living room",
+    "den": "living room",
+    "washroom": "bathroom",
+    "restroom": "bathroom",
+    "ensuite": "bathroom",
+    "en suite": "bathroom",
+    "utility room": "laundry room",
+    "hall": "hallway",
+    "corridor": "hallway",
+    "foyer": "hallway",
+    "home office": "office",
+    "dining area": "dining room",
+    "kitchenette": "kitchen",
+    "master bedroom": "bedroom",
+    "guest room": "bedroom",
+    "spare room": "bedroom",
+    "kids room": "bedroom",
+}
+
+#: Objects that tell rooms apart (furniture, fixtures and appliances usually found in one room):
+#: the agent adds them to the detector prompt when the proposal points to rooms, so that the
+#: surroundings of a candidate say which room it is in. Common knowledge, not tuned per house.
+ROOM_MARKERS: tuple[str, ...] = (
+    "stove",
+    "counter",
+    "dishwasher",
+    "refrigerator",
+    "toilet",
+    "shower",
+    "bathtub",
+    "bed",
+    "wardrobe",
+    "nightstand",
+    "couch",
+    "coffee table",
+    "dining table",
+    "washing machine",
+    "dryer",
+    "filing cabinet",
+    "coat rack",
+    "shoe rack",
+    "treadmill",
+)
+
+
+def canonical_room(name: str) -> str:
+    """``"Entryway"`` -> ``"hallway"``; a room name lower-cased with its alias applied."""
+    key = normalize(name)
+    key = ROOM_WORDS.get(key, key)
+    return ROOM_ALIASES.get(key, key)
+
+
+def entry_rooms(vocabulary: Vocabulary, name: str) -> tuple[str, ...]:
+    """The canonical rooms where the vocabulary object ``name`` is usually found (may be empty).
+
+    A map label with attributes (``"red chair"``) falls back to its last words (``"chair"``).
+    """
+    words = normalize(name).split()
+    for i in range(len(words)):
+        entry = vocabulary.get(" ".join(words[i:]))
+        if entry is not None:
+            return tuple(dict.fromkeys(canonical_room(r) for r in entry.rooms))
+    return ()
+
+
+def _room_pattern(vocabulary: Vocabulary) -> re.Pattern[str]:
+    names = {normalize(r) for e in vocabulary.entries for r in e.rooms} | set(ROOM_WORDS)
+    alternation = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
+    return re.compile(rf"(?<![a-z0-9])({alternation})s?(?![a-z0-9])")
+
+
+_PATTERNS: dict[int, re.Pattern[str]] = {}
+# A room word names a room after one of these ("in the kitchen", "my bedroom") or right before
+# an object ("the kitchen sink"); elsewhere it may be a verb ("to study").
+_ROOM_DETERMINERS = frozenset({"the", "my", "our", "your", "this", "that", "a"})
+
+
+def explicit_rooms(text: str, vocabulary: Vocabulary) -> tuple[str, ...]:
+    """Rooms the text names outside any object name: "the sink in the kitchen", "kitchen sink".
+
+    A room word that is part of an object's own name ("kitchen island", "bathroom scale") is not
+    a room the user asks for; one in a synonym of another name is ("kitchen sink": a sink).
+    """
+    norm = normalize(text)
+    pattern = _PATTERNS.get(id(vocabulary))
+    if pattern is None:
+        pattern = _PATTERNS[id(vocabulary)] = _room_pattern(vocabulary)
+    spans = vocabulary.mentions(text)
+    out: dict[str, None] = {}
+    for m in pattern.finditer(norm):
+        if any(a <= m.start() and m.end() <= b and m.group(1) in name for a, b, name in spans):
+            continue
+        before = norm[: m.start()].split()[-1:]
+        names_object = any(a <= m.start() < b or a == m.end() + 1 for a, b, _n in spans)
+        if not names_object and not (before and before[0] in _ROOM_DETERMINERS):
+            continue  # "to study for my exam", "do the laundry": not a room
+        out.setdefault(canonical_room(m.group(1)), None)
+    return tuple(out)
+
+
+def _head_rooms(word: str, vocabulary: Vocabulary) -> tuple[str, ...]:
+    """Rooms shared by every handled thing whose name ends in the plural ``word`` ("pans":
+    frying pan, cake pan, roasting pan ... are all kitchen things); empty when they share none
+    or ``word`` is not a plural (a verb such as "wash" ends many names: body wash, face wash)."""
+    if not word.endswith("s") or word.endswith("ss"):
+        return ()
+    stem = word[:-1]
+    if len(stem) < 3:
+        return ()
+    shared: set[str] | None = None
+    for e in vocabulary.entries:
+        if e.kind not in HANDLED_KINDS:
+            continue
+        names = (e.name, *e.synonyms)
+        if any(n.split()[-1] in (stem, word) and len(n.split()) > 1 for n in names):
+            rooms = {canonical_room(r) for r in e.rooms}
+            shared = rooms if shared is None else shared & rooms
+    return tuple(sorted(shared)) if shared else ()
+
+
+def _carried_rooms(text: str, vocabulary: Vocabulary) -> set[str] | None:
+    """Rooms shared by the things carried about (small, textile or device) that ``text``
+    mentions, a plural head of several such names included ("pans"); None: it mentions none."""
+    shared: set[str] | None = None
+    spans = vocabulary.mentions(text)
+    for _a, _b, name in spans:
+        entry = vocabulary.get(name)
+        if entry is None or entry.kind not in CARRIED_KINDS or not entry.rooms:
+            continue
+        rooms = {canonical_room(r) for r in entry.rooms}
+        shared = rooms if shared is None else shared & rooms
+    taken = [(a, b) for a, b, _n in spans]
+    for m in re.finditer(r"[a-z]+", normalize(text)):
+        if any(a <= m.start() < b for a, b in taken) or vocabulary.get(m.group(0)) is not None:
+            continue
+        rooms_h = set(_head_rooms(m.group(0), vocabulary))
+        if rooms_h:
+            shared = rooms_h if shared is None else shared & rooms_h
+    return shared
+
+
+def _ordered(rooms: set[str], like: Sequence[str]) -> tuple[str, ...]:
+    """``rooms`` in the order of ``like`` (a proposal's rooms), the rest sorted after."""
+    first = [r for r in like if r in rooms]
+    return tuple(dict.fromkeys([*first, *sorted(rooms)]))
+
+
+def instruction_rooms(
+    text: str,
+    vocabulary: Vocabulary,
+    *,
+    sought: bool,
+    need: bool,
+    named: Sequence[str],
+    proposals: Sequence[str],
+) -> tuple[tuple[str, ...], bool]:
+    """The rooms an instruction points to, and whether it names them; ``((), False)``: none.
+
+    1. Rooms the text names ("the sink in the kitchen", "the kitchen sink"): ``(rooms, True)``.
+    2. Else, when it asks where a thing is or says a thing is wanted (``sought``: "where are
+       the forks?", "I need a teaspoon"): the rooms shared by the things carried about (small,
+       textile or device) it mentions, where such a thing is usually found and so kept
+       (forks: kitchen, dining room); a plural that is the head of several such names counts
+       too ("where do the pans go?": kitchen).
+    3. Else, for a need or activity (``need``) that names no object that stays put
+       (``named``: the parsed target categories): the rooms shared by the things carried about
+       it mentions ("who will deal with these greasy pans?": kitchen); with none, the rooms of
+       the first proposal when that is a small or textile thing ("I need to brush my teeth":
+       toothbrush, bathroom). A first proposal that is a device is a target itself (a computer
+       for "online banking"), found wherever it is.
+
+    A named target ("the beige rug", "the black painting") is found wherever it is: its
+    instruction points to no room unless the room is named. Things with no room in common
+    point nowhere. ``proposals`` are the proposal categories, best first. Which proposals the
+    rooms apply to is :func:`object_rooms`'s choice.
+    """
+    said = explicit_rooms(text, vocabulary)
+    if said:
+        return said, True
+    if sought:
+        carried = _carried_rooms(text, vocabulary)
+        first = entry_rooms(vocabulary, proposals[0]) if proposals else ()
+        return (_ordered(carried, first) if carried else ()), False
+    if not need:
+        return (), False
+    for name in named:
+        entry = vocabulary.get(name)
+        if entry is None or entry.kind not in CARRIED_KINDS:
+            return (), False
+    carried = _carried_rooms(text, vocabulary)
+    if carried is not None:
+        first = entry_rooms(vocabulary, proposals[0]) if proposals else ()
+        return _ordered(carried, first), False
+    if named or not proposals:
+        return (), False
+    entry = vocabulary.get(proposals[0])
+    if entry is None or entry.kind not in HANDLED_KINDS:
+        return (), False
+    return entry_rooms(vocabulary, proposals[0]), False
+
+
+def object_rooms(
+    rooms: Sequence[str],
+    named_rooms: bool,
+    category: str,
+    named: Sequence[str],
+    vocabulary: Vocabulary,
+) -> tuple[str, ...]:
+    """The rooms where one proposal serves the instruction, given :func:`instruction_rooms`.
+
+    Rooms the instruction names apply to every proposal. Otherwise they apply to the places
+    and means it implies, not to what it names ("where's the red towel?": the towel rack in
+    the bathroom, but the red towel wherever it is), and only to a proposal found in one of
+    them: a washing machine for "wash my dirty clothes" is in the laundry room whatever the
+    clothes' rooms are. A proposal the vocabulary gives no rooms takes them.
+    """
+    if not rooms:
+        return ()
+    if named_rooms:
+        return tuple(rooms)
+    if category in named:
+        return ()
+    own = entry_rooms(vocabulary, category)
+    if own and not set(own) & set(rooms):
+        return ()
+    return tuple(rooms)
+
+
+def room_votes(labels: Iterable[str], vocabulary: Vocabulary) -> dict[str, float]:
+    """Room -> votes of the ``labels`` (each label one vote, split evenly among its rooms)."""
+    votes: dict[str, float] = {}
+    for label in labels:
+        rooms = entry_rooms(vocabulary, label)
+        for r in rooms:
+            votes[r] = votes.get(r, 0.0) + 1.0 / len(rooms)
+    return votes
+
+
+def room_fit(labels: Iterable[str], rooms: Sequence[str], vocabulary: Vocabulary) -> float | None:
+    """The share of the votes of the objects around a place (``labels``) for ``rooms``.
+
+    1: everything around says it is one of those rooms; 0: everything says another room (a sink
+    beside a toilet and a shower, for a kitchen); None: nothing around with known rooms.
+    """
+    votes = room_votes(labels, vocabulary)
+    total = sum(votes.values())
+    if total <= 0:
+        return None
+    want = {canonical_room(r) for r in rooms}
+    return sum(v for r, v in votes.items() if r in want) / total
