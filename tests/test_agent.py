@@ -653,3 +653,57 @@ def test_rank_patience_waits_early_for_the_best_proposal_that_stays_put():
     maps[0].objects["desk"] = (0, 0.9, (1.0, 0.0))
     _a, info = agent.act(obs())
     assert info.mode == "object" and info.goal_label == "desk"
+
+
+class RoomRoles(FakeRoles):
+    """Proposes a sink that serves in the kitchen (TargetObject.rooms)."""
+
+    def propose(self, instruction):
+        return Proposal((TargetObject("sink", {}, "", 1.0, ("kitchen",)),), "")
+
+
+class RoomMap(FakeMap):
+    """A FakeMap whose instances have surroundings: center -> labels in sight."""
+
+    around: dict = {}
+
+    def labels_in_sight(self, cells, radius_m, threshold):
+        return list(self.around.get(int(cells[0, 0]), []))
+
+
+def test_an_instance_in_another_room_waits_while_frontiers_remain():
+    cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, room_patience_steps=6)
+    agent, _roles, _p, maps = make(roles=RoomRoles(), config=cfg)
+    agent.reset("the pans need scrubbing")
+    agent.act(obs())
+    m = maps[0]
+    m.__class__ = RoomMap
+    m.around = {1: ["toilet", "shower", "sink"], 2: ["refrigerator", "stove"]}
+    bath = Inst("sink", 0.9, (1.0, 0.0), np.array([[1, 0]]))
+    kitchen = Inst("sink", 0.9, (8.0, 0.0), np.array([[2, 0]]))
+    shown = [bath]
+    m.instances = lambda label, thr: list(shown) if label == "sink" else []
+    # Room-telling objects join the prompt for such a proposal.
+    assert {"stove", "dishwasher", "washing machine"} <= set(agent.prompt())
+    assert [agent.act(obs())[1].mode for _ in range(3)] == ["frontier"] * 3  # steps 1-3
+    shown.append(kitchen)  # farther, but in a kitchen
+    _a, info = agent.act(obs())
+    assert info.mode == "object" and agent.goal.xy == (8.0, 0.0)
+    assert agent.chosen["rooms"] == ["kitchen"] and agent.chosen["room_fit"] == 1.0
+    shown.remove(kitchen)
+    while agent.step_count < 6:
+        assert agent.act(obs())[1].mode == "frontier"
+    _a, info = agent.act(obs())  # patience over: the bathroom sink after all
+    assert info.mode == "object" and agent.goal.xy == (1.0, 0.0)
+    assert agent.chosen["room_fit"] == 0.0
+    # Without rooms (or with room_patience_steps = 0) the near sink is taken at once.
+    off = dataclasses.replace(cfg, room_patience_steps=0)
+    agent, _roles, _p, maps = make(roles=RoomRoles(), config=off)
+    agent.reset("the pans need scrubbing")
+    agent.act(obs())
+    maps[0].__class__ = RoomMap
+    maps[0].around = {1: ["toilet", "shower"]}
+    maps[0].instances = lambda label, thr: [bath] if label == "sink" else []
+    assert "stove" not in agent.prompt()
+    _a, info = agent.act(obs())
+    assert info.mode == "object" and "rooms" not in agent.chosen

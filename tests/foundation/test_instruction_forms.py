@@ -115,3 +115,29 @@ def test_thats_opens_a_relative_clause_not_a_problem(proposer):
     assert [o.text for o in proposer.propose("the oven that's silver, over there").objects] == [
         "silver oven"
     ]
+
+
+@pytest.mark.parametrize(
+    ("text", "chore"),
+    [
+        ("scrub the frying pans", True),
+        ("please rinse these mugs", True),
+        ("the mugs need a good wash", True),
+        ("can you iron my shirt", True),
+        ("find the mugs", False),
+        ("where are the mugs kept?", False),
+        ("the blue mug", False),
+    ],
+)
+def test_work_done_to_a_named_thing_is_a_need(text, chore):
+    assert bool(parse_instruction(text, VOCAB).need) is chore
+
+
+def test_work_done_to_a_thing_leads_with_where_it_is_done(proposer):
+    p = proposer.propose("scrub the frying pans")
+    committed = _committed(p)
+    assert committed[0] in {"sink", "dishwasher"}, committed
+    assert "frying pan" not in committed[:1]
+    # and the place serves in the kitchen, not in a bathroom
+    first = next(o for o in p.objects if o.category == committed[0])
+    assert "kitchen" in first.rooms

@@ -162,3 +162,30 @@ def test_last_frame_detections_and_the_side_an_object_was_seen_from():
     v.update(obs, [])
     assert not v.seen_in_last_frame("chair", cells)
     assert v.view_direction("chair", (2.25, 0.0), 1.0) is not None  # remembered
+
+
+def test_labels_in_sight_stop_at_a_tall_wall():
+    v = VSSM(center_xy=(0, 0))
+    g = v.grid
+
+    def paint(label, x0, x1, y0, y1):
+        ch = v.add_channel(label)
+        r0, c0 = g.point_to_cell(x0, y0)
+        r1, c1 = g.point_to_cell(x1, y1)
+        ch[r0 : r1 + 1, c0 : c1 + 1] = 0.9
+
+    paint("sink", 0.0, 0.4, 0.0, 0.4)
+    paint("toilet", 1.2, 1.6, 0.0, 0.4)  # same room
+    paint("refrigerator", -1.6, -1.2, 0.0, 0.4)  # behind the wall at x = -0.6
+    paint("stove", 4.0, 4.4, 0.0, 0.4)  # too far
+    rw, cw = g.point_to_cell(-0.6, -2.0)
+    rw2, _ = g.point_to_cell(-0.6, 2.0)
+    v.tall[rw : rw2 + 1, cw] = True
+    v.refresh()
+    sink = v.instances("sink")[0]
+    got = v.labels_in_sight(sink.cells, 2.5)
+    assert set(got) == {"sink", "toilet"}
+    v.tall[:] = False
+    assert set(v.labels_in_sight(sink.cells, 2.5)) == {"sink", "toilet", "refrigerator"}
+    with pytest.raises(ValueError, match="radius_m"):
+        v.labels_in_sight(sink.cells, float("nan"))

@@ -144,6 +144,18 @@ _WANTED = re.compile(
 _DONE_TO = re.compile(
     r"\s+(?:to be\s+)?(?:[a-z]+ed|done|made|cut|set|sewn|hung|fed|lit|brought|taken|ready)\b"
 )
+# Household work done to a named thing: "wash the dishes", "please rinse these glasses", "the
+# plates need washing", "my shirt needs an iron". Where the work is done (a sink, an ironing
+# board) serves, as for a first-person activity ("I want to wash the dishes").
+_CHORE = re.compile(
+    r"(?:^|[.,;!?]\s*|\b(?:and|then|please|pls)\s+|\b(?:can|could|would|will) you\s+|"
+    r"\bgo\s+(?:and\s+)?)(?:wash|clean|rinse|scrub|dry|fold|iron|press|reheat|heat|warm|cook|"
+    r"boil|fry|toast|chill|cool|freeze|defrost|thaw|charge|water|feed|hang|tidy|wipe|polish|"
+    r"sweep|mop|dust|empty|fill|sharpen|mend|sew|repot)\b"
+    r"|\b(?:needs?|wants?)\s+(?:a\s+(?:good\s+)?)?(?:wash|washing|clean|cleaning|rinse|"
+    r"rinsing|scrub|drying|ironing|iron|press|heating|warming|charging|watering|doing|emptying|"
+    r"sharpening|mending|dusting)\b"
+)
 # "where do I put / keep / store X", "the place for X": the place itself is asked for.
 _PLACE_ASKED = re.compile(
     r"\b(?:place for|place to (?:put|keep|store)|where (?:do|does|can|should|would) (?:i|we|you|"
@@ -482,8 +494,9 @@ def parse_instruction(
         and bool(_PROBLEM.search(norm))
         and not _REL_CLAUSE.search(norm)
     )
+    chore = bool(mentions) and not finding and not where_kept and bool(_CHORE.search(norm))
     need = request = ""
-    if not mentions or problem or (personal and not finding and not where_kept):
+    if not mentions or problem or chore or (personal and not finding and not where_kept):
         fixed = dict(typos)
         need, request = _strip_frame(
             [

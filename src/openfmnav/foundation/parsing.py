@@ -15,6 +15,7 @@ import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from openfmnav.foundation.rooms import canonical_room
 from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
 from openfmnav.types import TargetObject
 
@@ -181,6 +182,10 @@ def parse_scores(reply: str | None, n: int) -> tuple[float, ...]:
     return tuple(values)
 
 
+# Reply words for "no particular room".
+_ANY_ROOM = frozenset({"any", "anywhere", "any room", "all", "none", "unknown", "everywhere"})
+
+
 def _target(item: Any, vocab: Vocabulary) -> TargetObject | None:
     if isinstance(item, str):
         try:
@@ -205,8 +210,24 @@ def _target(item: Any, vocab: Vocabulary) -> TargetObject | None:
         reason = item.get("reason", "")
         score = _as_float(item.get("score", item.get("confidence", 1.0)))
         score = 1.0 if score is None else min(1.0, max(0.0, score))
-        return TargetObject(label.category, attrs, str(reason) if reason else "", score)
+        return TargetObject(
+            label.category,
+            attrs,
+            str(reason) if reason else "",
+            score,
+            _rooms(item.get("rooms", item.get("room"))),
+        )
     return None
+
+
+def _rooms(raw: Any) -> tuple[str, ...]:
+    """Room names from a reply's ``"rooms"`` (a list or one string; "any" or junk: none)."""
+    items = [raw] if isinstance(raw, str) else raw if isinstance(raw, list) else []
+    out: dict[str, None] = {}
+    for r in items:
+        if isinstance(r, str) and (key := canonical_room(r)) and key not in _ANY_ROOM:
+            out.setdefault(key, None)
+    return tuple(out)
 
 
 def parse_targets(items: Any, vocabulary: Vocabulary | None = None) -> tuple[TargetObject, ...]:
