@@ -379,7 +379,7 @@ class AgentConfig:
     # (openfmnav.foundation.rooms.ROOM_MARKERS) join the detector prompt. 0 = off.
     room_patience_steps: int = field(default=300, metadata=bounds(0, 100000))
     room_radius_m: float = field(default=2.5, metadata=bounds(0.1, 20.0))
-    room_off_fit: float = field(default=0.25, metadata=bounds(0.0, 1.0))
+    room_off_fit: float = field(default=0.3, metadata=bounds(0.0, 1.0))
     settle_every_steps: int = field(default=25, metadata=bounds(1, 100000))
     # With no frontier and no object goal the agent turns in place; it calls STOP after this
     # many such steps.

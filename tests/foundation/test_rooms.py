@@ -120,3 +120,35 @@ def test_a_reply_may_give_rooms():
     )
     objects, _thought = parse_proposal(reply)
     assert [o.rooms for o in objects] == [("kitchen",), ("hallway",), ()]
+
+
+def test_goal_text_with_rooms_round_trips():
+    from openfmnav.foundation.rooms import label_in_rooms, split_rooms
+
+    text = ", ".join(
+        [
+            label_in_rooms("sink", ("kitchen",)),
+            label_in_rooms("cabinet", ("kitchen", "dining room")),
+            "towel",
+        ]
+    )
+    assert text == "sink in the kitchen, cabinet in the kitchen or the dining room, towel"
+    bare, rooms = split_rooms(text)
+    assert bare == "sink, cabinet, towel"
+    assert rooms == {"sink": ("kitchen",), "cabinet": ("kitchen", "dining room")}
+    # "in the corner" is no room: the piece stays whole.
+    assert split_rooms("lamp in the corner") == ("lamp in the corner", {})
+
+
+def test_the_reasoner_reads_the_goal_rooms(encoder):
+    from openfmnav.foundation.backends.embedding import EmbeddingReasoner
+    from openfmnav.types import AreaDescription
+
+    r = EmbeddingReasoner(encoder=encoder)
+    bathroom = AreaDescription.of(("toilet", "sink", "towel"))
+    kitchen = AreaDescription.of(("refrigerator", "stove"))
+    plain = r.score("sink", "", [bathroom, kitchen]).values
+    assert plain[0] == 1.0  # a sink is there
+    roomed = r.score("sink in the kitchen", "", [bathroom, kitchen]).values
+    assert roomed[1] > roomed[0]  # the bathroom's sink is not the one asked for
+    assert roomed[0] < 0.5

@@ -9,7 +9,7 @@ import numpy as np
 
 from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
-from openfmnav.foundation.rooms import ROOM_MARKERS, room_fit
+from openfmnav.foundation.rooms import ROOM_MARKERS, label_in_rooms, room_fit
 from openfmnav.foundation.vocabulary import CARRIED_KINDS, load_vocabulary
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
@@ -164,7 +164,11 @@ class AgentState(Generic[MapT]):
         # The Reasoner looks for the proposals the agent would go to now (see _best_instance).
         rank = self._proposal_rank()
         cut = self._commit_cut(rank)
-        labels = [k for k in self.proposal_labels() if rank.get(k, (0, 1.0, ""))[1] >= cut]
+        labels = [
+            label_in_rooms(k, self.rooms.get(k, ()))
+            for k in self.proposal_labels()
+            if rank.get(k, (0, 1.0, ""))[1] >= cut
+        ]
         return ", ".join(labels) if labels else self._instruction
 
     def _fallback(self, fallbacks: list[str], code: str, detail: str | None = None) -> None:

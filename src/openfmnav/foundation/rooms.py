@@ -14,10 +14,17 @@ Room names are the vocabulary's (``"kitchen"``, ``"living room"``, ...), made ca
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Iterable, Mapping, Sequence
 
-from openfmnav.foundation.vocabulary import CARRIED_KINDS, HANDLED_KINDS, Vocabulary, normalize
+from openfmnav.foundation.vocabulary import (
+    CARRIED_KINDS,
+    HANDLED_KINDS,
+    Vocabulary,
+    load_vocabulary,
+    normalize,
+)
 
 #: Room names that mean the same room to a person looking for an object.
 ROOM_ALIASES: Mapping[str, str] = {
@@ -50,6 +57,11 @@ ROOM_WORDS: Mapping[str, str] = {
     "kids room": "bedroom",
 }
 
+#: Below this share of its surroundings' room votes an object stands in another room than the
+#: one asked for (a sink beside a toilet and a towel for the pans: 0.25). An open-plan kitchen
+#: with a couch and a TV in sight still fits a kitchen (1/3).
+ROOM_OFF_FIT = 0.3
+
 #: Objects that tell rooms apart (furniture, fixtures and appliances usually found in one room):
 #: the agent adds them to the detector prompt when the proposal points to rooms, so that the
 #: surroundings of a candidate say which room it is in. Common knowledge, not tuned per house.
@@ -74,6 +86,13 @@ ROOM_MARKERS: tuple[str, ...] = (
     "shoe rack",
     "treadmill",
 )
+
+
+@functools.lru_cache(maxsize=1)
+def _known_rooms() -> frozenset[str]:
+    vocab = load_vocabulary()
+    names = {canonical_room(r) for e in vocab.entries for r in e.rooms}
+    return frozenset(names | {canonical_room(w) for w in ROOM_WORDS})
 
 
 def canonical_room(name: str) -> str:
@@ -238,12 +257,16 @@ def object_rooms(
     category: str,
     named: Sequence[str],
     vocabulary: Vocabulary,
+    *,
+    sought: bool = False,
 ) -> tuple[str, ...]:
     """The rooms where one proposal serves the instruction, given :func:`instruction_rooms`.
 
     Rooms the instruction names apply to every proposal. Otherwise they apply to the places
     and means it implies, not to what it names ("where's the red towel?": the towel rack in
-    the bathroom, but the red towel wherever it is), and only to a proposal found in one of
+    the bathroom, but the red towel wherever it is). For a thing sought (``sought``) they
+    apply to every place: shoes are kept where shoes are found, so a bedroom wardrobe is not
+    where the shoes by the door went. For a need they apply only to a proposal found in one of
     them: a washing machine for "wash my dirty clothes" is in the laundry room whatever the
     clothes' rooms are. A proposal the vocabulary gives no rooms takes them.
     """
@@ -253,6 +276,8 @@ def object_rooms(
         return tuple(rooms)
     if category in named:
         return ()
+    if sought:
+        return tuple(rooms)
     own = entry_rooms(vocabulary, category)
     if own and not set(own) & set(rooms):
         return ()
@@ -281,3 +306,38 @@ def room_fit(labels: Iterable[str], rooms: Sequence[str], vocabulary: Vocabulary
         return None
     want = {canonical_room(r) for r in rooms}
     return sum(v for r, v in votes.items() if r in want) / total
+
+
+# "sink in the kitchen or the dining room": a goal label and the rooms where it serves.
+_IN_ROOMS = re.compile(r"^(?P<label>.+?)\s+in\s+the\s+(?P<rooms>.+)$")
+
+
+def label_in_rooms(label: str, rooms: Sequence[str]) -> str:
+    """A goal text for the Reasoner: ``"sink in the kitchen or the dining room"``; the bare
+    label without rooms. :func:`split_rooms` reads it back."""
+    if not rooms:
+        return label
+    return f"{label} in the " + " or the ".join(rooms)
+
+
+def split_rooms(goal: str) -> tuple[str, dict[str, tuple[str, ...]]]:
+    """A comma-separated goal text without its room phrases, and label -> rooms.
+
+    Room names are those of the packaged vocabulary and :data:`ROOM_WORDS`.
+
+    ``"sink in the kitchen, towel"`` -> ``("sink, towel", {"sink": ("kitchen",)})``. A piece
+    whose "in the ..." names no room ("lamp in the corner") is kept whole.
+    """
+    pieces: list[str] = []
+    rooms: dict[str, tuple[str, ...]] = {}
+    for piece in str(goal).split(","):
+        text = piece.strip()
+        m = _IN_ROOMS.match(text)
+        if m is not None:
+            names = [canonical_room(r) for r in re.split(r"\s+or\s+(?:the\s+)?", m["rooms"])]
+            if names and all(n in _known_rooms() for n in names):
+                text = m["label"].strip()
+                rooms[normalize(text)] = tuple(dict.fromkeys(names))
+        if text:
+            pieces.append(text)
+    return ", ".join(pieces), rooms

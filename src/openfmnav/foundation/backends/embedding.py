@@ -38,6 +38,7 @@ from openfmnav.foundation.backends.encoder import (
 from openfmnav.foundation.backends.need_ranker import NeedRanker, _use_phrases, named_objects
 from openfmnav.foundation.instruction import parse_instruction
 from openfmnav.foundation.roles import Scores, Usage
+from openfmnav.foundation.rooms import ROOM_OFF_FIT, room_fit, split_rooms
 from openfmnav.foundation.text import area_objects
 from openfmnav.foundation.vocabulary import (
     Vocabulary,
@@ -167,10 +168,15 @@ class EmbeddingReasoner:
                 out.setdefault(o.category, _THOUGHT_WEIGHT)
         return list(out.items())
 
-    def _room_match(self, objects: Sequence[str], targets: Sequence[str]) -> np.ndarray:
+    def _room_match(
+        self,
+        objects: Sequence[str],
+        targets: Sequence[str],
+        rooms: Sequence[tuple[str, ...] | None] | None = None,
+    ) -> np.ndarray:
         """(targets,): probability that an area holding ``objects`` is a room where each
-        target is usually found; NaN where the vocabulary lacks the target's rooms or every
-        object's rooms."""
+        target is usually found (or one of its ``rooms``, where given); NaN where the
+        vocabulary lacks the target's rooms or every object's rooms."""
         votes: dict[str, float] = {}
         for o in objects:
             eo = self.vocab.get(o)
@@ -182,6 +188,10 @@ class EmbeddingReasoner:
         if total <= 0:
             return out
         for j, t in enumerate(targets):
+            given = rooms[j] if rooms is not None else None
+            if given:
+                out[j] = room_fit(objects, given, self.vocab) or 0.0
+                continue
             et = self.vocab.get(t)
             if et is not None and et.rooms:
                 out[j] = sum(votes.get(r, 0.0) for r in set(et.rooms)) / total
@@ -197,6 +207,7 @@ class EmbeddingReasoner:
         follow that template is searched for the vocabulary's objects.
         """
         self.usage.calls += 1
+        goal, goal_rooms = split_rooms(goal)
         targets = self.targets(goal, thought)
         if not descriptions:
             return Scores(values=(), thought="")
@@ -208,6 +219,18 @@ class EmbeddingReasoner:
                 fallback="no goal object could be read from the goal",
             )
         t_names = [t for t, _ in targets]
+        # Rooms the goal gives ("sink in the kitchen") replace the vocabulary's for that goal.
+        t_rooms = [
+            next(
+                (
+                    r
+                    for label, r in goal_rooms.items()
+                    if self.vocab.canonical(parse_label(label, self.vocab).category) == t
+                ),
+                None,
+            )
+            for t in t_names
+        ]
         goal_words = set(normalize(goal).split())
         t_weight = np.asarray([w for _, w in targets])
         t_vec = self.encoder.encode([self.vocab.sentence(t) for t in t_names])
@@ -224,9 +247,13 @@ class EmbeddingReasoner:
             cos = a_vec @ t_vec.T  # (areas objects, targets)
             mapped = np.clip((cos - _OBJECT_COS_LO) / (_OBJECT_COS_HI - _OBJECT_COS_LO), 0, 1)
             related = mapped.max(axis=0)  # (targets,)
-            room = self._room_match(canon, t_names)
+            room = self._room_match(canon, t_names, t_rooms)
             per_target = np.where(
                 np.isnan(room), related, (1 - _ROOM_WEIGHT) * related + _ROOM_WEIGHT * room
+            )
+            # The goal object seen in another room than the goal's is no exact match there.
+            wrong_room = np.asarray(
+                [r is not None and room[j] < ROOM_OFF_FIT for j, r in enumerate(t_rooms)]
             )
             negs = [neg for _n, neg in split]
             exact = np.asarray(
@@ -241,6 +268,7 @@ class EmbeddingReasoner:
                     for t in t_names
                 ]
             )
+            exact &= ~wrong_room
             per_target = np.where(exact, 1.0, per_target)
             cap = _OTHER_INSTANCE_FRACTION * self.config.unknown_area_score
             per_target = np.where(other & ~exact, np.minimum(per_target, cap), per_target)

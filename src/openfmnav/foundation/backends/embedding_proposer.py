@@ -196,17 +196,21 @@ class EmbeddingProposer:
         if ruled_out:
             thought += f" Ruled out: {', '.join(parsed.excluded)}."
         named = [m.category for m in parsed.targets]
+        sought = parsed.where_kept or parsed.wanted
         rooms, said = instruction_rooms(
             text,
             self.vocab,
-            sought=parsed.where_kept or parsed.wanted,
+            sought=sought,
             need=bool(parsed.need),
             named=named,
             proposals=[o.category for o in objects],
         )
         if rooms:
             objects = tuple(
-                replace(o, rooms=object_rooms(rooms, said, o.category, named, self.vocab))
+                replace(
+                    o,
+                    rooms=object_rooms(rooms, said, o.category, named, self.vocab, sought=sought),
+                )
                 for o in objects
             )
             thought += f" Most likely in the {' or '.join(rooms)}."
