@@ -380,6 +380,10 @@ class AgentConfig:
     room_patience_steps: int = field(default=300, metadata=bounds(0, 100000))
     room_radius_m: float = field(default=2.5, metadata=bounds(0.1, 20.0))
     room_off_fit: float = field(default=0.3, metadata=bounds(0.0, 1.0))
+    # Which episodes get the room-telling objects in the detector prompt: "rooms" (those whose
+    # proposals name rooms), "always" (every episode: frontier descriptions say which room an
+    # area is), "never".
+    room_markers: str = field(default="rooms", metadata=choices("rooms", "always", "never"))
     settle_every_steps: int = field(default=25, metadata=bounds(1, 100000))
     # With no frontier and no object goal the agent turns in place; it calls STOP after this
     # many such steps.

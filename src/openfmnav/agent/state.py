@@ -87,7 +87,8 @@ class AgentState(Generic[MapT]):
         """The object prompt p_t: proposed, then discovered, then prior objects (no repeats);
         when the proposal points to rooms, then the objects that tell rooms apart."""
         out: dict[str, None] = {}
-        markers = ROOM_MARKERS if self.rooms else ()
+        mode = self.config.room_markers
+        markers = ROOM_MARKERS if mode == "always" or (mode == "rooms" and self.rooms) else ()
         for label in [
             *self.proposal_labels(),
             *self.discovered,
