@@ -83,6 +83,11 @@ class VocabEntry:
     # sentence: the reasoner compares objects by their sentences, and a sentence of 20 needs
     # would blur what the object is.
     needs: str = ""
+    # Vocabulary names of the entries that show this object's attributes on the map: a broader
+    # entry it is a kind of ("desk chair" -> chair) or the furniture it covers and whose look it
+    # makes ("comforter" -> bed: a bed's colour is its bedspread's). The proposer proposes them
+    # with the object's attributes (docs/vocabulary.md).
+    appears_as: tuple[str, ...] = ()
 
     @property
     def phrases(self) -> tuple[str, ...]:
@@ -192,6 +197,7 @@ def load_vocabulary() -> Vocabulary:
             kind=o.get("kind", ""),
             kept_in=tuple(o.get("kept_in", ())),
             needs=o.get("needs", ""),
+            appears_as=tuple(o.get("appears_as", ())),
         )
         for o in data["objects"]
     )

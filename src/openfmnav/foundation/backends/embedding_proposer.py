@@ -61,6 +61,9 @@ _PATIENT_SCORE = 0.5
 # usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
 # nightstand) only once nothing else is left to explore (below the agent's commit fraction).
 _PLACE_STEPS = (1.0, 0.75, 0.55)
+# An entry an object appears as (``appears_as``: the bed of a bedspread, the chair of a desk
+# chair) scores this fraction of the object's score: right behind it, above its places.
+_APPEARANCE_STEP = 0.95
 # The furniture a container place is kept in ("kitchen drawer" -> counter) scores this fraction
 # of the container's score.
 _HOLDER_STEP = 0.9
@@ -174,6 +177,7 @@ class EmbeddingProposer:
             elif parsed.need and _names_more_than_targets(parsed):
                 ranked, patients = self._activity(ranked, parsed, k)
             ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed, patients)
+            ranked = self._with_appearance(ranked)
             listed = ", ".join(o.text for o in ranked)
             if parsed.problem:
                 thought = f"The instruction states a problem ({parsed.need!r}): {listed}."
@@ -448,6 +452,31 @@ class EmbeddingProposer:
                         out[outer] = TargetObject(outer, {}, f"where {place} is", s2)
         # Stable sort: equal scores keep the order above (the named thing before its places).
         return sorted(out.values(), key=lambda o: -o.score)
+
+    def _with_appearance(self, ranked: list[TargetObject]) -> list[TargetObject]:
+        """Add the entries each object appears as (``appears_as``), with its attributes, at
+        ``_APPEARANCE_STEP`` of its score, and re-rank.
+
+        "the brown bedspread" -> brown comforter, then brown bed (a bed's colour is its
+        bedspread's); "the yellow desk chair" -> yellow desk chair, then yellow chair. Such an
+        entry already proposed without those attributes (the bed where a comforter is kept) is
+        replaced: it would let any bed do. An object without attributes only adds entries not
+        proposed yet.
+        """
+        out = list(ranked)
+        for o in ranked:
+            entry = self.vocab.get(o.category)
+            for name in entry.appears_as if entry is not None else ():
+                same = [p for p in out if p.category == name]
+                if same and (not o.attributes or any(p.attributes for p in same)):
+                    continue
+                out = [p for p in out if p.category != name]
+                score = round(_APPEARANCE_STEP * o.score, 3)
+                out.append(
+                    TargetObject(name, dict(o.attributes), f"{o.category} shows as it", score)
+                )
+        # Stable sort: equal scores keep the order above.
+        return sorted(out, key=lambda p: -p.score)
 
     def _reason(self, name: str) -> str:
         entry = self.vocab.get(name)
