@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import logging
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 from openfmnav.foundation.attribute_phrases import (
@@ -349,20 +349,38 @@ def parse_instruction(
     prev_end = 0
     excluded: list[str] = []
     excluded_words: list[str] = []
-    for start, end, name in raw_mentions:
+    head_start: int | None = None  # where a compound's first noun began ("bread toaster")
+    for index, (start, end, name) in enumerate(raw_mentions):
         before = norm[prev_end:start]
         if _NEG_OBJECT.search(before):
             excluded.append(name)
             excluded_words.append(norm[start:end])
             prev_end = end
             continue
+        following = raw_mentions[index + 1] if index + 1 < len(raw_mentions) else None
+        if (
+            following is not None
+            and norm[end : following[0]] == " "
+            and attributes_before(norm, start)
+        ):
+            # "the red bread toaster": a noun right before another names what kind of thing the
+            # second is; the attributes before both are the second's.
+            head_start = start if head_start is None else head_start
+            continue
         rel = _RELATION_RE.search(before)
+        first = start if head_start is None else head_start
+        head_start = None
         attrs = {
-            k: v for k, v in attributes_before(norm, start).items() if not in_negation(start - 2)
+            k: v for k, v in attributes_before(norm, first).items() if not in_negation(first - 2)
         }
+        if not attrs:
+            # "the brown king size bed": attribute words before up to two modifier words.
+            over = _attributes_over_modifiers(norm, prev_end, first, in_negation)
+            if over is not None:
+                attrs, first = over
         # Drop pre-nominal attribute words that sit inside a negation ("not the red chair").
         for _a, b, w in negated_spans:
-            if b <= start and _attr(w) in attrs.items() and not norm[b:start].strip(" ").split():
+            if b <= first and _attr(w) in attrs.items() and not norm[b:first].strip(" ").split():
                 attrs.pop(_ATTR_KIND[w], None)
         after = norm[end:]
         post = _post_attributes(after)
@@ -382,7 +400,7 @@ def parse_instruction(
             neg,
             _is_plural(norm, start, end, vocabulary, name),
             True,
-            (start, end),
+            (first, end),
         )
         if rel is not None and (mentions or len(raw_mentions) > 1):
             anchors.append((start, rel.group(1), name))
@@ -521,6 +539,34 @@ def parse_instruction(
         request=request if request != need else "",
         wanted=wanted,
     )
+
+
+# Words that never modify a following noun: a colour before them belongs to something else
+# ("the red one or the chair", "paint it red then sit").
+_NOT_MODIFIER = frozenset(
+    {w for r in _RELATIONS for w in r.split()}
+    | _DETERMINERS
+    | {"and", "or", "but", "not", "no", "nor", "is", "are", "was", "were", "be", "it", "its"}
+    | {"one", "ones", "which", "who", "whichever", "of", "for", "with", "from", "than", "then"}
+    | {"me", "you", "i", "we", "us", "please", "pls", "plz", "also", "just", "other", "else"}
+    | {"very", "really", "there", "here", "where", "what", "s", "'s", "to", "into", "onto"}
+)
+_OVER_MODIFIERS = re.compile(rf"(?:^|\s)((?:(?:{_ATTR_RE})\s+)+)((?:[a-z]+\s+){{1,2}})$")
+
+
+def _attributes_over_modifiers(
+    norm: str, lo: int, start: int, in_negation: Callable[[int], bool]
+) -> tuple[dict[str, str], int] | None:
+    """(attributes, where the modifiers begin) for attribute words before one or two modifier
+    words right before the noun at ``start`` ("the brown king size bed", "the red area rug"),
+    searched in ``norm[lo:start]``; None when there are none or they sit in a negation."""
+    m = _OVER_MODIFIERS.search(norm[lo:start])
+    if m is None or any(w in _NOT_MODIFIER or w in _ATTR_KIND for w in m.group(2).split()):
+        return None
+    if in_negation(lo + m.start(1)):
+        return None
+    attrs = attributes_before(norm, lo + m.end(1))
+    return (attrs, lo + m.start(2)) if attrs else None
 
 
 _PLURAL_ONLY = {

@@ -167,26 +167,28 @@ def english_lexicon() -> frozenset[str]:
 
 
 # Per-vocabulary derived data, keyed by id() and checked by identity (a Vocabulary holds a dict,
-# so it is not hashable for functools caches): (vocabulary, words, fuzzy keys by length, rooms).
-_VOCAB_WORDS: dict[
-    int, tuple[Vocabulary, frozenset[str], dict[int, tuple[str, ...]], tuple[str, ...]]
-] = {}
+# so it is not hashable for functools caches): (vocabulary, words, fuzzy keys by length, rooms,
+# fuzzy words of keys of several words by length).
+_ByLength = dict[int, tuple[str, ...]]
+_VocabData = tuple[frozenset[str], _ByLength, tuple[str, ...], _ByLength]
+_VOCAB_WORDS: dict[int, tuple[Vocabulary, _VocabData]] = {}
 
 
-def _vocab_data(
-    vocabulary: Vocabulary,
-) -> tuple[frozenset[str], dict[int, tuple[str, ...]], tuple[str, ...]]:
+def _vocab_data(vocabulary: Vocabulary) -> _VocabData:
     hit = _VOCAB_WORDS.get(id(vocabulary))
     if hit is not None and hit[0] is vocabulary:
-        return hit[1], hit[2], hit[3]
+        return hit[1]
     words: set[str] = set()
     keys: list[str] = []
+    parts: list[str] = []  # words of keys of several words ("coffee" of "coffee table")
     for e in vocabulary.entries:
         for key in (e.name, *e.synonyms, *e.plurals):
             k = normalize(key)
             words.update(k.split())
             if " " not in k:
                 keys.append(k)
+            else:
+                parts.extend(w for w in k.split() if len(w) >= 4)
         words.update(normalize(f"{e.uses} {e.needs}").split())
         for r in e.rooms:
             words.update(normalize(r).split())
@@ -195,20 +197,26 @@ def _vocab_data(
         by_len.setdefault(len(k), []).append(k)
     rooms = {normalize(r) for e in vocabulary.entries for r in e.rooms}
     rooms.update({"bathroom", "kitchen", "bedroom", "living room", "garage", "hallway", "hall"})
+    single = set(keys)
+    parts_by_len: dict[int, list[str]] = {}
+    for w in dict.fromkeys(parts):
+        if w not in single:
+            parts_by_len.setdefault(len(w), []).append(w)
     out = (
         frozenset(words),
         {n: tuple(v) for n, v in by_len.items()},
         tuple(sorted(rooms, key=len, reverse=True)),
+        {n: tuple(v) for n, v in parts_by_len.items()},
     )
     if len(_VOCAB_WORDS) > 8:
         _VOCAB_WORDS.clear()
-    _VOCAB_WORDS[id(vocabulary)] = (vocabulary, *out)
+    _VOCAB_WORDS[id(vocabulary)] = (vocabulary, out)
     return out
 
 
 def _vocab_words(vocabulary: Vocabulary) -> tuple[frozenset[str], dict[int, tuple[str, ...]]]:
     """(every word of the vocabulary's keys and uses, single-word keys by length)."""
-    words, keys, _rooms = _vocab_data(vocabulary)
+    words, keys, _rooms, _parts = _vocab_data(vocabulary)
     return words, keys
 
 
@@ -263,13 +271,18 @@ def readability(text: str, vocabulary: Vocabulary, lexicon: frozenset[str] | Non
 def _correct_typos(
     norm: str, vocabulary: Vocabulary, lexicon: frozenset[str]
 ) -> tuple[str, tuple[tuple[str, str], ...]]:
-    vwords, keys = _vocab_words(vocabulary)
+    vwords, keys, _rooms, parts = _vocab_data(vocabulary)
     out: list[str] = []
     fixes: list[tuple[str, str]] = []
     attrs = tuple(_ATTR_KIND)
     for w in norm.split():
         if len(w) >= 4 and w not in lexicon and w not in vwords and w.isalpha():
-            fix = _close_key(w, keys, 0.8)
+            # A whole key first; else a word of a longer key ("coffe table", "washing mashine").
+            fix = _close_key(w, keys, 0.8) or _close_key(w, parts, 0.8)
+            if fix is None and w.endswith("s") and len(w) >= 5:
+                # A misspelt plural: the stem's key, plural again ("couhcs" -> "couchs").
+                stem = _close_key(w[:-1], keys, 0.8)
+                fix = stem + "s" if stem is not None else None
             if fix is None:
                 close = difflib.get_close_matches(w, attrs, 1, 0.85)
                 fix = close[0] if close else None
