@@ -261,6 +261,10 @@ def test_a_kind_of_thing_brings_its_simulator_category(proposer):
         # ... but not over function words, a relation or a negation.
         ("i like red, now find the couch", "couch", {}),
         ("not the red king size bed", "bed", {}),
+        # One spelling of a value before and after the noun.
+        ("the golden mirror", "mirror", {"color": "gold"}),
+        ("the mirror in golden", "mirror", {"color": "gold"}),
+        ("the grey full length mirror", "mirror", {"color": "gray"}),
     ],
 )
 def test_attributes_over_modifiers(text, category, attributes):

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import re
 
-from openfmnav.foundation.vocabulary import ATTRIBUTE_WORDS
+from openfmnav.foundation.vocabulary import _CANONICAL_ATTRIBUTE, ATTRIBUTE_WORDS
 
 _ATTR_KIND = {w: kind for kind, words in ATTRIBUTE_WORDS.items() for w in words}
-_ATTR_CANON = {"grey": "gray", "golden": "gold"}
+_ATTR_CANON = _CANONICAL_ATTRIBUTE
 # Post-nominal material phrases: "made of wood" -> wooden.
 _MATERIAL_NOUN = {
     "wood": "wooden",

@@ -51,7 +51,8 @@ ATTRIBUTE_WORDS: Mapping[str, tuple[str, ...]] = {
 }
 
 _ATTRIBUTE_KIND = {word: kind for kind, words in ATTRIBUTE_WORDS.items() for word in words}
-_CANONICAL_ATTRIBUTE = {"grey": "gray"}
+# One spelling per value, wherever an attribute word is read (before or after its noun).
+_CANONICAL_ATTRIBUTE = {"grey": "gray", "golden": "gold"}
 
 
 #: Kinds of things that are handled rather than mapped (small things and textiles): their
