@@ -45,6 +45,9 @@ FORMS: list[tuple[str, list[str], list[str], str]] = [
     ("a chair in red", ["red chair"], [], ""),
     ("the chair which is green", ["green chair"], [], ""),
     ("the couch in dark green", ["green couch"], [], ""),
+    # a colour before modifier words, or before a noun used as a modifier, is the head noun's
+    ("take me to the brown king size bed", ["brown bed"], [], "I1"),
+    ("the red bread toaster", ["red toaster"], [], ""),
     ("the table made of wood", ["wooden dining table"], [], ""),
     ("find the lamp that is tall and white", ["tall white lamp"], [], "I"),
     ("the bed, the one that is big", ["big bed"], [], ""),
