@@ -159,6 +159,9 @@ FRAMES = (
     "{c} {n} pls",
     "find the {c} {n}, not the other one",
     "the {n} which is {c}",
+    "the {n} over there that's {c}",
+    "the {n} thats {c}",
+    "the {n} that's kind of {c}",
 )
 
 _PLURAL_SAME = ("stairs", "steps", "stair case", "drawers", "bookshelves", "hooks")
@@ -271,6 +274,18 @@ def test_attributes_over_modifiers(text, category, attributes):
     parsed = parse_instruction(text, load_vocabulary())
     first = parsed.targets[0]
     assert (first.category, dict(first.attributes)) == (category, attributes)
+
+
+def test_a_contraction_without_its_apostrophe_is_no_typo_of_a_household_word():
+    vocab = load_vocabulary()
+    parsed = parse_instruction("the chair thats red", vocab)
+    assert parsed.typos == (("thats", "that's"),)
+    assert [(t.category, dict(t.attributes)) for t in parsed.targets] == [
+        ("chair", {"color": "red"})
+    ]
+    # "wasnt" was read as "waste" (a trashcan's word), "shes" as "shoes".
+    assert "waste" not in parse_instruction("the towel wasnt there", vocab).normalized
+    assert "shoe" not in [t.category for t in parse_instruction("shes lost her hat", vocab).targets]
 
 
 def test_a_noun_before_another_is_a_modifier_only_after_an_attribute():

@@ -31,9 +31,20 @@ _NEGATION = re.compile(
     r"\b(?:not|isn't|isnt|aren't|arent|no|never|except|but not|other than|rather than|instead of)"
     r"\s+(?:the\s+|a\s+|an\s+|that\s+|one\s+|is\s+|are\s+)*(" + _ATTR_RE + r")\b(?:\s+one)?"
 )
+# Words that only place the thing ("the chair over there that's red") or hedge the colour ("the
+# sofa that's kind of green"): read past them.
+_PLACE_FILLER = r"(?:(?:over\s+|right\s+|just\s+)?(?:there|here)\s+)?"
+_HEDGE = r"(?:(?:kind of|sort of|kinda|sorta|a bit|a little|slightly|quite|mostly|very|really)\s+)?"
 _POST_ATTR = re.compile(
-    r"^\s*(?:that|which|who|,)?\s*(?:is|are|'s|s|was|looks|appears)?\s*(?:in|painted|colou?red|"
-    r"of|with)?\s*(?:the\s+|a\s+)?(?:colou?r\s+)?(" + _ATTR_RE + r")\b(?:\s+" + _FILLER_ATTR + r")?"
+    r"^\s*"
+    + _PLACE_FILLER
+    + r"(?:that|which|who|,)?\s*(?:is|are|'s|s|was|looks|appears)?\s*"
+    + _HEDGE
+    + r"(?:in|painted|colou?red|of|with)?\s*(?:the\s+|a\s+)?(?:colou?r\s+)?("
+    + _ATTR_RE
+    + r")\b(?:\s+"
+    + _FILLER_ATTR
+    + r")?"
 )
 _POST_AND = re.compile(r"^\s*(?:and|,)?\s*(" + _ATTR_RE + r")\b")
 _MADE_OF = re.compile(r"^\s*(?:that\s+is\s+|which\s+is\s+)?made\s+(?:of|from|out of)\s+(\w+)")

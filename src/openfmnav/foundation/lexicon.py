@@ -261,11 +261,39 @@ def readability(text: str, vocabulary: Vocabulary, lexicon: frozenset[str] | Non
         if not tok.isascii():
             continue
         base = tok.split("'")[0]
-        if base in lex or base in vwords:
+        if base in lex or base in vwords or base in _CONTRACTIONS:
             good += 1.0
         elif len(base) >= 4 and _close_key(base, keys, 0.8):
             good += 0.5  # a likely typo of a household word: half readable
     return good / total if total else 0.0
+
+
+# Contractions written without their apostrophe, restored before typos are corrected: they are
+# no misspelt household words ("thats" is not "hats", "wasnt" not "waste"). Only forms that are
+# no English word themselves ("its", "ill", "wont" stay as they are).
+_CONTRACTIONS = {
+    "thats": "that's",
+    "whats": "what's",
+    "theres": "there's",
+    "heres": "here's",
+    "shes": "she's",
+    "theyre": "they're",
+    "youre": "you're",
+    "ive": "i've",
+    "weve": "we've",
+    "dont": "don't",
+    "doesnt": "doesn't",
+    "didnt": "didn't",
+    "isnt": "isn't",
+    "arent": "aren't",
+    "wasnt": "wasn't",
+    "werent": "weren't",
+    "hasnt": "hasn't",
+    "havent": "haven't",
+    "couldnt": "couldn't",
+    "wouldnt": "wouldn't",
+    "shouldnt": "shouldn't",
+}
 
 
 def _correct_typos(
@@ -276,6 +304,10 @@ def _correct_typos(
     fixes: list[tuple[str, str]] = []
     attrs = tuple(_ATTR_KIND)
     for w in norm.split():
+        if w in _CONTRACTIONS and w not in lexicon:
+            fixes.append((w, _CONTRACTIONS[w]))
+            out.append(_CONTRACTIONS[w])
+            continue
         if len(w) >= 4 and w not in lexicon and w not in vwords and w.isalpha():
             # A whole key first; else a word of a longer key ("coffe table", "washing mashine").
             fix = _close_key(w, keys, 0.8) or _close_key(w, parts, 0.8)
