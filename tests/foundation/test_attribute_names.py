@@ -144,7 +144,10 @@ NAMES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "kitchen island": (("blue", "green", "white"), ("island", "island unit", "kitchen island")),
     "crib": (("pink", "blue", "white"), ("cot", "baby bed", "baby cot", "crib")),
     "globe": (("blue",), ("world globe", "globe of the world", "globe")),
-    "oven": (("black", "gray", "white"), ("wall oven", "built in oven", "electric oven")),
+    "oven": (
+        ("black", "gray", "white"),
+        ("wall oven", "built in oven", "electric oven", "toaster oven", "countertop oven"),
+    ),
 }
 
 # Attribute frames: {c} the colour, {n} the name, {p} its plural.
@@ -239,6 +242,7 @@ def test_appears_as_names_entries_of_a_broader_or_covered_thing():
 def test_a_covering_colours_what_it_covers_and_a_cushion_does_not(proposer):
     # The bedspread makes the bed's look; a cushion or a throw on the couch does not.
     assert _texts(proposer.propose("the brown bedspread"))[:2] == ["brown comforter", "brown bed"]
+    assert _texts(proposer.propose("the blue duvet cover"))[:2] == ["blue duvet cover", "blue bed"]
     for text in ("the red cushion", "the red throw blanket"):
         objects = proposer.propose(text).objects
         assert all(not o.attributes for o in objects if o.category == "couch"), text
