@@ -116,12 +116,34 @@ def entry_rooms(vocabulary: Vocabulary, name: str) -> tuple[str, ...]:
 
 
 def _room_pattern(vocabulary: Vocabulary) -> re.Pattern[str]:
-    names = {normalize(r) for e in vocabulary.entries for r in e.rooms} | set(ROOM_WORDS)
-    alternation = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
-    return re.compile(rf"(?<![a-z0-9])({alternation})s?(?![a-z0-9])")
+    """The room-word pattern of a vocabulary, compiled once and kept on it (like its mentions
+    pattern)."""
+    pattern = vocabulary.__dict__.get("_rooms_re")
+    if pattern is None:
+        names = {normalize(r) for e in vocabulary.entries for r in e.rooms} | set(ROOM_WORDS)
+        alternation = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
+        pattern = re.compile(rf"(?<![a-z0-9])({alternation})s?(?![a-z0-9])")
+        object.__setattr__(vocabulary, "_rooms_re", pattern)
+    return pattern
 
 
-_PATTERNS: dict[int, re.Pattern[str]] = {}
+def _head_index(vocabulary: Vocabulary) -> dict[str, frozenset[str]]:
+    """Last word of a handled thing's multi-word name -> the rooms all such things share
+    (computed once per vocabulary and kept on it)."""
+    index = vocabulary.__dict__.get("_head_rooms")
+    if index is None:
+        shared: dict[str, set[str]] = {}
+        for e in vocabulary.entries:
+            if e.kind not in HANDLED_KINDS:
+                continue
+            rooms = {canonical_room(r) for r in e.rooms}
+            for head in {n.split()[-1] for n in (e.name, *e.synonyms) if len(n.split()) > 1}:
+                shared[head] = shared[head] & rooms if head in shared else set(rooms)
+        index = {head: frozenset(r) for head, r in shared.items()}
+        object.__setattr__(vocabulary, "_head_rooms", index)
+    return index
+
+
 # A room word names a room after one of these ("in the kitchen", "my bedroom") or right before
 # an object ("the kitchen sink"); elsewhere it may be a verb ("to study").
 _ROOM_DETERMINERS = frozenset({"the", "my", "our", "your", "this", "that", "a"})
@@ -134,9 +156,7 @@ def explicit_rooms(text: str, vocabulary: Vocabulary) -> tuple[str, ...]:
     a room the user asks for; one in a synonym of another name is ("kitchen sink": a sink).
     """
     norm = normalize(text)
-    pattern = _PATTERNS.get(id(vocabulary))
-    if pattern is None:
-        pattern = _PATTERNS[id(vocabulary)] = _room_pattern(vocabulary)
+    pattern = _room_pattern(vocabulary)
     spans = vocabulary.mentions(text)
     out: dict[str, None] = {}
     for m in pattern.finditer(norm):
@@ -159,15 +179,10 @@ def _head_rooms(word: str, vocabulary: Vocabulary) -> tuple[str, ...]:
     stem = word[:-1]
     if len(stem) < 3:
         return ()
-    shared: set[str] | None = None
-    for e in vocabulary.entries:
-        if e.kind not in HANDLED_KINDS:
-            continue
-        names = (e.name, *e.synonyms)
-        if any(n.split()[-1] in (stem, word) and len(n.split()) > 1 for n in names):
-            rooms = {canonical_room(r) for r in e.rooms}
-            shared = rooms if shared is None else shared & rooms
-    return tuple(sorted(shared)) if shared else ()
+    index = _head_index(vocabulary)
+    found = [index[h] for h in (stem, word) if h in index]
+    shared = frozenset.intersection(*found) if found else frozenset()
+    return tuple(sorted(shared))
 
 
 def _carried_rooms(text: str, vocabulary: Vocabulary) -> set[str] | None:
