@@ -159,6 +159,12 @@ class TargetObject(ObjectLabel):
     rooms: tuple[str, ...] = field(default=(), compare=False)
 
 
+#: The reason the offline backends give an object the instruction itself names; the judge reads
+#: it to tell a need that asks for a named object ("I want the white toilet") from one that
+#: does not.
+NAMED_REASON = "named in the instruction"
+
+
 #: Joins an area object's name and the goal attributes it lacks: ``"toilet that is not beige"``.
 NOT_PHRASE = " that is not "
 #: The text every frontier description starts with.

@@ -46,7 +46,7 @@ from openfmnav.foundation.vocabulary import (
     normalize,
     parse_label,
 )
-from openfmnav.types import AreaDescription, TargetObject
+from openfmnav.types import NAMED_REASON, AreaDescription, TargetObject
 
 log = logging.getLogger(__name__)
 
@@ -317,7 +317,7 @@ class EmbeddingJudge:
         # wardrobe of any colour became a new proposal.
         parsed = parse_instruction(instruction, self.vocab)
         named = {
-            m.category: TargetObject(m.category, dict(m.attributes), "named in the instruction")
+            m.category: TargetObject(m.category, dict(m.attributes), NAMED_REASON)
             for m in parsed.targets
             if m.category not in parsed.excluded
         }
@@ -358,7 +358,7 @@ class EmbeddingJudge:
         if not parsed.need and (parsed.targets or named_objects(instruction, self.vocab)):
             return []  # "the white wardrobe": only that object serves
         first = self._proposer.propose(instruction).objects[:1]
-        if first and first[0].reason.startswith("named in the instruction"):
+        if first and first[0].reason.startswith(NAMED_REASON):
             return []  # "I want the white toilet": a need that asks for a named object
         scores = self._proposer.ranker.candidate_scores(instruction, names)
         best = int(np.argmax(scores))

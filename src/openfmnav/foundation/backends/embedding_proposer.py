@@ -26,7 +26,7 @@ from openfmnav.foundation.vocabulary import (
     load_vocabulary,
     normalize,
 )
-from openfmnav.types import TargetObject
+from openfmnav.types import NAMED_REASON, TargetObject
 
 log = logging.getLogger(__name__)
 
@@ -155,7 +155,7 @@ class EmbeddingProposer:
         ranked: list[TargetObject] = []
         if parsed.targets:
             for m in parsed.targets:
-                reason = "named in the instruction"
+                reason = NAMED_REASON
                 if m.negated:
                     reason += "; not " + " ".join(m.negated.values())
                 ranked.append(TargetObject(m.category, dict(m.attributes), reason, 1.0))

@@ -21,7 +21,7 @@ from openfmnav.foundation.vocabulary import (
     parse_label,
     target_from_label,
 )
-from openfmnav.types import TargetObject
+from openfmnav.types import NAMED_REASON, TargetObject
 
 log = logging.getLogger(__name__)
 
@@ -131,10 +131,10 @@ def named_objects(text: str, vocabulary: Vocabulary) -> list[TargetObject]:
     for start, _end, name in vocabulary.mentions(norm):
         attrs = attributes_before(norm, start)
         key = (name, tuple(sorted(attrs.items())))
-        out.setdefault(key, TargetObject(name, attrs, "named in the instruction"))
+        out.setdefault(key, TargetObject(name, attrs, NAMED_REASON))
     if not out:
         m = _OPEN_SET.search(norm)
         if m and m.group(1).strip():
             label = parse_label(m.group(1).strip(), vocabulary)
-            out[(label.category, ())] = target_from_label(label, "named in the instruction")
+            out[(label.category, ())] = target_from_label(label, NAMED_REASON)
     return list(out.values())
