@@ -46,6 +46,7 @@ from openfmnav.foundation.attribute_phrases import (
     _attr,
     _post_attributes,
 )
+from openfmnav.foundation.frames import situation_needs
 from openfmnav.foundation.lexicon import (
     _correct_typos,
     _rooms,
@@ -120,7 +121,8 @@ _REL_CLAUSE = re.compile(r"\b(?:that|which|who)(?:\s+(?:is|are|was|were|looks?)\
 _WHERE_KEPT = re.compile(
     r"\b(?:where\s+(?:is|are|do|does|did|can|could|should|would|'s|re|might)\b|"
     r"where's|wheres|where'd|place for|place to (?:put|keep|store)|kept|stored|put away|belong|"
-    r"can't find|cant find|cannot find|can not find|lost|misplaced|missing)"
+    r"can't find|cant find|cannot find|can not find|lost|misplaced|missing|vanished|"
+    r"disappeared|(?:has|have) (?:anyone|anybody|you) seen|who's got|who has|who took)"
 )
 # An object behind a negation is excluded, neither target nor landmark: "I want to sleep, but
 # not on the couch", "anything except the bed", "a seat other than the sofa".
@@ -151,10 +153,12 @@ _CHORE = re.compile(
     r"(?:^|[.,;!?]\s*|\b(?:and|then|please|pls)\s+|\b(?:can|could|would|will) you\s+|"
     r"\bgo\s+(?:and\s+)?)(?:wash|clean|rinse|scrub|dry|fold|iron|press|reheat|heat|warm|cook|"
     r"boil|fry|toast|chill|cool|freeze|defrost|thaw|charge|water|feed|hang|tidy|wipe|polish|"
-    r"sweep|mop|dust|empty|fill|sharpen|mend|sew|repot)\b"
-    r"|\b(?:needs?|wants?)\s+(?:a\s+(?:good\s+)?)?(?:wash|washing|clean|cleaning|rinse|"
-    r"rinsing|scrub|drying|ironing|iron|press|heating|warming|charging|watering|doing|emptying|"
-    r"sharpening|mending|dusting)\b"
+    r"sweep|mop|dust|empty|fill|sharpen|mend|sew|repot|throw|toss|bin|chuck|dump|discard|"
+    r"ditch|recycle|get rid of|dispose of|put away|store|stash|refrigerate)\b"
+    r"|\b(?:needs?|wants?|has to be|have to be)\s+(?:a\s+(?:good\s+)?)?(?:wash|washing|clean|"
+    r"cleaning|rinse|rinsing|scrub|drying|ironing|iron|press|heating|warming|charging|watering|"
+    r"doing|emptying|sharpening|mending|dusting|chilling|cooling|freezing|folding|cooking|"
+    r"baking|toasting|putting away|throwing|binning|chucking|kept cold|kept cool|in the fridge)\b"
 )
 # "where do I put / keep / store X", "the place for X": the place itself is asked for.
 _PLACE_ASKED = re.compile(
@@ -163,7 +167,7 @@ _PLACE_ASKED = re.compile(
 )
 # Request frames stripped from a need: "I need something to cut food" -> "cut food".
 _FRAME = re.compile(
-    r"^(?:(?:hey|hi|hello|ok|okay|so|um|uh|well|robot|please|pls|kindly)\s+)*"
+    r"^(?:(?:hey|hi|hello|ok|okay|so|um|uh|well|robot|please|pls|kindly|go and)\s+)*"
     r"(?:(?:can|could|would|will) you\s+(?:please\s+)?(?:help me\s+)?)?"
     r"(?:(?:please\s+)?(?:find|get|bring|show|fetch|give)\s+(?:me\s+)?|help me\s+|"
     r"(?:i\s+|we\s+)?(?:really\s+|just\s+|still\s+)?(?:need|want|would like|'d like|d like|"
@@ -209,7 +213,31 @@ _NOT_A_THING = {
     "sleep",
     "work",
     "bed now",
+    "they",
+    "these",
+    "those",
+    "this",
+    "that",
+    "more",
+    "where",
+    "what",
+    "which",
+    "who",
+    "how",
+    "when",
+    "best place",
+    "best spot",
+    "spot",
+    "him",
+    "her",
+    "his",
+    "their",
 }
+# A phrase with one of these words names a place to be found, not a thing ("the comfiest spot").
+_PLACE_WORDS = frozenset({"spot", "place", "somewhere", "where", "area", "corner"})
+# Words after a thing that say it is kept or gone, not part of its name ("where are my clothes
+# kept", "where's the remote gone").
+_THING_TAIL = re.compile(r"\s+(?:kept|stored|gone|hiding|at|now|again|then)$")
 
 
 @dataclass(frozen=True)
@@ -466,11 +494,13 @@ def parse_instruction(
     if not mentions:
         found = _OPEN_SET.search(norm) or _NOUN_PHRASE.match(norm)
         phrase = found.group(1).strip() if found else ""
+        phrase = _THING_TAIL.sub("", phrase)
         words = phrase.split()
         if (
             phrase
             and phrase not in _NOT_A_THING
             and words[0] not in _NOT_A_THING
+            and not _PLACE_WORDS & set(words)
             and not any(normalize(r) == phrase for r in rooms)
             and all(w in lex for w in words)
             and len(words) <= 3
@@ -512,18 +542,32 @@ def parse_instruction(
         and bool(_PROBLEM.search(norm))
         and not _REL_CLAUSE.search(norm)
     )
-    chore = bool(mentions) and not finding and not where_kept and bool(_CHORE.search(norm))
+    situations = situation_needs(norm) if confidence >= 0.5 else ()
+    chore = (
+        bool(mentions)
+        and not finding
+        and not where_kept
+        and (bool(_CHORE.search(norm)) or bool(situations))
+    )
     need = request = ""
     if not mentions or problem or chore or (personal and not finding and not where_kept):
         fixed = dict(typos)
         need, request = _strip_frame(
             [
-                literal(" ".join(fixed.get(w, w) for w in normalize(p).split()))
-                if confidence >= 0.5
-                else normalize(p)
+                ", ".join(
+                    literal(" ".join(fixed.get(w, w) for w in normalize(c).split()))
+                    if confidence >= 0.5
+                    else normalize(c)
+                    for c in p.split(",")
+                    if normalize(c)
+                )
                 for p in pieces
             ]
         )
+        if situations:
+            # "the milk carton is empty, get rid of it": the situation's plain need counts as
+            # much as the whole instruction (frames.py).
+            request = ". ".join(p for p in (request, *situations) if p)
         for word in excluded_words:
             # The ruled-out object leaves the need too ("sleep but not on the couch" -> "sleep").
             need = re.sub(
@@ -622,14 +666,34 @@ def _strip_frame(sentences: list[str]) -> tuple[str, str]:
             if not s:
                 continue
             core = _TRAILING_FILLER.sub("", f" {s}").strip(" ,")
-            if not core and (len(clauses) > 1 or len(sentences) > 1):
-                continue  # a clause that is only filler ("..., please")
+            if (not core or _ADDRESSEE.match(core)) and (len(clauses) > 1 or len(sentences) > 1):
+                continue  # a clause that is only filler ("..., please") or names who is told
             s = core or s
             stripped = _FRAME.sub("", s, count=1).strip()
             parts.append(stripped or s)
             if stripped and stripped != s:
                 requests.append(stripped)
+            elif _WORK_CLAUSE.match(s):
+                # A clause that asks for household work ("..., get rid of it please", "toss
+                # it") is a request as it stands: its verb says what serves.
+                requests.append(s)
     return ". ".join(parts), ". ".join(requests)
+
+
+# A clause that only names who is spoken to ("kids, ...", "..., mate").
+_ADDRESSEE = re.compile(
+    r"^(?:(?:hey|hi|oi|ok|okay|right|so|now|come on)\s+)*(?:the\s+)?(?:kids|children|guys|"
+    r"everyone|everybody|folks|mate|mum|mom|dad|love|honey|darling|sweetie|babe|buddy|robot|"
+    r"you|you lot|you two|boys|girls|team)$"
+)
+
+
+# A clause that starts with a household-work verb addressed to the robot.
+_WORK_CLAUSE = re.compile(
+    r"^(?:(?:please|pls|just|now|then|quick|go|and)\s+)*(?:throw|toss|bin|chuck|dump|discard|"
+    r"ditch|recycle|get rid of|dispose of|put away|store|stash|chill|freeze|refrigerate|wash|"
+    r"clean|rinse|scrub|dry|iron|press|heat|warm|reheat|cook|bake|toast|charge|water|hang|fold)\b"
+)
 
 
 # Words at the end of a clause that say how soon or how much, not what is needed ("heat up my

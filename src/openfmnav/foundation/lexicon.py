@@ -115,13 +115,69 @@ _FOREIGN = frozenset(
 )
 
 
+# Everyday words the embedding model's WordPiece vocabulary splits into pieces, so that they are
+# missing from its whole words: without them the typo repair would "correct" them into a
+# household key ("queasy" -> "easy", "zapper" -> "zipper"). Hand-written from everyday British
+# and American English (household talk, slang for being sick or tired, names for the remote).
+_EVERYDAY_WORDS = """
+    aloe achy bleach bub bubs chunder clicker comfier comfiest comfy crackling crisping crumbly
+    cuppa digitise digitize doze dozy drippy drooping droopy frazzled fridge gunk gunky hurl icky
+    kip knackered loo manky mouldy moldy mucky nappy nauseous nighter peckish physio pong pongy
+    preheat puke puked queasy reheat rinse rinsed rinsing sniffly snooze snoozy soggy sprawl
+    sprinkler sprinklers squidgy stinky sunburnt sunburned telly tidy tummy wilt wilted wilting
+    wonky workspace worksheet wrinkly yucky zapper
+"""
+_EVERYDAY = frozenset(_EVERYDAY_WORDS.split())
+# Endings of inflected and derived forms, with what the stem ends in instead: "dries" is "dry"
+# + "ies", "stubbing" is "stub" + a doubled consonant + "ing". A word that is a known word plus
+# one of these is English, not a typo.
+_ENDINGS: tuple[tuple[str, str], ...] = (
+    ("ies", "y"),
+    ("ied", "y"),
+    ("ier", "y"),
+    ("iest", "y"),
+    ("ily", "y"),
+    ("ing", ""),
+    ("ing", "e"),
+    ("ed", ""),
+    ("ed", "e"),
+    ("es", ""),
+    ("s", ""),
+    ("er", ""),
+    ("er", "e"),
+    ("est", ""),
+    ("ly", ""),
+    ("ly", "le"),
+    ("y", ""),
+    ("y", "e"),
+)
+
+
+def is_inflection(word: str, known: frozenset[str] | set[str]) -> bool:
+    """Whether ``word`` is a ``known`` word with an inflection or a common derivation.
+
+    ``"dries"`` (dry), ``"stubbing"`` (stub, doubled consonant), ``"wrinkly"`` (wrinkle),
+    ``"pedalling"`` (pedal). The stem must have at least three letters.
+    """
+    for ending, stem_end in _ENDINGS:
+        stem = word[: -len(ending)]
+        if not word.endswith(ending) or len(stem + stem_end) < 3:
+            continue
+        if stem + stem_end in known:
+            return True
+        if len(stem) >= 4 and stem[-1] == stem[-2] and stem[:-1] + stem_end in known:
+            return True  # a doubled consonant: "stubbing", "pedalling"
+    return False
+
+
 @functools.lru_cache(maxsize=1)
 def english_lexicon() -> frozenset[str]:
     """Lower-case English words the offline models read as whole words.
 
     The whole-word entries of the shipped embedding model's WordPiece vocabulary (about 21,000
-    words) less :data:`_FOREIGN`; without that package, only the household vocabulary's words
-    and a few function words (see :func:`parse_instruction`, which always adds the vocabulary).
+    words) and the everyday words it splits (:data:`_EVERYDAY`), less :data:`_FOREIGN`; without
+    that package, only the household vocabulary's words and a few function words (see
+    :func:`parse_instruction`, which always adds the vocabulary).
     """
     words: set[str] = set(
         [
@@ -163,7 +219,7 @@ def english_lexicon() -> frozenset[str]:
                 words.add(w)
     except (ImportError, OSError):  # pragma: no cover - depends on the install
         log.warning("no embedding model vocabulary found: instruction confidence reads fewer words")
-    return frozenset(words - _FOREIGN)
+    return frozenset((words | _EVERYDAY) - _FOREIGN)
 
 
 # Per-vocabulary derived data, keyed by id() and checked by identity (a Vocabulary holds a dict,
@@ -308,7 +364,13 @@ def _correct_typos(
             fixes.append((w, _CONTRACTIONS[w]))
             out.append(_CONTRACTIONS[w])
             continue
-        if len(w) >= 4 and w not in lexicon and w not in vwords and w.isalpha():
+        if (
+            len(w) >= 4
+            and w not in lexicon
+            and w not in vwords
+            and w.isalpha()
+            and not is_inflection(w, lexicon)
+        ):
             # A whole key first; else a word of a longer key ("coffe table", "washing mashine").
             fix = _close_key(w, keys, 0.8) or _close_key(w, parts, 0.8)
             if fix is None and w.endswith("s") and len(w) >= 5:
@@ -318,7 +380,9 @@ def _correct_typos(
             if fix is None:
                 close = difflib.get_close_matches(w, attrs, 1, 0.85)
                 fix = close[0] if close else None
-            if fix is not None:
+            # Typing slips keep the first letter; a repair that changes it ("reams" ->
+            # "creams", "tarts" -> "carts") is more likely a word the lexicon lacks.
+            if fix is not None and fix[0] == w[0]:
                 fixes.append((w, fix))
                 out.append(fix)
                 continue
