@@ -91,7 +91,7 @@ def test_closed_loop_finds_the_bed_behind_a_wall_and_stops_next_to_it():
     assert env.collisions <= 3
 
 
-def test_clear_blocked_near_forgets_collision_marks_around_the_agent_only():
+def test_clear_blocked_near_forgets_marks_around_the_agent_first_then_everywhere():
     import numpy as np
 
     from openfmnav.config import MapConfig
@@ -106,4 +106,8 @@ def test_clear_blocked_near_forgets_collision_marks_around_the_agent_only():
     r, c = v.grid.point_to_cell(2.0, 0.0)
     assert v.blocked[r, c] and v.blocked.sum() == 1
     assert v.obstacle_version > version
+    # Nothing left near the agent: the marks elsewhere (a bump that sealed a doorway the
+    # agent has since left, dev5-0037) are forgotten too.
+    assert clear_blocked_near(v, Pose(0.0, 0.0, 0.0)) == 1
+    assert not v.blocked.any()
     assert clear_blocked_near(v, Pose(0.0, 0.0, 0.0)) == 0

@@ -65,8 +65,20 @@ def make_roles(config: Config, ablations: Sequence[str] = ()) -> Roles:
 
 def clear_blocked_near(vssm: VSSM, pose: Pose, radius_m: float = 0.6) -> int:
     """``NavParts.unstick``: :meth:`openfmnav.mapping.VSSM.clear_collisions_near` at the pose;
-    returns the number of cells cleared."""
-    return vssm.clear_collisions_near(pose.xy, radius_m)
+    if nothing there was left to clear, every collision mark on the map. Returns the number of
+    cells cleared.
+
+    The marks of a bump in a doorway the agent has since left can seal the room it is in
+    (dev5-0037: marks 4 m away closed a 0.55 m opening, and the agent turned in place for 400
+    steps); when there is no path to any goal and nothing near the agent to forget, the marks
+    elsewhere are the likeliest cause.
+    """
+    cleared = vssm.clear_collisions_near(pose.xy, radius_m)
+    if cleared:
+        return cleared
+    grid = vssm.grid
+    whole = (grid.rows + grid.cols) * grid.cell_m
+    return vssm.clear_collisions_near(pose.xy, whole, body_radius_m=0.0)
 
 
 def make_nav_parts(config: Config) -> NavParts[VSSM]:

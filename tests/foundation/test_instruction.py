@@ -184,3 +184,37 @@ def test_problem_with_a_named_thing_keeps_the_thing_and_reads_the_need(text, pro
     assert p.targets  # the thing is still named
     if problem:
         assert p.need
+
+
+@pytest.mark.parametrize("word", ["dries", "stubbing", "wilting", "queasy", "rinsed"])
+def test_inflected_and_everyday_words_are_not_typos(word) -> None:
+    assert parse_instruction(f"the towel {word} in the sun", V).typos == ()
+
+
+def test_a_typo_repair_keeps_the_first_letter() -> None:
+    # "vhair" could be "chair" with the first letter slipped, but repairs that change it
+    # mostly turn a word the lexicon lacks into a household name.
+    assert parse_instruction("find the chiar", V).typos == (("chiar", "chair"),)
+    assert all(fix[0] == w[0] for w, fix in parse_instruction("the tarts are ready", V).typos)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "take me to where i sleep",
+        "where are they?",
+        "show me the best spot to read",
+        "find him somewhere to lie down",
+    ],
+)
+def test_pronouns_and_place_words_are_not_open_set_objects(text) -> None:
+    parsed = parse_instruction(text, V)
+    assert not parsed.targets, parsed.targets
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["the remote has vanished", "has anyone seen my glasses", "who's got the scissors"],
+)
+def test_lost_thing_phrasings_ask_where_it_is(text) -> None:
+    assert parse_instruction(text, V).where_kept

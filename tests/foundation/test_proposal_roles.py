@@ -147,3 +147,36 @@ def test_dishes_are_plates_and_their_places_answer_where(proposer):
     parsed = parse_instruction("where should the dishes go", load_vocabulary())
     assert [t.category for t in parsed.targets] == ["plate"]
     assert _cats(proposer.propose("where should the dishes go"))[0] == "cabinet"
+
+
+def test_the_places_of_a_thing_that_stays_put_are_a_last_resort(proposer):
+    # "where is the X" for a lamp: the lamp is seen by itself; the nightstand it stands on
+    # is not the answer (and not green).
+    p = proposer.propose("where is the green lamp?")
+    assert p.objects[0].category == "lamp" and p.objects[0].attributes == {"color": "green"}
+    assert all(o.score < 0.6 for o in p.objects[1:])
+    # A small thing's places still answer "where is it".
+    keys = proposer.propose("where are my car keys?")
+    assert any(o.score >= 0.6 and o.category != "key" for o in keys.objects)
+
+
+@pytest.mark.parametrize(
+    ("instruction", "first"),
+    [
+        ("this yoghurt has gone off, bin it", "trashcan"),
+        ("the old newspapers are piling up, get rid of them please", "trashcan"),
+        ("I think I'm going to throw up", "toilet"),
+        ("there are dirty mugs all over the desk", {"sink", "dishwasher"}),
+        ("I spilled red wine on my shirt", {"washing machine", "sink"}),
+        ("the fish needs to be kept cold until tonight", "refrigerator"),
+        ("paint all over my hands from the fence", "sink"),
+    ],
+)
+def test_situation_frames_read_the_plain_need(proposer, instruction, first):
+    cats = _cats(proposer.propose(instruction))
+    assert cats[0] in ({first} if isinstance(first, str) else first), cats
+
+
+def test_an_addressee_clause_is_not_part_of_the_need():
+    parsed = parse_instruction("boys, go and wash your hands", load_vocabulary())
+    assert "boys" not in parsed.need and "wash your hands" in parsed.need

@@ -405,3 +405,27 @@ def test_a_look_the_camera_answered_no_is_not_repeated_for_the_goal():
     looks = [r == "look at object" for r in reasons]
     runs = sum(a and not b for a, b in zip(looks, [False, *looks[:-1]], strict=True))
     assert runs == 1 and sum(looks) <= 4, reasons
+
+
+def test_a_look_that_never_settles_is_given_up_after_a_full_turn(monkeypatch):
+    # The stop rule keeps asking for a look (the object at the edge of the picture, the sight
+    # line changing with the heading) while the plan turns the agent back: without a bound this
+    # repeated to the end of the episode (dev5-0052: 240 steps in place by a floor lamp).
+    from openfmnav.planning import planner as planner_module
+    from openfmnav.planning.planner import PlanResult
+
+    def always_look(*_args, **_kwargs):
+        return PlanResult(Action.TURN_LEFT, distance_m=0.0, reason="look at object")
+
+    monkeypatch.setattr(planner_module.sight, "stop_action", always_look)
+    v = VSSM(center_xy=(0, 0))
+    goal = _printer_in_a_tall_ring(v)
+    planner = Planner()
+    obs = _obs_at(Pose(1.0, 0.0, 0.0))
+    reasons = [planner.act(v, obs, goal).reason for _ in range(30)]
+    looks = sum(r == "look at object" for r in reasons)
+    assert looks == round(360 / planner.config.turn_deg), reasons
+    assert all(r != "look at object" for r in reasons[looks:]), reasons
+    # A new goal may look again.
+    other = ObjectGoal("lamp", goal.cells + 40)
+    assert planner.act(v, obs, other).reason == "look at object"

@@ -565,9 +565,9 @@ def parse_instruction(
             ]
         )
         if situations:
-            # "the milk carton is empty, get rid of it": the situation's plain need counts as
-            # much as the whole instruction (frames.py).
-            request = ". ".join(p for p in (request, *situations) if p)
+            # "the milk carton is empty, get rid of it": the situation's plain need is the
+            # request, and counts as much as the whole instruction (frames.py).
+            request = ". ".join(situations)
         for word in excluded_words:
             # The ruled-out object leaves the need too ("sleep but not on the couch" -> "sleep").
             need = re.sub(

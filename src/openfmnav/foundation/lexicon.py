@@ -124,7 +124,7 @@ _EVERYDAY_WORDS = """
     cuppa digitise digitize doze dozy drippy drooping droopy frazzled fridge gunk gunky hurl icky
     kip knackered loo manky mouldy moldy mucky nappy nauseous nighter peckish physio pong pongy
     preheat puke puked queasy reheat rinse rinsed rinsing sniffly snooze snoozy soggy sprawl
-    sprinkler sprinklers squidgy stinky sunburnt sunburned telly tidy tummy wilt wilted wilting
+    sprinkler sprinklers squidgy stinky stub sunburnt sunburned telly tidy tummy wilt wilted wilting
     wonky workspace worksheet wrinkly yucky zapper
 """
 _EVERYDAY = frozenset(_EVERYDAY_WORDS.split())

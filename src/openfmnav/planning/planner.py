@@ -107,6 +107,8 @@ class Planner:
         self._clearance = 0  # index into clearance_radii: relaxed on no progress
         # The camera, facing the object of the current goal, did not see it.
         self._camera_declined = False
+        # Turns made to look at the current goal's object (bounded: see _decide).
+        self._look_turns = 0
         self.n_replans = 0
         self.n_clearance_relaxed = 0
 
@@ -148,6 +150,7 @@ class Planner:
         self._bad_sources = []
         self._clearance = 0
         self._camera_declined = False
+        self._look_turns = 0
         self._field = None
 
     # ------------------------------------------------------------------ main
@@ -226,6 +229,16 @@ class Planner:
                 trust_camera=trust,
                 may_look=may_look,
             )
+            if done is not None and done.reason == "look at object":
+                # Looking turns the agent away from its plan and the plan turns it back: a
+                # look whose answer never settles (the object at the edge of the picture, the
+                # sight line changing with the heading) would repeat to the end of the
+                # episode (dev5-0052: 240 steps turning in place by a floor lamp). After a
+                # full turn's worth of looks the camera counts as having answered no.
+                self._look_turns += 1
+                if self._look_turns > round(360.0 / cfg.turn_deg):
+                    self._camera_declined = True
+                    done = None
             if done is not None:
                 return done
             if trust and may_look and sight.camera_declined(vssm, obs, goal, stop_m, hfov_deg, cfg):

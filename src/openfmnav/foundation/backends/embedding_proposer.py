@@ -451,6 +451,11 @@ class EmbeddingProposer:
             lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
             if o.category in patients:
                 lead = _PATIENT_PLACE_LEAD
+            elif thing_asked and not parsed.place_asked and entry.kind not in CARRIED_KINDS:
+                # "where is the floor lamp which is red?": a lamp stays put and is seen by
+                # itself (and the nightstand it stands on is not red). Its places are only a
+                # last resort (dev5-0057 stopped at a nightstand).
+                lead = _PATIENT_PLACE_LEAD
             elif not thing_asked and any(
                 self.vocab.get(p.category) is not None
                 and getattr(self.vocab.get(p.category), "kind", "") not in _HANDLED_KINDS
