@@ -45,6 +45,9 @@ _INSTRUMENT_MARGIN = 0.06
 # places stay behind a proposal that can be mapped itself.
 _HANDLED_KINDS = HANDLED_KINDS
 _PATIENT_PLACE_LEAD = 0.55
+# Kinds of things that stay where they are and are seen by themselves: asked where one is,
+# its usual places are only a last resort (a container may be carried: a glasses case).
+_STAYS_PUT_KINDS = _INSTRUMENT_KINDS | {"decor", "plant", "structure"}
 # An appliance, fixture or furniture does the work itself (a dishwasher loads the dishes, a
 # wardrobe holds hung clothes, a piano plays music), where a thing handled only helps (dish soap,
 # a hanger). In a need's ranking such a doer is ranked as if its use similarity were _DOER_LEAD
@@ -451,7 +454,7 @@ class EmbeddingProposer:
             lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
             if o.category in patients:
                 lead = _PATIENT_PLACE_LEAD
-            elif thing_asked and not parsed.place_asked and entry.kind not in CARRIED_KINDS:
+            elif thing_asked and not parsed.place_asked and entry.kind in _STAYS_PUT_KINDS:
                 # "where is the floor lamp which is red?": a lamp stays put and is seen by
                 # itself (and the nightstand it stands on is not red). Its places are only a
                 # last resort (dev5-0057 stopped at a nightstand).
