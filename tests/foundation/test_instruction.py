@@ -218,3 +218,23 @@ def test_pronouns_and_place_words_are_not_open_set_objects(text) -> None:
 )
 def test_lost_thing_phrasings_ask_where_it_is(text) -> None:
     assert parse_instruction(text, V).where_kept
+
+
+@pytest.mark.parametrize(
+    ("text", "meaning"),
+    [
+        ("long day, I'm going to call it a night", "go to sleep"),
+        ("need to get my head down for a bit", "go to sleep"),
+        ("anything good on the telly?", "watch tv"),
+    ],
+)
+def test_more_household_idioms_are_read_literally(text, meaning) -> None:
+    from openfmnav.foundation.lexicon import literal
+
+    assert meaning in literal(parse_instruction(text, V).normalized)
+
+
+def test_an_object_name_used_as_a_verb_names_no_object() -> None:
+    cats = [m.category for m in parse_instruction("I want to sink into something soft", V).targets]
+    assert "sink" not in cats
+    assert [m.category for m in parse_instruction("clean the sink", V).targets] == ["sink"]

@@ -382,7 +382,7 @@ def parse_instruction(
     def in_negation(s: int) -> bool:
         return any(a <= s < b for a, b, _ in negated_spans)
 
-    raw_mentions = vocabulary.mentions(norm)
+    raw_mentions = [m for m in vocabulary.mentions(norm) if not _VERB_USE.match(norm[m[0] :])]
     mentions: list[Mention] = []
     relations: list[Relation] = []
     anchors: list[tuple[int, str, str]] = []  # (position, relation, anchor category)
@@ -678,6 +678,10 @@ def _strip_frame(sentences: list[str]) -> tuple[str, str]:
                 # it") is a request as it stands: its verb says what serves.
                 requests.append(s)
     return ". ".join(parts), ". ".join(requests)
+
+
+# An object's name used as a verb: "sink into the sofa", "iron out the details".
+_VERB_USE = re.compile(r"(?:sink|sinking|iron|ironing) (?:back |down )?(?:into|in to|out)\b")
 
 
 # A clause that only names who is spoken to ("kids, ...", "..., mate").

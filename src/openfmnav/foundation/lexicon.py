@@ -401,7 +401,17 @@ _IDIOMS: tuple[tuple[str, str], ...] = (
         r"hit the (?:hay|sack)|catch (?:some|a few) z's|get some shut ?eye|turn in for the night",
         "go to sleep",
     ),
+    (
+        r"time to turn in|turn in early|(?:i'm|im|i am) turning in|get my head down|"
+        r"call it a night|hit the pillow|(?:get|grab) (?:a (?:proper |good |full )?|my |some )?"
+        r"(?:eight|8) hours",
+        "go to sleep",
+    ),
     (r"forty winks|a kip|have a kip", "take a nap"),
+    (
+        r"anything good on (?:tonight|tv|telly|the telly|the box)|what's on (?:tv|telly|the telly)",
+        "watch tv",
+    ),
     (r"i could eat a horse|(?:i'm|i am) (?:starving|famished|peckish)", "i am hungry"),
     (r"grab a bite|a bite to eat", "eat something"),
     (r"wet my whistle|(?:i'm|i am) parched", "i am thirsty and want a drink"),
