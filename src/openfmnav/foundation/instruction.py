@@ -219,15 +219,11 @@ _NOT_A_THING = {
     "this",
     "that",
     "more",
-    "where",
     "what",
     "which",
     "who",
     "how",
     "when",
-    "best place",
-    "best spot",
-    "spot",
     "him",
     "her",
     "his",
@@ -692,7 +688,9 @@ _ADDRESSEE = re.compile(
 )
 
 
-# A clause that starts with a household-work verb addressed to the robot.
+# A clause that starts with a household-work verb addressed to the robot. A shorter list than
+# _CHORE's on purpose: sharing _CHORE's verbs ("fill", "empty", "wipe" ... as requests) changed
+# the proposals of 2 of the 765 dev instructions, so the two lists stay apart.
 _WORK_CLAUSE = re.compile(
     r"^(?:(?:please|pls|just|now|then|quick|go|and)\s+)*(?:throw|toss|bin|chuck|dump|discard|"
     r"ditch|recycle|get rid of|dispose of|put away|store|stash|chill|freeze|refrigerate|wash|"
