@@ -177,6 +177,36 @@ def test_situation_frames_read_the_plain_need(proposer, instruction, first):
     assert cats[0] in ({first} if isinstance(first, str) else first), cats
 
 
+@pytest.mark.parametrize(
+    ("instruction", "doers", "situation"),
+    [
+        ("there's gravy all over my new shirt", {"washing machine", "sink"}, {"shirt"}),
+        ("the cheese needs chilling", {"refrigerator"}, {"cheese"}),
+        ("this old lampshade is beyond repair", {"trashcan"}, {"lampshade"}),
+    ],
+)
+def test_the_things_named_in_a_situation_are_not_what_serves_it(
+    proposer, instruction, doers, situation
+):
+    # A statement of a situation: its plain need's doers first, the named things (what is
+    # acted on) below the agent's commit fraction.
+    parsed = parse_instruction(instruction, load_vocabulary())
+    assert parsed.situation
+    p = proposer.propose(instruction)
+    top = max(o.score for o in p.objects)
+    mappable = [o.category for o in p.objects if o.score >= 0.6 * top]
+    assert doers & set(mappable), _cats(p)
+    named = {t.category for t in parsed.targets} & situation
+    assert named and not named & set(mappable), _cats(p)
+
+
+def test_a_frame_word_inside_an_object_name_is_no_situation(proposer):
+    # "stain remover" names a thing; it says nothing about a stain on clothes.
+    parsed = parse_instruction("have we got any stain remover", load_vocabulary())
+    assert not parsed.situation and parsed.request == ""
+    assert _cats(proposer.propose("have we got any stain remover"))[0] == "stain remover"
+
+
 def test_an_addressee_clause_is_not_part_of_the_need():
     parsed = parse_instruction("boys, go and wash your hands", load_vocabulary())
     assert "boys" not in parsed.need and "wash your hands" in parsed.need

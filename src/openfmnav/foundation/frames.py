@@ -19,6 +19,7 @@ other needs, measures whether they carry over (see the README).
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 
 _DISHES = r"(?:dishes|plates|bowls|pans|pots|mugs|cups|cutlery|crockery|glasses|trays|tray|pan|pot)"
 _CLOTHES = (
@@ -80,13 +81,18 @@ _FRAMES: tuple[tuple[str, str], ...] = (
 _COMPILED = tuple((re.compile(p), need) for p, need in _FRAMES)
 
 
-def situation_needs(normalized: str) -> tuple[str, ...]:
+def situation_needs(
+    normalized: str, names: Sequence[tuple[int, int]] = ()
+) -> tuple[str, ...]:
     """The plain needs of the situation frames ``normalized`` matches, in table order.
 
     Parameters
     ----------
     normalized : str
         An instruction in :func:`~openfmnav.foundation.vocabulary.normalize` form.
+    names : sequence of (start, end)
+        Spans of object names in ``normalized``; a frame whose every match lies inside one of
+        them does not count ("have we got any stain remover" is no stain on clothes).
 
     Returns
     -------
@@ -94,7 +100,13 @@ def situation_needs(normalized: str) -> tuple[str, ...]:
         One plain need per matching frame ("throw this rubbish away in the bin"); empty when
         none matches.
     """
-    return tuple(need for pattern, need in _COMPILED if pattern.search(normalized))
+    out = []
+    for pattern, need in _COMPILED:
+        for m in pattern.finditer(normalized):
+            if not any(a <= m.start() and m.end() <= b for a, b in names):
+                out.append(need)
+                break
+    return tuple(out)
 
 
 __all__ = ["situation_needs"]

@@ -302,6 +302,9 @@ class ParsedInstruction:
     # A named thing is itself what is wanted ("i need a teaspoon for my tea", "have we got any
     # juice?"): it and where it is kept serve, not an instrument that acts on it (a juicer).
     wanted: bool = False
+    # The instruction matches a situation frame (frames.py: "ketchup on my white trousers"):
+    # the named things are the situation (what is acted on), not what serves it.
+    situation: bool = False
 
     @property
     def names_object(self) -> bool:
@@ -538,7 +541,9 @@ def parse_instruction(
         and bool(_PROBLEM.search(norm))
         and not _REL_CLAUSE.search(norm)
     )
-    situations = situation_needs(norm) if confidence >= 0.5 else ()
+    situations = (
+        situation_needs(norm, [m.span for m in mentions]) if confidence >= 0.5 else ()
+    )
     chore = (
         bool(mentions)
         and not finding
@@ -591,6 +596,7 @@ def parse_instruction(
         excluded=tuple(dict.fromkeys(excluded)),
         request=request if request != need else "",
         wanted=wanted,
+        situation=bool(situations),
     )
 
 

@@ -62,6 +62,10 @@ _TOOL_KINDS = _INSTRUMENT_KINDS | {"device"}
 # the agent's proposal_commit_fraction 0.6: it is what is acted on, not what serves the need,
 # and is only gone to once nothing else is left to explore.
 _PATIENT_SCORE = 0.5
+# In a situation frame a named thing that the plain need's own ranking scores at least this
+# (the best at 1) serves the need and is not read as a patient ("this yoghurt has gone off, bin
+# it": the bin).
+_SERVES_TOO = 0.9
 # A thing's places (kept_in, most likely first) score these fractions of the first place's: the
 # usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
 # nightstand) only once nothing else is left to explore (below the agent's commit fraction).
@@ -165,15 +169,31 @@ class EmbeddingProposer:
             patients: set[str] = set()
             if parsed.need and parsed.problem and _names_more_than_targets(parsed):
                 # A problem with a named thing ("the toilet is clogged"): what fixes it first
-                # (plunger), then the thing.
+                # (plunger), then the thing. In a situation frame ("ketchup on my white
+                # trousers") the named things are what is acted on: the doers of the plain
+                # need rank first (the washing machine), the named things as patients.
                 have = {o.category for o in ranked}
+                situation = parsed.situation and not parsed.wanted
+                need_ranking = self._need_ranking(
+                    parsed.need,
+                    k + len(have) if situation else k,
+                    parsed.excluded,
+                    parsed.request,
+                    doers_first=situation,
+                )
                 extra = [
                     TargetObject(name, {}, self._reason(name), s)
-                    for name, s, _raw in self._need_ranking(
-                        parsed.need, k, parsed.excluded, parsed.request
-                    )
+                    for name, s, _raw in need_ranking
                     if name not in have
-                ]
+                ][:k]
+                if situation and extra:
+                    # A named thing the plain need itself ranks first ("bin it") still serves.
+                    serves = {name for name, s, _raw in need_ranking if s >= _SERVES_TOO}
+                    patients = {o.category for o in ranked if o.category not in serves}
+                    ranked = [
+                        replace(o, score=_PATIENT_SCORE) if o.category in patients else o
+                        for o in ranked
+                    ]
                 ranked = [*extra, *ranked]
             elif parsed.wanted and not parsed.where_kept:
                 # "I need a teaspoon for my tea": the spoon and where it is kept serve; what the
