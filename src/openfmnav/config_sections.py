@@ -363,8 +363,9 @@ class AgentConfig:
     # score rank_patience_fraction of the best proposal that stays put (furniture, fixtures,
     # appliances: not a small, textile or device thing, which may not be found at all), so a
     # weak second proposal seen near the start does not end the search for the first; 0 = off.
-    rank_patience_steps: int = field(default=150, metadata=bounds(0, 100000))
-    rank_patience_fraction: float = field(default=0.8, metadata=bounds(0.0, 1.0))
+    # 350 of the 500 steps leaves 150 to reach the second choice once the window has passed.
+    rank_patience_steps: int = field(default=350, metadata=bounds(0, 100000))
+    rank_patience_fraction: float = field(default=0.9, metadata=bounds(0.0, 1.0))
     # Settling: once no frontier is left (or from step settle_after_steps on, if not 0) every
     # proposal counts, whatever its score, and while no proposal is on the map the DiscoverVLM is
     # asked every settle_every_steps which object already on the map serves the instruction best
