@@ -170,6 +170,42 @@ def explicit_rooms(text: str, vocabulary: Vocabulary) -> tuple[str, ...]:
     return tuple(out)
 
 
+def with_room_names(text: str, vocabulary: Vocabulary) -> str:
+    """``text`` with each room word that names a room after a determiner ("in the lounge")
+    replaced by its room's name ("in the living room"); otherwise unchanged.
+
+    The sentence encoder reads a user's room word as the object it is part of the name of
+    ("lounge": a chaise lounge) or as nothing it knows ("den"); the room's name it reads as a
+    room. A room word inside an object's name ("the chaise lounge") is kept.
+    """
+    norm = normalize(text)
+    pattern = _room_pattern(vocabulary)
+    spans = vocabulary.mentions(text)
+    words: dict[str, str] = {}
+    named: set[str] = set()
+    for m in pattern.finditer(norm):
+        word = m.group(1)
+        room = canonical_room(word)
+        if room == word or m.group(0) != word:
+            continue  # already the room's name, or a plural ("halls")
+        if any(a <= m.start() and m.end() <= b for a, b, _name in spans):
+            named.add(word)  # part of an object's name: that word is left alone throughout
+            continue
+        before = norm[: m.start()].split()[-1:]
+        if before and before[0] in _ROOM_DETERMINERS:
+            words[word] = room
+    det = "|".join(sorted(_ROOM_DETERMINERS))
+    for word, room in words.items():
+        if word in named:
+            continue
+        text = re.sub(
+            rf"(?i)\b({det})\s+{re.escape(word)}\b",
+            lambda m, room=room: f"{m.group(1)} {room}",
+            text,
+        )
+    return text
+
+
 def _head_rooms(word: str, vocabulary: Vocabulary) -> tuple[str, ...]:
     """Rooms shared by every handled thing whose name ends in the plural ``word`` ("pans":
     frying pan, cake pan, roasting pan ... are all kitchen things); empty when they share none

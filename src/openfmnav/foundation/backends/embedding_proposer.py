@@ -16,7 +16,7 @@ from openfmnav.foundation.backends.encoder import TextEncoder, shared_encoder
 from openfmnav.foundation.backends.need_ranker import NeedRanker
 from openfmnav.foundation.instruction import ParsedInstruction, parse_instruction
 from openfmnav.foundation.roles import Proposal, Usage
-from openfmnav.foundation.rooms import instruction_rooms, object_rooms
+from openfmnav.foundation.rooms import instruction_rooms, object_rooms, with_room_names
 from openfmnav.foundation.text import clean_instruction
 from openfmnav.foundation.vocabulary import (
     ATTRIBUTE_WORDS,
@@ -426,6 +426,8 @@ class EmbeddingProposer:
         return [*named, *rest]
 
     def _raw(self, need: str, request: str = "") -> np.ndarray:
+        need = with_room_names(need, self.vocab)
+        request = with_room_names(request, self.vocab) if request else ""
         if request and request != need:
             return np.asarray(self.ranker.vocabulary_scores_many([need, request]).mean(axis=0))
         return np.asarray(self.ranker.vocabulary_scores(need))
