@@ -152,3 +152,21 @@ def test_the_reasoner_reads_the_goal_rooms(encoder):
     roomed = r.score("sink in the kitchen", "", [bathroom, kitchen]).values
     assert roomed[1] > roomed[0]  # the bathroom's sink is not the one asked for
     assert roomed[0] < 0.5
+
+
+def test_a_users_room_word_is_embedded_as_the_rooms_name():
+    from openfmnav.foundation.rooms import with_room_names
+
+    vocab = load_vocabulary()
+    assert with_room_names("a comfy seat in the lounge", vocab) == "a comfy seat in the living room"
+    assert with_room_names("a bench in the hall, please", vocab) == "a bench in the hallway, please"
+    # Inside an object's name, or not after a determiner, the word stays.
+    assert with_room_names("the chaise lounge", vocab) == "the chaise lounge"
+    assert with_room_names("I need to study", vocab) == "I need to study"
+    # "lounge" had made the proposer lead with a chaise lounge.
+    from openfmnav.foundation.backends.embedding_proposer import EmbeddingProposer
+
+    p = EmbeddingProposer().propose("somewhere to put my feet up in the lounge")
+    top = max(o.score for o in p.objects)
+    assert p.objects[0].category == "couch"
+    assert all(o.score < 0.6 * top for o in p.objects if o.category == "chaise lounge")
