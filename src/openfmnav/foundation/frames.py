@@ -81,9 +81,7 @@ _FRAMES: tuple[tuple[str, str], ...] = (
 _COMPILED = tuple((re.compile(p), need) for p, need in _FRAMES)
 
 
-def situation_needs(
-    normalized: str, names: Sequence[tuple[int, int]] = ()
-) -> tuple[str, ...]:
+def situation_needs(normalized: str, names: Sequence[tuple[int, int]] = ()) -> tuple[str, ...]:
     """The plain needs of the situation frames ``normalized`` matches, in table order.
 
     Parameters

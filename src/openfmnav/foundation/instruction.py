@@ -541,9 +541,7 @@ def parse_instruction(
         and bool(_PROBLEM.search(norm))
         and not _REL_CLAUSE.search(norm)
     )
-    situations = (
-        situation_needs(norm, [m.span for m in mentions]) if confidence >= 0.5 else ()
-    )
+    situations = situation_needs(norm, [m.span for m in mentions]) if confidence >= 0.5 else ()
     chore = (
         bool(mentions)
         and not finding

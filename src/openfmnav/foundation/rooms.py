@@ -198,11 +198,7 @@ def with_room_names(text: str, vocabulary: Vocabulary) -> str:
     for word, room in words.items():
         if word in named:
             continue
-        text = re.sub(
-            rf"(?i)\b({det})\s+{re.escape(word)}\b",
-            lambda m, room=room: f"{m.group(1)} {room}",
-            text,
-        )
+        text = re.sub(rf"(?i)\b({det})\s+{re.escape(word)}\b", rf"\1 {room}", text)
     return text
 
 
