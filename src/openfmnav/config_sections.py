@@ -331,6 +331,10 @@ class FoundationConfig:
     # (an .npz keyed by model and vocabulary text): "auto" = $XDG_CACHE_HOME/openfmnav or
     # ~/.cache/openfmnav, "" = no disk cache, else a path. Unwritable = no caching.
     embedding_cache_dir: str = "auto"
+    # Folder of a sentence-transformers model for the embedding backends ("" = the
+    # all-MiniLM-L6-v2 the offline extra ships). Loaded from disk only, never downloaded; the
+    # thresholds were tuned with MiniLM.
+    encoder_model: str = ""
     # Longer instructions are truncated to this many characters (with a warning).
     max_instruction_chars: int = field(default=2000, metadata=bounds(16, 10**7))
 

@@ -68,3 +68,21 @@ def test_none_backends_for_ablations(make_obs):
     assert roles.discoverer.discover(obs, "red chair", []).new_objects == ()
     assert roles.perceiver.detect(obs, ["chair"]) == []
     assert roles.reasoner.score("chair", "", ["a", "b"]).values == (0.5, 0.5)
+
+
+def test_encoder_model_names_the_sentence_encoder_folder(tmp_path):
+    from openfmnav.foundation.backends.encoder import default_model_path
+
+    folder = tmp_path / "my-encoder"
+    folder.symlink_to(default_model_path(), target_is_directory=True)
+    cfg = load_config({"foundation": {"encoder_model": str(folder), "embedding_cache_dir": ""}})
+    roles = build_roles(cfg.foundation)
+    encoder = roles.proposer._encoder  # the encoder the embedding proposer was built with
+    assert encoder is not None and encoder.identity.startswith("sentence-transformers:my-encoder:")
+    assert roles.proposer.propose("I need to wash my hands").objects[0].category == "sink"
+
+
+def test_an_encoder_model_that_is_no_folder_is_a_config_error(tmp_path):
+    cfg = load_config({"foundation": {"encoder_model": str(tmp_path / "nope")}})
+    with pytest.raises(ConfigError, match=r"foundation\.encoder_model: .*nope.* is not a folder"):
+        build_roles(cfg.foundation)

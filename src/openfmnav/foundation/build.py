@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from openfmnav.config import ConfigError, FoundationConfig, RoleConfig
@@ -18,6 +19,7 @@ from openfmnav.foundation.backends.embedding import (
     EmbeddingJudge,
     EmbeddingProposer,
     EmbeddingReasoner,
+    SentenceEncoder,
     TextEncoder,
 )
 from openfmnav.foundation.backends.embedding_store import resolve_cache_dir
@@ -100,14 +102,15 @@ def build_roles(
     cfg : FoundationConfig, optional
         Default: offline (embedding Propose/Reason, oracle Percept, oracle+embedding Discover).
     encoder : TextEncoder, optional
-        Sentence encoder for the embedding backends (default: the shared all-MiniLM-L6-v2).
+        Sentence encoder for the embedding backends (default: ``cfg.encoder_model`` if set,
+        else the shared all-MiniLM-L6-v2).
     cache : ResponseCache, optional
         Response cache for the openai backend; default one at ``cfg.cache_path`` if set.
 
     Raises
     ------
     ConfigError
-        If a role names a backend that cannot serve it.
+        If a role names a backend that cannot serve it, or ``encoder_model`` is no folder.
     """
     cfg = cfg or FoundationConfig()
     for role in ROLE_CHOICES:
@@ -125,6 +128,13 @@ def build_roles(
         closers.append(cache)
     max_chars = cfg.max_instruction_chars
     store = resolve_cache_dir(cfg.embedding_cache_dir)
+    if encoder is None and cfg.encoder_model:
+        if not Path(cfg.encoder_model).expanduser().is_dir():
+            raise ConfigError(
+                f"foundation.encoder_model: {cfg.encoder_model!r} is not a folder (a local "
+                "sentence-transformers model; models are never downloaded)"
+            )
+        encoder = SentenceEncoder(Path(cfg.encoder_model).expanduser())
 
     p = cfg.propose
     proposer: Proposer
