@@ -210,3 +210,23 @@ def test_a_frame_word_inside_an_object_name_is_no_situation(proposer):
 def test_an_addressee_clause_is_not_part_of_the_need():
     parsed = parse_instruction("boys, go and wash your hands", load_vocabulary())
     assert "boys" not in parsed.need and "wash your hands" in parsed.need
+
+
+@pytest.mark.parametrize(
+    ("instruction", "first"),
+    [
+        ("somewhere to sit with my coffee", {"chair", "armchair", "couch"}),
+        ("I fancy a long soak with a glass of prosecco", {"bathtub"}),
+        ("let's watch the match with a beer", {"tv"}),
+    ],
+)
+def test_what_comes_along_with_an_activity_is_not_what_serves_it(proposer, instruction, first):
+    # The activity alone is the request: the coffee, the prosecco, the beer come along.
+    parsed = parse_instruction(instruction, load_vocabulary())
+    assert parsed.request and "with" not in parsed.request
+    assert _cats(proposer.propose(instruction))[0] in first
+
+
+def test_with_after_a_thing_is_no_accompaniment():
+    parsed = parse_instruction("I need a chair with arms", load_vocabulary())
+    assert parsed.request == ""

@@ -567,6 +567,13 @@ def parse_instruction(
             # "the milk carton is empty, get rid of it": the situation's plain need is the
             # request, and counts as much as the whole instruction (frames.py).
             request = ". ".join(situations)
+        else:
+            # "somewhere to sit with my coffee": what comes along is not what serves; the
+            # activity alone is the request.
+            base = request or need
+            core = _ACCOMPANIMENT.sub(r"\g<keep>", base).strip()
+            if core and core != base:
+                request = core
         for word in excluded_words:
             # The ruled-out object leaves the need too ("sleep but not on the couch" -> "sleep").
             need = re.sub(
@@ -596,6 +603,16 @@ def parse_instruction(
         wanted=wanted,
         situation=bool(situations),
     )
+
+
+# An activity of resting or bathing followed by what comes along ("sit with my coffee", "a long
+# soak with a glass of prosecco"): group "keep" is the activity. Not "curl up": alone, the
+# encoder reads it as curling hair.
+_ACCOMPANIMENT = re.compile(
+    r"(?P<keep>\b(?:sit|sit down|soak|bath|bathe|relax|chill|unwind|lie|lie down|"
+    r"snuggle|snuggle up|cosy up|cozy up|put my feet up|lounge|rest|nap|watch \w+(?: \w+)?)"
+    r"\b[^,.]*?)\s+with\s+(?:a|an|the|my|some|his|her|our|your|their)\b[^,.]*"
+)
 
 
 # Words that never modify a following noun: a colour before them belongs to something else
