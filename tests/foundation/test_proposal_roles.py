@@ -230,3 +230,16 @@ def test_what_comes_along_with_an_activity_is_not_what_serves_it(proposer, instr
 def test_with_after_a_thing_is_no_accompaniment():
     parsed = parse_instruction("I need a chair with arms", load_vocabulary())
     assert parsed.request == ""
+
+
+def test_a_need_ranked_objects_reason_names_its_phrase_closest_to_the_need(proposer):
+    vocab = load_vocabulary()
+    p = proposer.propose("I fancy a long soak with a glass of prosecco")
+    bath = next(o for o in p.objects if o.category == "bathtub")
+    entry = vocab.get("bathtub")
+    assert bath.reason.startswith("used to ")
+    assert "closest: " in bath.reason
+    closest = bath.reason.split("closest: ", 1)[1]
+    assert closest in entry.phrases and "soak" in closest
+    # Only the first few uses are listed, not the entry's whole text.
+    assert len(bath.reason.split(";")[0].split(",")) <= 3

@@ -62,6 +62,8 @@ _TOOL_KINDS = _INSTRUMENT_KINDS | {"device"}
 # the agent's proposal_commit_fraction 0.6: it is what is acted on, not what serves the need,
 # and is only gone to once nothing else is left to explore.
 _PATIENT_SCORE = 0.5
+# A need-ranked object's reason lists this many of its uses (then its phrase closest to the need).
+_REASON_USES = 3
 # In a situation frame a named thing that the plain need's own ranking scores at least this
 # (the best at 1) serves the need and is not read as a patient ("this yoghurt has gone off, bin
 # it": the bin).
@@ -182,7 +184,7 @@ class EmbeddingProposer:
                     doers_first=situation,
                 )
                 extra = [
-                    TargetObject(name, {}, self._reason(name), s)
+                    TargetObject(name, {}, self._reason(name, parsed.need, parsed.request), s)
                     for name, s, _raw in need_ranking
                     if name not in have
                 ][:k]
@@ -213,7 +215,7 @@ class EmbeddingProposer:
             for name, s, _raw in self._need_ranking(
                 need, k, parsed.excluded, parsed.request, doers_first=True
             ):
-                ranked.append(TargetObject(name, {}, self._reason(name), s))
+                ranked.append(TargetObject(name, {}, self._reason(name, need, parsed.request), s))
             ranked = self._with_places(ranked, False, parsed)
             listed = "; ".join(f"{o.category}: {o.reason}" for o in ranked)
             thought = f"No object is named, so find what serves the need {need!r}. {listed}."
@@ -392,7 +394,9 @@ class EmbeddingProposer:
         # dishwasher stays close, a weak one falls below the agent's commit fraction.
         lead = max(ahead.values(), default=1.0) or 1.0
         first = [
-            TargetObject(n, {}, self._reason(n), round(min(1.0, s / lead), 3))
+            TargetObject(
+                n, {}, self._reason(n, parsed.need, parsed.request), round(min(1.0, s / lead), 3)
+            )
             for n, s in ahead.items()
         ]
         kept = [
@@ -402,7 +406,7 @@ class EmbeddingProposer:
             for o in named
         ]
         rest = [
-            TargetObject(n, {}, self._reason(n), round(0.8 * s, 3))
+            TargetObject(n, {}, self._reason(n, parsed.need, parsed.request), round(0.8 * s, 3))
             for n, s, _raw in ranking
             if n not in ahead
         ]
@@ -417,7 +421,9 @@ class EmbeddingProposer:
             return list(named)
         have = {o.category for o in named}
         rest = [
-            TargetObject(n, {}, self._reason(n), round(_PATIENT_SCORE * s, 3))
+            TargetObject(
+                n, {}, self._reason(n, parsed.need, parsed.request), round(_PATIENT_SCORE * s, 3)
+            )
             for n, s, _raw in self._need_ranking(
                 parsed.need, k + len(have), parsed.excluded, parsed.request, doers_first=True
             )
@@ -529,9 +535,18 @@ class EmbeddingProposer:
         # Stable sort: equal scores keep the order above.
         return sorted(out, key=lambda p: -p.score)
 
-    def _reason(self, name: str) -> str:
+    def _reason(self, name: str, need: str = "", request: str = "") -> str:
+        """Why ``name`` serves: its first uses, and the phrase of its own closest to the need
+        ("used to take a bath, soak in warm water; closest: have a relaxing soak")."""
         entry = self.vocab.get(name)
-        return f"used to {entry.uses}" if entry and entry.uses else ""
+        if entry is None:
+            return ""
+        uses = [u.strip() for u in entry.uses.split(",") if u.strip()][:_REASON_USES]
+        reason = f"used to {', '.join(uses)}" if uses else ""
+        closest = self.ranker.closest_phrase([need, request], name) if need else None
+        if closest and closest not in uses:
+            reason = f"{reason}; closest: {closest}" if reason else f"closest: {closest}"
+        return reason
 
 
 # Words that add nothing to a named object: "I want the white toilet", "I need the bathtub

@@ -108,6 +108,19 @@ class NeedRanker:
         best = np.maximum.reduceat(p, self._starts, axis=1).astype(np.float64)  # (T, entries)
         return 0.7 * best + 0.3 * (q @ sentences.T)
 
+    def closest_phrase(self, texts: Sequence[str], name: str) -> str | None:
+        """The use or need phrase of the vocabulary entry ``name`` closest to any of ``texts``
+        (a need and its request); None for a name the vocabulary does not list."""
+        index = next((i for i, e in enumerate(self.vocab.entries) if e.name == name), None)
+        texts = [t for t in texts if t]
+        if index is None or not texts:
+            return None
+        a = int(self._starts[index])
+        b = int(self._starts[index + 1]) if index + 1 < len(self._starts) else len(self._phrases)
+        phrases, _ = self._vectors()
+        sims = (self.encoder.encode(list(texts)) @ phrases[a:b].T).max(axis=0)
+        return self._phrases[a + int(np.argmax(sims))]
+
     def candidate_scores(self, text: str, names: Sequence[str]) -> np.ndarray:
         """Scores of arbitrary object ``names`` (known or not) for the need ``text``."""
         all_scores = self.vocabulary_scores(text)
