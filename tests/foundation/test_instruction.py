@@ -226,12 +226,22 @@ def test_lost_thing_phrasings_ask_where_it_is(text) -> None:
         ("long day, I'm going to call it a night", "go to sleep"),
         ("need to get my head down for a bit", "go to sleep"),
         ("anything good on the telly?", "watch tv"),
+        ("where's the smallest room?", "the toilet"),
     ],
 )
 def test_more_household_idioms_are_read_literally(text, meaning) -> None:
     from openfmnav.foundation.lexicon import literal
 
     assert meaning in literal(parse_instruction(text, V).normalized)
+
+
+def test_the_smallest_room_is_the_toilet_only_as_a_destination() -> None:
+    from openfmnav.foundation.lexicon import literal
+
+    assert "toilet" not in literal("this is the smallest room we have")
+    assert [m.category for m in parse_instruction("where's the smallest room", V).targets] == [
+        "toilet"
+    ]
 
 
 def test_an_object_name_used_as_a_verb_names_no_object() -> None:

@@ -398,6 +398,11 @@ _IDIOMS: tuple[tuple[str, str], ...] = (
     (r"nature(?:'s| is)? call(?:s|ing)?|the call of nature|spend a penny", "i need the toilet"),
     (r"powder my nose|the little (?:boys|girls|boy's|girl's) room", "i need the toilet"),
     (
+        r"(?:(?<=to )|(?<=use )|(?<=need )|(?<=where's )|(?<=where is )|(?<=find ))"
+        r"the smallest room(?: in the house)?",
+        "the toilet",
+    ),
+    (
         r"hit the (?:hay|sack)|catch (?:some|a few) z's|get some shut ?eye|turn in for the night",
         "go to sleep",
     ),
