@@ -85,6 +85,7 @@ class NeedRanker:
         if len(self._starts) != len(vocabulary.entries):  # pragma: no cover - invariant
             raise ValueError("every vocabulary entry needs at least one use phrase")
         self._matrices: tuple[np.ndarray, np.ndarray] | None = None
+        self._index = {e.name: i for i, e in enumerate(vocabulary.entries)}
 
     def _vectors(self) -> tuple[np.ndarray, np.ndarray]:
         if self._matrices is None:
@@ -111,7 +112,7 @@ class NeedRanker:
     def closest_phrase(self, texts: Sequence[str], name: str) -> str | None:
         """The use or need phrase of the vocabulary entry ``name`` closest to any of ``texts``
         (a need and its request); None for a name the vocabulary does not list."""
-        index = next((i for i, e in enumerate(self.vocab.entries) if e.name == name), None)
+        index = self._index.get(name)
         texts = [t for t in texts if t]
         if index is None or not texts:
             return None
@@ -126,11 +127,10 @@ class NeedRanker:
         all_scores = self.vocabulary_scores(text)
         q = self.encoder.encode([text])[0]
         out = np.empty(len(names))
-        index = {e.name: i for i, e in enumerate(self.vocab.entries)}
         for k, name in enumerate(names):
             canon = self.vocab.canonical(name)
-            if canon in index:
-                out[k] = all_scores[index[canon]]
+            if canon in self._index:
+                out[k] = all_scores[self._index[canon]]
             else:
                 v = self.encoder.encode([f"use the {canon}", f"A {canon}."])
                 out[k] = 0.7 * float(v[0] @ q) + 0.3 * float(v[1] @ q)
