@@ -17,6 +17,7 @@ from __future__ import annotations
 import functools
 import re
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 
 from openfmnav.foundation.vocabulary import (
     CARRIED_KINDS,
@@ -149,24 +150,55 @@ def _head_index(vocabulary: Vocabulary) -> dict[str, frozenset[str]]:
 _ROOM_DETERMINERS = frozenset({"the", "my", "our", "your", "this", "that", "a"})
 
 
+@dataclass(frozen=True)
+class _RoomWord:
+    """A room word in a normalized text, and what surrounds it."""
+
+    match: re.Match[str]
+    # Part of an object's own name ("kitchen island"; not "kitchen sink", a synonym of sink).
+    in_own_name: bool
+    # Inside any object's name ("the chaise lounge").
+    in_a_name: bool
+    # Right after a determiner ("in the kitchen") or starting or just before an object's name.
+    after_determiner: bool
+    names_object: bool
+
+
+def _room_words(text: str, vocabulary: Vocabulary) -> tuple[str, list[_RoomWord]]:
+    """(normalized text, its room words), for :func:`explicit_rooms` and
+    :func:`with_room_names`."""
+    norm = normalize(text)
+    spans = vocabulary.mentions(text)
+    out = []
+    for m in _room_pattern(vocabulary).finditer(norm):
+        before = norm[: m.start()].split()[-1:]
+        out.append(
+            _RoomWord(
+                match=m,
+                in_own_name=any(
+                    a <= m.start() and m.end() <= b and m.group(1) in name for a, b, name in spans
+                ),
+                in_a_name=any(a <= m.start() and m.end() <= b for a, b, _name in spans),
+                after_determiner=bool(before) and before[0] in _ROOM_DETERMINERS,
+                names_object=any(a <= m.start() < b or a == m.end() + 1 for a, b, _n in spans),
+            )
+        )
+    return norm, out
+
+
 def explicit_rooms(text: str, vocabulary: Vocabulary) -> tuple[str, ...]:
     """Rooms the text names outside any object name: "the sink in the kitchen", "kitchen sink".
 
     A room word that is part of an object's own name ("kitchen island", "bathroom scale") is not
     a room the user asks for; one in a synonym of another name is ("kitchen sink": a sink).
     """
-    norm = normalize(text)
-    pattern = _room_pattern(vocabulary)
-    spans = vocabulary.mentions(text)
     out: dict[str, None] = {}
-    for m in pattern.finditer(norm):
-        if any(a <= m.start() and m.end() <= b and m.group(1) in name for a, b, name in spans):
+    for w in _room_words(text, vocabulary)[1]:
+        if w.in_own_name:
             continue
-        before = norm[: m.start()].split()[-1:]
-        names_object = any(a <= m.start() < b or a == m.end() + 1 for a, b, _n in spans)
-        if not names_object and not (before and before[0] in _ROOM_DETERMINERS):
+        if not w.names_object and not w.after_determiner:
             continue  # "to study for my exam", "do the laundry": not a room
-        out.setdefault(canonical_room(m.group(1)), None)
+        out.setdefault(canonical_room(w.match.group(1)), None)
     return tuple(out)
 
 
@@ -176,29 +208,24 @@ def with_room_names(text: str, vocabulary: Vocabulary) -> str:
 
     The sentence encoder reads a user's room word as the object it is part of the name of
     ("lounge": a chaise lounge) or as nothing it knows ("den"); the room's name it reads as a
-    room. A room word inside an object's name ("the chaise lounge") is kept.
+    room. A room word inside an object's name ("the chaise lounge") is kept, there and
+    throughout the text.
     """
-    norm = normalize(text)
-    pattern = _room_pattern(vocabulary)
-    spans = vocabulary.mentions(text)
     words: dict[str, str] = {}
     named: set[str] = set()
-    for m in pattern.finditer(norm):
-        word = m.group(1)
+    for w in _room_words(text, vocabulary)[1]:
+        word = w.match.group(1)
         room = canonical_room(word)
-        if room == word or m.group(0) != word:
+        if room == word or w.match.group(0) != word:
             continue  # already the room's name, or a plural ("halls")
-        if any(a <= m.start() and m.end() <= b for a, b, _name in spans):
-            named.add(word)  # part of an object's name: that word is left alone throughout
-            continue
-        before = norm[: m.start()].split()[-1:]
-        if before and before[0] in _ROOM_DETERMINERS:
+        if w.in_a_name:
+            named.add(word)
+        elif w.after_determiner:
             words[word] = room
     det = "|".join(sorted(_ROOM_DETERMINERS))
     for word, room in words.items():
-        if word in named:
-            continue
-        text = re.sub(rf"(?i)\b({det})\s+{re.escape(word)}\b", rf"\1 {room}", text)
+        if word not in named:
+            text = re.sub(rf"(?i)\b({det})\s+{re.escape(word)}\b", rf"\1 {room}", text)
     return text
 
 
