@@ -180,7 +180,9 @@ class FakeRoles:
         return Scores(vals, "bed near bedroom", self.reason_fallback)
 
 
-def make(roles=None, frontiers=None, config=None, ablations=(), frontier_open=None):
+def make(
+    roles=None, frontiers=None, config=None, ablations=(), frontier_open=None, step_budget=None
+):
     roles = roles or FakeRoles()
     planner = FakePlanner()
     maps = []
@@ -204,7 +206,7 @@ def make(roles=None, frontiers=None, config=None, ablations=(), frontier_open=No
         # The fake map has no real detections to verify: these tests pin Algorithm 1's loop
         # (stop at the first proposed object); verification has its own tests.
         config = dataclasses.replace(config, verification=False)
-    agent = OpenFMNavAgent(roles, config, nav=nav, ablations=ablations)
+    agent = OpenFMNavAgent(roles, config, nav=nav, ablations=ablations, step_budget=step_budget)
     return agent, roles, planner, maps
 
 
@@ -653,6 +655,45 @@ def test_rank_patience_waits_early_for_the_best_proposal_that_stays_put():
     maps[0].objects["desk"] = (0, 0.9, (1.0, 0.0))
     _a, info = agent.act(obs())
     assert info.mode == "object" and info.goal_label == "desk"
+
+
+def test_the_endgame_settles_for_a_lower_ranked_object_the_steps_left_still_reach():
+    cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, endgame_margin_steps=5)
+    scored = (("bed", 1.0), ("couch", 0.3))
+    agent, roles, _p, maps = make(roles=ScoredRoles(scored), config=cfg, step_budget=40)
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))  # 0.3 < 0.6 x 1.0: passed over
+    # Steps to the couch: 1.4 x 2 m / 0.25 m + a half turn (6) = 17.2; + 5 of margin.
+    modes = [agent.act(obs())[1] for _ in range(20)]  # steps 1-20
+    first = next(i.step for i in modes if i.mode == "object")
+    assert first == 40 - 22  # the first step with 22.2 steps or fewer left
+    assert all(i.mode == "frontier" for i in modes if i.step < first)
+    assert modes[-1].goal_label == "couch"
+    assert agent.episode_record()["endgame_step"] == first
+    # No budget (a robot with no time out), or the endgame off: the search goes on.
+    for budget, margin in ((None, 5), (40, 0)):
+        cfg_b = dataclasses.replace(cfg, endgame_margin_steps=margin)
+        agent, roles, _p, maps = make(roles=ScoredRoles(scored), config=cfg_b, step_budget=budget)
+        agent.reset("I need to lie down")
+        agent.act(obs())
+        maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))
+        assert all(agent.act(obs())[1].mode == "frontier" for _ in range(38))
+        assert agent.episode_record()["endgame_step"] is None
+    with pytest.raises(ValueError, match="step_budget"):
+        make(step_budget=0)
+
+
+def test_with_nothing_proposed_on_the_map_the_endgame_asks_what_on_the_map_serves():
+    roles = SettlingRoles(proposals=("hammock",))
+    cfg = AgentConfig(discover_frequency=0.0, initial_scan=False, endgame_margin_steps=5)
+    agent, roles, _p, maps = make(roles=roles, config=cfg, step_budget=40)
+    agent.reset("I need to lie down")
+    agent.act(obs())
+    maps[0].objects["couch"] = (0, 0.9, (2.0, 0.0))  # on the map, never proposed
+    modes = [agent.act(obs())[1] for _ in range(30)]  # steps 1-30
+    assert roles.settle_calls and all(i.step >= 40 - 15 for i in modes if i.mode == "object")
+    assert modes[-1].mode == "object" and modes[-1].goal_label == "couch"
 
 
 class RoomRoles(FakeRoles):

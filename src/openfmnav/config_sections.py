@@ -376,6 +376,13 @@ class AgentConfig:
     # (the best the house has, when nothing proposed was found). settle_after_steps = 0 (the
     # default): only when the house is explored; 350 lost 5 of 27 long dev episodes (README).
     settle_after_steps: int = field(default=0, metadata=bounds(0, 100000))
+    # Endgame: with a step budget (OpenFMNavAgent(step_budget=...); the factory passes
+    # sim.max_steps), the agent settles as soon as the steps left are no more than the steps
+    # to the nearest proposed object on the map (straight line x 1.4 / forward step, plus a
+    # half turn) plus endgame_margin_steps, or endgame_margin_steps x 3 when none is mapped: a
+    # search that runs out of steps fails anyway, and a lower-ranked object can still serve.
+    # 0 = off.
+    endgame_margin_steps: int = field(default=20, metadata=bounds(0, 100000))
     # Rooms: when the proposal points to rooms ("where do you keep the brush for the pans?":
     # the kitchen), an instance whose surroundings on the map (labels within room_radius_m in
     # sight of it) vote less than room_off_fit for those rooms (a sink beside a toilet and a

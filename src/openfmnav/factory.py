@@ -145,7 +145,13 @@ def make_agent(
     check_agent(name, ablations)
     if name == "openfmnav":
         roles = roles if roles is not None else make_roles(config, ablations)
-        return OpenFMNavAgent(roles, config.agent, nav=make_nav_parts(config), ablations=ablations)
+        return OpenFMNavAgent(
+            roles,
+            config.agent,
+            nav=make_nav_parts(config),
+            ablations=ablations,
+            step_budget=config.sim.max_steps,
+        )
     from openfmnav import baselines
 
     if name == "fbe":

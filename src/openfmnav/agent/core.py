@@ -8,6 +8,7 @@ episode record in :mod:`openfmnav.agent.record`.
 from __future__ import annotations
 
 import logging
+import math
 from collections import Counter
 from collections.abc import Sequence
 from typing import Any
@@ -50,6 +51,10 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         Map, frontiers and planner.
     ablations : sequence of str
         Subset of :data:`ABLATIONS`.
+    step_budget : int, optional
+        The episode's step limit (ObjectNav: 500; :func:`openfmnav.factory.make_agent` passes
+        ``sim.max_steps``). Near its end the agent settles for the best object it has
+        (``AgentConfig.endgame_margin_steps``); None: no limit (a robot with no time out).
 
     Raises
     ------
@@ -64,8 +69,12 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         *,
         nav: NavParts[MapT],
         ablations: Sequence[str] = (),
+        step_budget: int | None = None,
     ) -> None:
         self.roles = roles
+        if step_budget is not None and int(step_budget) < 1:
+            raise ValueError(f"step_budget must be >= 1 or None, got {step_budget!r}")
+        self.step_budget = None if step_budget is None else int(step_budget)
         self.config = config if config is not None else AgentConfig()
         self.nav = nav
         bad = [a for a in ablations if a not in ABLATIONS]
@@ -110,6 +119,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self._room_fits: dict[tuple[str, int, int], tuple[int, float | None]] = {}
         self._pending_reason: str | None = None
         self._no_frontier_steps = 0
+        self._endgame_step: int | None = None  # the step the endgame began (step_budget)
         self.decisions: list[dict[str, Any]] = []
         self.discoveries: list[dict[str, Any]] = []
         self.goal_changes: list[dict[str, Any]] = []
@@ -248,7 +258,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         extra.detections = sorted({d.label for d in detections})
 
         # 3. Goal: a proposed object on the map, else a frontier (settling for the best object
-        # on the map after a long search that found nothing proposed).
+        # on the map after a long search that found nothing proposed, or near the budget's end).
+        self._watch_budget(pose)
         if self._settle_due(pose):
             self._settle(fallbacks, extra)
         action = self._choose_and_plan(observation, fallbacks, extra)
@@ -292,6 +303,42 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         if new and self.verifier is not None:
             self.verifier.set_goal_labels(self.proposal_labels())
         return new
+
+    def _steps_to(self, pose: Pose, xy: tuple[float, float]) -> float:
+        """A generous estimate of the steps needed to reach ``xy`` and stop there: the straight
+        line x 1.4 in forward steps (paths bend round furniture) plus a half turn."""
+        pcfg = getattr(self.nav.planner, "config", None)
+        step_m = float(getattr(pcfg, "forward_step_m", 0.25) or 0.25)
+        turn = float(getattr(pcfg, "turn_deg", 30.0) or 30.0)
+        d = math.hypot(xy[0] - pose.x_m, xy[1] - pose.y_m)
+        return 1.4 * d / step_m + 180.0 / turn
+
+    def _watch_budget(self, pose: Pose) -> None:
+        """Begin the endgame when the steps left only just reach the nearest proposed object.
+
+        Every proposal on the map counts from then on (:meth:`_settling`), whatever its rank:
+        a search that runs out of steps fails anyway. With nothing proposed on the map the
+        endgame begins ``3 x endgame_margin_steps`` before the end, so that the settle step
+        can still name an object on the map that serves (``settle_every_steps``).
+        """
+        margin = self.config.endgame_margin_steps
+        if self.step_budget is None or margin <= 0 or self._endgame_step is not None:
+            return
+        left = self.step_budget - self._t
+        thr = self.config.detection_threshold
+        need = None
+        vssm = self._map()
+        for label in self.proposal_labels():
+            for inst in vssm.instances(label, thr):
+                cxy = (float(inst.center_xy[0]), float(inst.center_xy[1]))
+                if self.verifier is not None and self.verifier.is_rejected(label, cxy):
+                    continue
+                n = self._steps_to(pose, cxy)
+                need = n if need is None else min(need, n)
+        due = left <= (3 * margin if need is None else need + margin)
+        if due:
+            self._endgame_step = self._t
+            log.debug("endgame at step %d: %d steps left", self._t, left)
 
     def _settle_due(self, pose: Pose) -> bool:
         """Whether to ask which object on the map serves best (see ``settle_after_steps``)."""

@@ -52,6 +52,8 @@ class RecordMixin(AgentState[MapT]):
             ],
             "proposal_confidence": self._proposal_confidence,
             "chosen": dict(self.chosen) or None,
+            # The step the endgame of the step budget began (every proposal counts), or None.
+            "endgame_step": self._endgame_step,
             "thought": self.thought,
             "discovered": list(self.discovered),
             "discoveries": self.discoveries,

@@ -57,6 +57,8 @@ class AgentState(Generic[MapT]):
     _proposal_fallback: str | None
     _pending_reason: str | None
     _no_frontier_steps: int
+    step_budget: int | None
+    _endgame_step: int | None
     decisions: list[dict[str, Any]]
     discoveries: list[dict[str, Any]]
     goal_changes: list[dict[str, Any]]
@@ -101,9 +103,14 @@ class AgentState(Generic[MapT]):
         return list(out)
 
     def _settling(self) -> bool:
-        """Every proposal counts now: a long search, or no frontier left (see the config)."""
+        """Every proposal counts now: a long search, no frontier left or the endgame of the
+        step budget (see the config)."""
         after = self.config.settle_after_steps
-        return (after > 0 and self._t >= after) or self._no_frontier_steps > 0
+        return (
+            (after > 0 and self._t >= after)
+            or self._no_frontier_steps > 0
+            or self._endgame_step is not None
+        )
 
     def _commit_cut(self, rank: dict[str, tuple[int, float, str]]) -> float:
         """The least score a proposal needs to be gone to or explored for, now.

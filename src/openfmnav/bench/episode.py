@@ -59,7 +59,9 @@ def _one(episode: Any, instruction: str, width: int, height: int, steps: int) ->
         Config(), {"sim.width_px": width, "sim.height_px": height, "sim.max_steps": steps}
     )
     t0 = time.perf_counter()
-    agent = OpenFMNavAgent(make_roles(cfg), cfg.agent, nav=make_nav_parts(cfg))
+    agent = OpenFMNavAgent(
+        make_roles(cfg), cfg.agent, nav=make_nav_parts(cfg), step_budget=cfg.sim.max_steps
+    )
     # Load the offline text model now so it is timed apart (once per process in an eval).
     agent.roles.proposer.propose(instruction)
     models_s = time.perf_counter() - t0
