@@ -33,6 +33,14 @@ def test_every_agent_name_builds_an_agent():
     assert isinstance(make_agent("openfmnav", ablations=["discovery"]), OpenFMNavAgent)
 
 
+def test_the_openfmnav_agent_gets_the_simulator_step_limit_as_its_budget():
+    from openfmnav.config import with_overrides
+
+    agent = make_agent("openfmnav", with_overrides(Config(), {"sim.max_steps": 123}))
+    assert isinstance(agent, OpenFMNavAgent) and agent.step_budget == 123
+    assert make_agent("openfmnav").step_budget == 500
+
+
 class KnownRoles:
     """Proposer and reasoner with fixed answers; the perceiver is the simulator oracle."""
 
