@@ -670,7 +670,7 @@ def test_the_endgame_settles_for_a_lower_ranked_object_the_steps_left_still_reac
     assert first == 40 - 22  # the first step with 22.2 steps or fewer left
     assert all(i.mode == "frontier" for i in modes if i.step < first)
     assert modes[-1].goal_label == "couch"
-    assert agent.episode_record()["endgame_step"] == first
+    assert agent.episode_record()["endgame_step"] == first == agent.endgame_step
     # No budget (a robot with no time out), or the endgame off: the search goes on.
     for budget, margin in ((None, 5), (40, 0)):
         cfg_b = dataclasses.replace(cfg, endgame_margin_steps=margin)

@@ -199,6 +199,11 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
     def step_count(self) -> int:
         return self._t
 
+    @property
+    def endgame_step(self) -> int | None:
+        """The step the endgame of the step budget began (every proposal counts), or None."""
+        return self._endgame_step
+
     def _reset_roles(self, seed: int | None) -> None:
         """Zero the roles' usage records (and reseed the oracle) for a new episode."""
         self.roles.reset(seed)

@@ -122,6 +122,11 @@ class _Recorder:
                 else ""
             ),
             f"looking for: {', '.join(looking[:6])}"
+            + (
+                f"  | endgame since step {endgame}: any of them will do"
+                if (endgame := getattr(agent, "endgame_step", None)) is not None
+                else ""
+            )
             + (f"  | fallbacks: {', '.join(info.fallbacks)}" if info.fallbacks else ""),
             f"last frontier choice: {self.last_reasoning}"
             if self.last_reasoning
