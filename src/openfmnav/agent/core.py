@@ -311,12 +311,12 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
 
     def _steps_to(self, pose: Pose, xy: tuple[float, float]) -> float:
         """A generous estimate of the steps needed to reach ``xy`` and stop there: the straight
-        line x 1.4 in forward steps (paths bend round furniture) plus a half turn."""
+        line x 1.4 in forward steps (paths bend round furniture) plus a half turn
+        (``nav.scan_steps / 2``)."""
         pcfg = getattr(self.nav.planner, "config", None)
         step_m = float(getattr(pcfg, "forward_step_m", 0.25) or 0.25)
-        turn = float(getattr(pcfg, "turn_deg", 30.0) or 30.0)
         d = math.hypot(xy[0] - pose.x_m, xy[1] - pose.y_m)
-        return 1.4 * d / step_m + 180.0 / turn
+        return 1.4 * d / step_m + self.nav.scan_steps / 2
 
     def _watch_budget(self, pose: Pose) -> None:
         """Begin the endgame when the steps left only just reach the nearest proposed object.
