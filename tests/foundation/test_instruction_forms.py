@@ -141,3 +141,62 @@ def test_work_done_to_a_thing_leads_with_where_it_is_done(proposer):
     # and the place serves in the kitchen, not in a bathroom
     first = next(o for o in p.objects if o.category == committed[0])
     assert "kitchen" in first.rooms
+
+
+# Qualities (vocabulary "qualities": "soft"): sentences written for these tests.
+
+
+def test_quality_words_are_found_except_before_their_exception_words():
+    cues = VOCAB.quality_cues("the comfiest spot. some soft music. a soft light. somewhere plush")
+    assert [c[0] for c in cues] == ["soft", "soft"]
+    text = "the comfiest spot. some soft music. a soft light. somewhere plush"
+    found = [text[a:b] for _q, a, b in cues]
+    assert found == ["comfiest", "plush"]
+    assert "soft" in VOCAB.get("couch").qualities and "soft" in VOCAB.get("rug").qualities
+    assert "soft" not in VOCAB.get("chair").qualities
+    assert "soft" not in VOCAB.get("cabinet").qualities
+
+
+def test_a_quality_word_ranks_the_objects_that_have_it_higher(proposer):
+    from openfmnav.foundation.backends.need_ranker import QUALITY_LEAD
+
+    ranker = proposer.ranker
+    text = "somewhere soft for the children to sit on the floor"
+    mask = ranker.quality_mask(text)
+    assert mask[VOCAB.names.index("rug")] == 1.0 and mask[VOCAB.names.index("chair")] == 0.0
+    plain = ranker.quality_mask("somewhere for the children to sit on the floor")
+    assert not plain.any()
+    # The bonus is exactly QUALITY_LEAD on the entries that have the quality.
+    scores = ranker.vocabulary_scores(text)
+    no_bonus = scores - QUALITY_LEAD * mask
+    i, j = VOCAB.names.index("rug"), VOCAB.names.index("chair")
+    assert scores[i] - scores[j] == pytest.approx(no_bonus[i] - no_bonus[j] + QUALITY_LEAD)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "the most comfortable seat in the house please",
+        "take grandpa to a comfy seat",
+        "my feet hurt, find me a squishy seat",
+    ],
+)
+def test_furniture_asked_for_by_a_quality_it_lacks_is_a_need(proposer, text):
+    parsed = parse_instruction(text, VOCAB)
+    assert "chair" not in [m.category for m in parsed.targets]
+    assert parsed.need
+    first = _committed(proposer.propose(text))[0]
+    assert first in {"armchair", "couch", "ottoman"}, first
+
+
+@pytest.mark.parametrize(
+    ("text", "category"),
+    [
+        ("find the soft red chair", "chair"),  # an attribute keeps it named
+        ("I need comfortable shoes for the walk", "shoe"),  # not furniture
+        ("find a comfy bed", "bed"),  # it has the quality
+        ("put on a soft light by the chair", "lamp"),  # an exception word
+    ],
+)
+def test_a_quality_word_leaves_other_named_things_named(text, category):
+    assert category in [m.category for m in parse_instruction(text, VOCAB).targets]

@@ -231,3 +231,19 @@ def test_mappable_objects_have_many_use_phrasings(raw, vocab):
     assert board.phrases[:2] == ("iron a shirt", "remove wrinkles from clothes")
     assert "my shirt is all creased" in board.phrases
     assert "creased" not in board.sentence
+
+
+def test_qualities_are_defined_and_given_to_known_entries(raw, vocab):
+    table = raw["qualities"]
+    assert set(vocab.qualities) == set(table) and "soft" in table
+    for name, spec in table.items():
+        assert spec["cues"] and spec["about"], name
+        # A cue word is never an exception word, and both are single normalized words.
+        assert not set(spec["cues"]) & set(spec.get("not_before", ()))
+        assert all(w == normalize(w) and " " not in w for w in spec["cues"])
+    given = {q for e in vocab.entries for q in e.qualities}
+    assert given <= set(table)
+    soft = {e.name for e in vocab.entries if "soft" in e.qualities}
+    # Upholstered seats and beds, rugs and bedding; not hard furniture.
+    assert {"couch", "armchair", "bed", "rug", "pillow", "blanket"} <= soft
+    assert not {"chair", "bench", "stool", "dining table", "cabinet", "toilet"} & soft

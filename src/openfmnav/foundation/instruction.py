@@ -523,6 +523,12 @@ def parse_instruction(
                     )
                 )
 
+    # Furniture asked for by a quality it lacks ("his comfy seat": not any chair) is no target:
+    # the instruction is a need, ranked with the quality (the vocabulary's qualities), and
+    # The plain thing named is ruled out ("a comfy seat" is one that a plain chair is not).
+    kept = _without_unmet_qualities(norm, mentions, vocabulary)
+    excluded.extend(m.category for m in mentions if m not in kept)
+    mentions = kept
     where_kept = bool(mentions) and bool(_WHERE_KEPT.search(norm))
     wanted = any(
         m.known
@@ -603,6 +609,41 @@ def parse_instruction(
         wanted=wanted,
         situation=bool(situations),
     )
+
+
+def _without_unmet_qualities(
+    norm: str, mentions: list[Mention], vocabulary: Vocabulary
+) -> list[Mention]:
+    """The mentions less those of furniture that a quality word right before it (at most one
+    word between: "a comfy old seat") asks for and its vocabulary entry does not have; a
+    mention with attributes or negations stays ("the soft red chair" keeps its colour)."""
+    cues = vocabulary.quality_cues(norm)
+    if not cues:
+        return mentions
+    out = []
+    for m in mentions:
+        entry = vocabulary.get(m.category)
+        unmet = (
+            entry is not None
+            and entry.kind in _QUALITY_ASKED_KINDS
+            and m.span != (0, 0)
+            and not m.attributes
+            and not m.negated
+            and any(
+                quality not in entry.qualities
+                and end <= m.span[0]
+                and re.fullmatch(r"\s*(?:[a-z']+\s+)?", norm[end : m.span[0]])
+                for quality, _start, end in cues
+            )
+        )
+        if not unmet:
+            out.append(m)
+    return out
+
+
+# Kinds of things a quality word can rule out as named ("a comfy seat" is not any chair); a
+# small thing or a textile named with one is what is wanted ("comfortable shoes").
+_QUALITY_ASKED_KINDS = frozenset({"furniture", "fixture"})
 
 
 # An activity of resting or bathing followed by what comes along ("sit with my coffee", "a long

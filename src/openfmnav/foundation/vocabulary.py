@@ -89,6 +89,9 @@ class VocabEntry:
     # makes ("comforter" -> bed: a bed's colour is its bedspread's). The proposer proposes them
     # with the object's attributes (docs/vocabulary.md).
     appears_as: tuple[str, ...] = ()
+    # Qualities the object has that a need can ask for by a word ("soft": "somewhere soft to
+    # sit", "the comfiest spot"); the cue words of each are ``Vocabulary.qualities``.
+    qualities: tuple[str, ...] = ()
 
     @property
     def phrases(self) -> tuple[str, ...]:
@@ -111,6 +114,10 @@ class Vocabulary:
     """The household vocabulary with a synonym index."""
 
     entries: tuple[VocabEntry, ...]
+    # Quality name -> the words by which an instruction asks for it ("soft": soft, comfy, ...),
+    # and the words after which such a word is not about the object ("soft light").
+    qualities: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    quality_exceptions: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     _index: Mapping[str, str] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -121,6 +128,21 @@ class Vocabulary:
             for s in (*e.synonyms, *e.plurals):
                 index.setdefault(normalize(s), e.name)
         object.__setattr__(self, "_index", index)
+
+    def quality_cues(self, norm: str) -> list[tuple[str, int, int]]:
+        """(quality, start, end) of each word of the normalized text ``norm`` that asks for a
+        quality of the object ("somewhere soft", "the comfiest seat"), in text order; a cue
+        right before one of its quality's exception words ("soft light") does not count."""
+        out: list[tuple[str, int, int]] = []
+        for quality, cues in self.qualities.items():
+            if not cues:
+                continue
+            skip = self.quality_exceptions.get(quality, ())
+            pattern = r"\b(?:" + "|".join(map(re.escape, cues)) + r")\b"
+            if skip:
+                pattern += r"(?!\s+(?:" + "|".join(map(re.escape, skip)) + r")\b)"
+            out.extend((quality, m.start(), m.end()) for m in re.finditer(pattern, norm))
+        return sorted(out, key=lambda c: c[1])
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -199,10 +221,16 @@ def load_vocabulary() -> Vocabulary:
             kept_in=tuple(o.get("kept_in", ())),
             needs=o.get("needs", ""),
             appears_as=tuple(o.get("appears_as", ())),
+            qualities=tuple(o.get("qualities", ())),
         )
         for o in data["objects"]
     )
-    return Vocabulary(entries)
+    qualities = data.get("qualities", {})
+    return Vocabulary(
+        entries,
+        qualities={q: tuple(d["cues"]) for q, d in qualities.items()},
+        quality_exceptions={q: tuple(d.get("not_before", ())) for q, d in qualities.items()},
+    )
 
 
 def parse_label(text: str, vocabulary: Vocabulary | None = None) -> ObjectLabel:

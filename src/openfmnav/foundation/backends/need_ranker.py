@@ -32,6 +32,12 @@ _OPEN_SET = re.compile(
 )
 
 
+# A need that asks for a quality by one of its words ("somewhere soft to sit", "the comfiest
+# spot") ranks the objects that have it (``VocabEntry.qualities``) as if their similarity were
+# this much higher: about the gap between a use that fits and one that nearly does.
+QUALITY_LEAD = 0.08
+
+
 def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
     """(phrases, owner): every entry's use and need phrases, and the entry index of each.
 
@@ -86,6 +92,11 @@ class NeedRanker:
             raise ValueError("every vocabulary entry needs at least one use phrase")
         self._matrices: tuple[np.ndarray, np.ndarray] | None = None
         self._index = {e.name: i for i, e in enumerate(vocabulary.entries)}
+        # A 0/1 mask over the entries per quality the vocabulary defines.
+        self._qualities = {
+            q: np.asarray([float(q in e.qualities) for e in vocabulary.entries])
+            for q in vocabulary.qualities
+        }
 
     def _vectors(self) -> tuple[np.ndarray, np.ndarray]:
         if self._matrices is None:
@@ -107,7 +118,17 @@ class NeedRanker:
         q = self.encoder.encode(list(texts))  # (T, D)
         p = q @ phrases.T  # (T, phrases)
         best = np.maximum.reduceat(p, self._starts, axis=1).astype(np.float64)  # (T, entries)
-        return 0.7 * best + 0.3 * (q @ sentences.T)
+        scores = 0.7 * best + 0.3 * (q @ sentences.T)
+        for t, text in enumerate(texts):
+            scores[t] += QUALITY_LEAD * self.quality_mask(text)
+        return scores
+
+    def quality_mask(self, text: str) -> np.ndarray:
+        """(len(vocabulary),) float: 1 for an entry with a quality ``text`` asks for, else 0."""
+        out = np.zeros(len(self.vocab.entries))
+        for quality, _start, _end in self.vocab.quality_cues(normalize(text)):
+            out = np.maximum(out, self._qualities[quality])
+        return out
 
     def closest_phrase(self, texts: Sequence[str], name: str) -> str | None:
         """The use or need phrase of the vocabulary entry ``name`` closest to any of ``texts``
