@@ -315,3 +315,37 @@ def test_judge_settles_for_the_best_object_on_the_map_for_a_need_only(encoder):
     assert j.settle("qwzx vbnm plkj", seen) == []
     assert j.settle("I want to bake a cake", ["toilet", "bathtub", "towel"]) == []
     assert j.settle("the baby needs a nap", []) == []
+
+
+def test_judge_settles_a_carried_thing_in_its_likeliest_place_on_the_map(encoder):
+    j = EmbeddingJudge(encoder=encoder)
+    # Sugar is kept in the pantry or a cabinet; with neither on the map, the counter, where
+    # most of what shares those places is kept too.
+    seen = ["bed", "counter", "sink", "refrigerator", "couch", "toilet"]
+    got = j.settle("I need sugar for my tea", seen)
+    assert [o.category for o in got] == ["counter"]
+    assert "where sugar is most likely kept" in got[0].reason
+    # One of the thing's own places on the map comes first.
+    assert [o.category for o in j.settle("I need sugar for my tea", [*seen, "cabinet"])] == [
+        "cabinet"
+    ]
+    # Nothing on the map where such things are kept: nothing (a bedroom has no sugar place).
+    assert j.settle("I need sugar for my tea", ["bed", "wardrobe", "nightstand"]) == []
+    # Furniture and fixtures named in a need are still served only by themselves.
+    assert j.settle("I want the white toilet", ["sink", "bathtub"]) == []
+
+
+def test_likely_places_vote_by_what_is_kept_with_the_thing():
+    from openfmnav.foundation.vocabulary import likely_places, load_vocabulary, places_of
+
+    v = load_vocabulary()
+    assert places_of(v, "sugar") == {"pantry", "cabinet"}
+    # A container place brings the furniture it is kept in (a kitchen drawer: the counter).
+    assert "counter" in places_of(v, "teaspoon")
+    ranked = likely_places(v, "sugar", ["counter", "sink", "bed", "cabinet", "wardrobe"])
+    names = [p for p, _s in ranked]
+    assert names[0] == "counter" and "cabinet" not in names  # its own place is not voted on
+    assert "bed" not in names and "wardrobe" not in names  # not in a kitchen
+    assert all(s > 0 for _p, s in ranked)
+    assert likely_places(v, "no such thing", ["counter"]) == []
+    assert likely_places(v, "sugar", []) == []

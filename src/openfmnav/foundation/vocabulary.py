@@ -201,6 +201,58 @@ def normalize(text: str) -> str:
     return normalize_label(re.sub(r"[^a-z0-9' ]+", " ", text))
 
 
+def places_of(vocabulary: Vocabulary, name: str) -> set[str]:
+    """Where the entry ``name`` is kept (``kept_in``), with the furniture each container
+    place is kept in ("kitchen drawer" -> counter); empty for an unknown name."""
+    entry = vocabulary.get(name)
+    if entry is None:
+        return set()
+    out = set(entry.kept_in)
+    for place in entry.kept_in:
+        holder = vocabulary.get(place)
+        if holder is not None and holder.kind == "container" and holder.kept_in:
+            out.add(holder.kept_in[0])
+    return out
+
+
+def likely_places(
+    vocabulary: Vocabulary, name: str, candidates: Iterable[str]
+) -> list[tuple[str, float]]:
+    """Which of ``candidates`` (entry names, such as the objects on a map) a thing ``name``
+    is most likely kept in when none of its own places is there, best first, with a score.
+
+    The things kept where ``name`` is kept (its siblings: flour and rice for sugar, kept in
+    the pantry) vote for the other places they are kept in; a place's votes are divided by
+    the square root of how many entries are kept there at all, so that a place that holds
+    everything (the counter) does not win every thing, and only a place found in one of the
+    thing's rooms counts (a thing without rooms: any). Sugar, with no pantry or cabinet about,
+    is most likely on the counter; candidates none of whose siblings are kept there are left
+    out (an empty list: nothing on the map is a likely place).
+    """
+    own = places_of(vocabulary, name)
+    entry = vocabulary.get(name)
+    if entry is None or not own:
+        return []
+    names = {vocabulary.canonical(c) for c in candidates} - own
+    rooms = set(entry.rooms)
+    held: dict[str, int] = {}
+    votes: dict[str, int] = {}
+    for e in vocabulary.entries:
+        places = places_of(vocabulary, e.name)
+        for place in places:
+            held[place] = held.get(place, 0) + 1
+        if e.name != entry.name and places & own:
+            for place in places & names:
+                votes[place] = votes.get(place, 0) + 1
+    out = []
+    for place, n in votes.items():
+        holder = vocabulary.get(place)
+        if rooms and (holder is None or not rooms & set(holder.rooms)):
+            continue
+        out.append((place, round(n / held[place] ** 0.5, 3)))
+    return sorted(out, key=lambda p: (-p[1], p[0]))
+
+
 @functools.lru_cache(maxsize=1)
 def load_vocabulary() -> Vocabulary:
     """The packaged household vocabulary (read once, then cached)."""

@@ -41,7 +41,9 @@ from openfmnav.foundation.roles import Scores, Usage
 from openfmnav.foundation.rooms import ROOM_OFF_FIT, room_fit, split_rooms
 from openfmnav.foundation.text import area_objects
 from openfmnav.foundation.vocabulary import (
+    CARRIED_KINDS,
     Vocabulary,
+    likely_places,
     load_vocabulary,
     normalize,
     parse_label,
@@ -52,6 +54,8 @@ log = logging.getLogger(__name__)
 
 # Cosine similarities between two object sentences fall in about [0.4, 0.9]; this affine map
 # spreads that range over [0, 1] before clipping (an exact category match scores 1).
+# The score a settle step's place for a carried thing gets (it is no use-phrase similarity).
+_SETTLE_PLACE_SCORE = 0.5
 _OBJECT_COS_LO = 0.5
 _OBJECT_COS_HI = 0.85
 # Objects mentioned only in the thought count a little less than the goal's own objects.
@@ -348,6 +352,9 @@ class EmbeddingJudge:
         Only for a need ("I need to press my trousers"): an instruction that only names an
         object is served by that object alone. The best candidate by the proposer's use-phrase
         score, if it reaches the proposer's minimum score (else none: nothing seen serves).
+        A need that names a thing carried about ("I need sugar for my tea": its first
+        proposal is the named sugar) gets the likeliest place for it among the candidates
+        (:func:`~openfmnav.foundation.vocabulary.likely_places`: the counter), if any.
         """
         names = list(dict.fromkeys(self.vocab.canonical(c) for c in candidates if normalize(c)))
         if not names:
@@ -359,7 +366,22 @@ class EmbeddingJudge:
             return []  # "the white wardrobe": only that object serves
         first = self._proposer.propose(instruction).objects[:1]
         if first and first[0].reason.startswith(NAMED_REASON):
-            return []  # "I want the white toilet": a need that asks for a named object
+            # "I want the white toilet": a need that asks for a named object, which only it
+            # serves. A thing that is carried about ("I need sugar for my tea") is looked for
+            # where it is kept: with none of its own places on the map, the likeliest place
+            # among the objects there (the counter), if any.
+            entry = self.vocab.get(first[0].category)
+            if entry is None or entry.kind not in CARRIED_KINDS or first[0].attributes:
+                return []
+            own = [p for p in entry.kept_in if p in names]
+            places = own[:1] or [p for p, _votes in likely_places(self.vocab, entry.name, names)]
+            if not places:
+                return []
+            why = (
+                f"where {entry.name} is most likely kept among the objects on the map; "
+                "nothing proposed was found"
+            )
+            return [TargetObject(places[0], {}, why, _SETTLE_PLACE_SCORE)]
         scores = self._proposer.ranker.candidate_scores(instruction, names)
         best = int(np.argmax(scores))
         s = float(scores[best])
