@@ -524,8 +524,8 @@ def parse_instruction(
                 )
 
     # Furniture asked for by a quality it lacks ("his comfy seat": not any chair) is no target:
-    # the instruction is a need, ranked with the quality (the vocabulary's qualities), and
-    # The plain thing named is ruled out ("a comfy seat" is one that a plain chair is not).
+    # the instruction is a need, ranked with the quality (the vocabulary's qualities), and the
+    # plain thing named is ruled out ("a comfy seat" is one that a plain chair is not).
     kept = _without_unmet_qualities(norm, mentions, vocabulary)
     excluded.extend(m.category for m in mentions if m not in kept)
     mentions = kept

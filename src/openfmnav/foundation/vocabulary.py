@@ -135,13 +135,9 @@ class Vocabulary:
         right before one of its quality's exception words ("soft light") does not count."""
         out: list[tuple[str, int, int]] = []
         for quality, cues in self.qualities.items():
-            if not cues:
-                continue
-            skip = self.quality_exceptions.get(quality, ())
-            pattern = r"\b(?:" + "|".join(map(re.escape, cues)) + r")\b"
-            if skip:
-                pattern += r"(?!\s+(?:" + "|".join(map(re.escape, skip)) + r")\b)"
-            out.extend((quality, m.start(), m.end()) for m in re.finditer(pattern, norm))
+            if cues:
+                pattern = _cue_pattern(tuple(cues), tuple(self.quality_exceptions.get(quality, ())))
+                out.extend((quality, m.start(), m.end()) for m in pattern.finditer(norm))
         return sorted(out, key=lambda c: c[1])
 
     @property
@@ -199,6 +195,15 @@ def normalize(text: str) -> str:
     """Lower case, ``_``/``-`` to spaces, single spaces, no surrounding punctuation."""
     text = str(text).lower().replace("_", " ").replace("-", " ")
     return normalize_label(re.sub(r"[^a-z0-9' ]+", " ", text))
+
+
+@functools.lru_cache(maxsize=16)
+def _cue_pattern(cues: tuple[str, ...], skip: tuple[str, ...]) -> re.Pattern[str]:
+    """Any of the words ``cues``, not followed by one of the words ``skip``."""
+    pattern = r"\b(?:" + "|".join(map(re.escape, cues)) + r")\b"
+    if skip:
+        pattern += r"(?!\s+(?:" + "|".join(map(re.escape, skip)) + r")\b)"
+    return re.compile(pattern)
 
 
 def places_of(vocabulary: Vocabulary, name: str) -> set[str]:

@@ -52,10 +52,10 @@ from openfmnav.types import NAMED_REASON, AreaDescription, TargetObject
 
 log = logging.getLogger(__name__)
 
-# Cosine similarities between two object sentences fall in about [0.4, 0.9]; this affine map
-# spreads that range over [0, 1] before clipping (an exact category match scores 1).
 # The score a settle step's place for a carried thing gets (it is no use-phrase similarity).
 _SETTLE_PLACE_SCORE = 0.5
+# Cosine similarities between two object sentences fall in about [0.4, 0.9]; this affine map
+# spreads that range over [0, 1] before clipping (an exact category match scores 1).
 _OBJECT_COS_LO = 0.5
 _OBJECT_COS_HI = 0.85
 # Objects mentioned only in the thought count a little less than the goal's own objects.
