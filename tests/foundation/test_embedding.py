@@ -329,6 +329,10 @@ def test_judge_settles_a_carried_thing_in_its_likeliest_place_on_the_map(encoder
     assert [o.category for o in j.settle("I need sugar for my tea", [*seen, "cabinet"])] == [
         "cabinet"
     ]
+    # A container place's furniture counts as the thing's own (spoons: kitchen drawer, counter).
+    assert [o.category for o in j.settle("I need a teaspoon for my tea", ["bed", "counter"])] == [
+        "counter"
+    ]
     # Nothing on the map where such things are kept: nothing (a bedroom has no sugar place).
     assert j.settle("I need sugar for my tea", ["bed", "wardrobe", "nightstand"]) == []
     # Furniture and fixtures named in a need are still served only by themselves.
@@ -342,6 +346,8 @@ def test_likely_places_vote_by_what_is_kept_with_the_thing():
     assert places_of(v, "sugar") == {"pantry", "cabinet"}
     # A container place brings the furniture it is kept in (a kitchen drawer: the counter).
     assert "counter" in places_of(v, "teaspoon")
+    assert v.places("teaspoon")[0] == "kitchen drawer" and v.places("teaspoon")[-1] == "counter"
+    assert v.places("no such thing") == ()
     ranked = likely_places(v, "sugar", ["counter", "sink", "bed", "cabinet", "wardrobe"])
     names = [p for p, _s in ranked]
     assert names[0] == "counter" and "cabinet" not in names  # its own place is not voted on

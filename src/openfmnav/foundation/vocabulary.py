@@ -119,6 +119,9 @@ class Vocabulary:
     qualities: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     quality_exceptions: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     _index: Mapping[str, str] = field(default_factory=dict, repr=False)
+    # Entry by name, and each entry's places (see :meth:`places`), built once.
+    _by_name: Mapping[str, VocabEntry] = field(default_factory=dict, repr=False, compare=False)
+    _places: Mapping[str, tuple[str, ...]] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         index: dict[str, str] = {}
@@ -128,6 +131,26 @@ class Vocabulary:
             for s in (*e.synonyms, *e.plurals):
                 index.setdefault(normalize(s), e.name)
         object.__setattr__(self, "_index", index)
+        by_name: dict[str, VocabEntry] = {}
+        for e in self.entries:
+            by_name.setdefault(e.name, e)
+        object.__setattr__(self, "_by_name", by_name)
+        places: dict[str, tuple[str, ...]] = {}
+        for e in by_name.values():
+            out = dict.fromkeys(e.kept_in)
+            for place in e.kept_in:
+                holder = self.get(place)
+                if holder is not None and holder.kind == "container" and holder.kept_in:
+                    out.setdefault(holder.kept_in[0], None)
+            places[e.name] = tuple(out)
+        object.__setattr__(self, "_places", places)
+
+    def places(self, name: str) -> tuple[str, ...]:
+        """Where the entry ``name`` is kept: its ``kept_in``, most likely first, then the
+        furniture each container place is kept in ("kitchen drawer" -> counter); () for an
+        unknown name."""
+        entry = self.get(name)
+        return self._places.get(entry.name, ()) if entry is not None else ()
 
     def quality_cues(self, norm: str) -> list[tuple[str, int, int]]:
         """(quality, start, end) of each word of the normalized text ``norm`` that asks for a
@@ -149,7 +172,7 @@ class Vocabulary:
         canon = self._index.get(normalize(name))
         if canon is None:
             return None
-        return next(e for e in self.entries if e.name == canon)
+        return self._by_name[canon]
 
     def canonical(self, name: str) -> str:
         """Canonical category for ``name``: ``"Sofa"`` → ``"couch"``; unknown names normalized."""
@@ -207,17 +230,8 @@ def _cue_pattern(cues: tuple[str, ...], skip: tuple[str, ...]) -> re.Pattern[str
 
 
 def places_of(vocabulary: Vocabulary, name: str) -> set[str]:
-    """Where the entry ``name`` is kept (``kept_in``), with the furniture each container
-    place is kept in ("kitchen drawer" -> counter); empty for an unknown name."""
-    entry = vocabulary.get(name)
-    if entry is None:
-        return set()
-    out = set(entry.kept_in)
-    for place in entry.kept_in:
-        holder = vocabulary.get(place)
-        if holder is not None and holder.kind == "container" and holder.kept_in:
-            out.add(holder.kept_in[0])
-    return out
+    """:meth:`Vocabulary.places` of ``name``, as a set."""
+    return set(vocabulary.places(name))
 
 
 def likely_places(
@@ -242,11 +256,11 @@ def likely_places(
     rooms = set(entry.rooms)
     held: dict[str, int] = {}
     votes: dict[str, int] = {}
-    for e in vocabulary.entries:
-        places = places_of(vocabulary, e.name)
+    for other, kept in vocabulary._places.items():
+        places = set(kept)
         for place in places:
             held[place] = held.get(place, 0) + 1
-        if e.name != entry.name and places & own:
+        if other != entry.name and places & own:
             for place in places & names:
                 votes[place] = votes.get(place, 0) + 1
     out = []

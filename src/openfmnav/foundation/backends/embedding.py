@@ -373,7 +373,7 @@ class EmbeddingJudge:
             entry = self.vocab.get(first[0].category)
             if entry is None or entry.kind not in CARRIED_KINDS or first[0].attributes:
                 return []
-            own = [p for p in entry.kept_in if p in names]
+            own = [p for p in self.vocab.places(entry.name) if p in names]
             places = own[:1] or [p for p, _votes in likely_places(self.vocab, entry.name, names)]
             if not places:
                 return []
