@@ -200,3 +200,27 @@ def test_furniture_asked_for_by_a_quality_it_lacks_is_a_need(proposer, text):
 )
 def test_a_quality_word_leaves_other_named_things_named(text, category):
     assert category in [m.category for m in parse_instruction(text, VOCAB).targets]
+
+
+@pytest.mark.parametrize(
+    ("text", "device", "place"),
+    [
+        ("find the zapper", "remote control", "coffee table"),
+        ("bring me my headphones", "headphones", "nightstand"),
+        ("I need to charge my phone", "charger", "nightstand"),
+    ],
+)
+def test_a_handheld_device_brings_the_furniture_it_is_kept_on(proposer, text, device, place):
+    # A remote or a charger is carried about and too small to map well; where it is kept is
+    # looked in, right after it (sentences written for this test).
+    committed = _committed(proposer.propose(text))
+    assert committed[0] == device and place in committed, committed
+
+
+def test_a_stationary_device_is_its_own_place_and_leads_a_handheld_ones_places(proposer):
+    # A tv is seen by itself: "find the tv" proposes no tv stand.
+    assert [o.category for o in proposer.propose("Find a tv.").objects] == ["tv"]
+    # A phone and a computer both check the email: the computer, which stays put, is committed
+    # to before any place the phone may lie on.
+    committed = _committed(proposer.propose("I need to check my email."))
+    assert "computer" in committed and not {"nightstand", "desk"} & set(committed), committed

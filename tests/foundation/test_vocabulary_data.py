@@ -247,3 +247,18 @@ def test_qualities_are_defined_and_given_to_known_entries(raw, vocab):
     # Upholstered seats and beds, rugs and bedding; not hard furniture.
     assert {"couch", "armchair", "bed", "rug", "pillow", "blanket"} <= soft
     assert not {"chair", "bench", "stool", "dining table", "cabinet", "toilet"} & soft
+
+
+def test_handheld_devices_are_kept_somewhere_and_stationary_ones_are_not_handheld(raw, vocab):
+    hand = {e.name for e in vocab.entries if e.handheld}
+    assert {"remote control", "cell phone", "charger", "headphones", "flashlight"} <= hand
+    for e in vocab.entries:
+        if e.handheld:
+            # Only devices carry the flag, and a handheld one is looked for where it is kept.
+            assert e.kind == "device" and e.kept_in and e.looked_for_in_places, e.name
+    # Devices that stand where they are used are seen by themselves (the simulator's among them).
+    assert not {"tv", "computer", "printer", "clock", "router", "soundbar"} & hand
+    assert not vocab.get("tv").looked_for_in_places
+    assert vocab.get("towel").looked_for_in_places  # a handled kind, no flag needed
+    flagged = [o["name"] for o in raw["objects"] if "handheld" in o]
+    assert all(o["handheld"] is True for o in raw["objects"] if "handheld" in o), flagged

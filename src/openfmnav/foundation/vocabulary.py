@@ -92,6 +92,14 @@ class VocabEntry:
     # Qualities the object has that a need can ask for by a word ("soft": "somewhere soft to
     # sit", "the comfiest spot"); the cue words of each are ``Vocabulary.qualities``.
     qualities: tuple[str, ...] = ()
+    # A device carried in the hand (a remote, a phone, a torch): like a small thing, it is
+    # looked for where it is kept; a device that stays put (a tv, a printer) is seen by itself.
+    handheld: bool = False
+
+    @property
+    def looked_for_in_places(self) -> bool:
+        """Whether this thing is sought where it is kept (handled kinds, handheld devices)."""
+        return self.kind in HANDLED_KINDS or self.handheld
 
     @property
     def phrases(self) -> tuple[str, ...]:
@@ -293,6 +301,7 @@ def load_vocabulary() -> Vocabulary:
             needs=o.get("needs", ""),
             appears_as=tuple(o.get("appears_as", ())),
             qualities=tuple(o.get("qualities", ())),
+            handheld=bool(o.get("handheld", False)),
         )
         for o in data["objects"]
     )

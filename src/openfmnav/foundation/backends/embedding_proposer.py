@@ -72,6 +72,10 @@ _SERVES_TOO = 0.9
 # usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
 # nightstand) only once nothing else is left to explore (below the agent's commit fraction).
 _PLACE_STEPS = (1.0, 0.75, 0.55)
+# A handheld device ranked for a need (not named) has its places proposed only while no thing
+# that stays put serves the need at this fraction of its score (the agent's commit fraction):
+# a phone and a computer both check the email, and the computer is seen by itself.
+_HANDHELD_BEHIND = 0.6
 # An entry an object appears as (``appears_as``: the bed of a bedspread, the chair of a desk
 # chair) scores this fraction of the object's score: right behind it, above its places.
 _APPEARANCE_STEP = 0.95
@@ -474,10 +478,11 @@ class EmbeddingProposer:
                 continue
             # A wanted thing handled ("have we got any juice?") is asked for like "where is it".
             thing_asked = asked or (
-                parsed.wanted and o.category in named_things and entry.kind in _HANDLED_KINDS
+                parsed.wanted and o.category in named_things and entry.looked_for_in_places
             )
-            # A handled thing's places are proposed whenever it is named (a blanket: the bed).
-            if not (thing_asked or entry.kind in _HANDLED_KINDS):
+            # A handled thing's places (and a handheld device's) are proposed whenever it is
+            # named (a blanket: the bed; the remote: the coffee table).
+            if not (thing_asked or entry.looked_for_in_places):
                 continue
             lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
             if o.category in patients:
@@ -488,13 +493,15 @@ class EmbeddingProposer:
                 # last resort (dev5-0057 stopped at a nightstand).
                 lead = _PATIENT_PLACE_LEAD
             elif not thing_asked and any(
-                self.vocab.get(p.category) is not None
-                and getattr(self.vocab.get(p.category), "kind", "") not in _HANDLED_KINDS
-                and p.score >= 0.9 * o.score
+                (pe := self.vocab.get(p.category)) is not None
+                and not pe.looked_for_in_places
+                and p.score >= (_HANDHELD_BEHIND if entry.handheld else 0.9) * o.score
                 for p in ranked
             ):
                 # An accessory's place (the desk where printer paper is kept) stays behind an
-                # instrument that serves the need itself (the printer).
+                # instrument that serves the need itself (the printer); a handheld device's
+                # place (the nightstand of a phone, to check the email) behind any device that
+                # stays put and serves it at all (the computer at 0.65 of the phone).
                 lead = _PATIENT_PLACE_LEAD
             for place, step in zip(entry.kept_in, _PLACE_STEPS, strict=False):
                 s = round(o.score * lead * step, 3)
