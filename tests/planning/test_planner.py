@@ -429,3 +429,45 @@ def test_a_look_that_never_settles_is_given_up_after_a_full_turn(monkeypatch):
     # A new goal may look again.
     other = ObjectGoal("lamp", goal.cells + 40)
     assert planner.act(v, obs, other).reason == "look at object"
+
+
+def test_a_retrace_is_dropped_by_the_object_not_resumed_on_leaving():
+    # A sink behind a tall wall, 0.6 m from the agent: near enough to skip recovery, but no
+    # stop here. A retrace left half done must not resume on the next step away (it led back
+    # here, and the agent went to and fro for 200 steps).
+    k = CameraIntrinsics(16, 12, 79.0)
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(2.2, 0.0)
+    sink = np.array([[r + dr, c] for dr in range(-3, 4)])
+    v.occupied[sink[:, 0], sink[:, 1]] = True
+    wr, wc = v.grid.point_to_cell(1.9, 0.0)
+    v.occupied[wr - 30 : wr + 31, wc] = True
+    v.tall[wr - 30 : wr + 31, wc] = True
+    v.explored[r - 60 : r + 60, c - 60 : c + 40] = True
+    v.refresh()
+    planner = Planner()
+    here = Pose(1.6, 0.0, 0.0)
+    planner.recovery.extend_trail(Pose(1.35, 0.0, 0.0))
+    planner.recovery.extend_trail(here)
+    planner.recovery.remaining = 2  # retracing was under way
+    obs = Observation(np.zeros((12, 16, 3), np.uint8), np.zeros((12, 16), np.float32), here, 0.0, k)
+    res = planner.act(v, obs, ObjectGoal("sink", sink))
+    assert res.action is not Action.STOP and res.reason != "backtrack"
+    assert planner.recovery.remaining == 0
+    away = Pose(1.35, 0.0, math.pi)  # a step back, out of the object's stop radius
+    obs = Observation(np.zeros((12, 16, 3), np.uint8), np.zeros((12, 16), np.float32), away, 0.0, k)
+    assert planner.act(v, obs, ObjectGoal("sink", sink)).reason != "backtrack"
+
+
+def test_a_painting_above_a_bed_is_stopped_at_from_the_closest_reachable_place():
+    # The bed keeps the agent just beyond the 0.9 m stop of the painting hung above it: the
+    # stop region is less than a step away, but no forward step at any heading lands in it.
+    # The agent stops where it is (in sight, within half a step more) rather than go to and
+    # fro until the goal is given up as making no progress.
+    painting = Box(5.9, 6.0, 2.6, 3.4, 1.1, 1.7, "painting")
+    wall = Box(6.0, 6.1, 0.0, 6.0, 0.0, 2.5)
+    bed = Box(5.2, 5.9, 2.0, 4.0, 0.0, 0.5)
+    world = BoxWorld(0, 8, 0, 6, boxes=[painting, wall, bed])
+    res, env, _ = _drive_to_object(world, Pose(2.0, 3.0, 0.0), "painting", (4.5, 3.0), steps=300)
+    assert res.action is Action.STOP, res.reason
+    assert env.distance_to_box(0) <= 1.0  # within the 1.0 m view-point radius

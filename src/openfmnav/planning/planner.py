@@ -64,6 +64,8 @@ __all__ = ["Goal", "ObjectGoal", "PlanResult", "Planner", "PointGoal"]
 
 # Distances at or below this (metres) mean "inside the goal region" (the field is 0 there).
 IN_REGION_M = 1e-9
+# A step that lowers the distance to the goal region by less than this gets no closer.
+CLOSER_M = 0.01
 
 
 class Planner:
@@ -179,10 +181,15 @@ class Planner:
         collision = self._detect_collision(vssm, pose)
         self.recovery.record(pose, collision, self._last_pose, self.controller.last_action)
         res = None
-        if goal is not None and not (
-            isinstance(goal, ObjectGoal)
-            and sight.near_object(vssm, pose, goal, self.config.max_stop_distance_m)
-        ):
+        near = isinstance(goal, ObjectGoal) and sight.near_object(
+            vssm, pose, goal, self.config.max_stop_distance_m
+        )
+        if near:
+            # By the object the goal test and the plan decide, and a retrace left half done
+            # is dropped: resumed at every step away from here, it led straight back, and the
+            # agent went to and fro by a sink behind a wall for 200 steps (dev4-0009).
+            self.recovery.stop_retracing()
+        elif goal is not None:
             res, started = self.recovery.maybe_backtrack(pose)
             if started:
                 self._field = None  # the avoided spot changes the traversible map
@@ -346,7 +353,7 @@ class Planner:
                 Action.TURN_LEFT, reached=True, distance_m=d_agent, reason="in goal region"
             )
         grid = vssm.grid
-        return self.controller.choose_motion(
+        res = self.controller.choose_motion(
             vssm,
             pose,
             lambda x, y: field_at(f, grid, x, y),
@@ -355,3 +362,42 @@ class Planner:
             replanned,
             self.recovery.consecutive_collisions,
         )
+        if isinstance(goal, ObjectGoal):
+            near = self._closest_stop(vssm, obs, goal, f, d_agent, res, hfov_deg)
+            if near is not None:
+                return near
+        return res
+
+    def _closest_stop(
+        self,
+        vssm: VSSM,
+        obs: Observation,
+        goal: ObjectGoal,
+        f: DistanceField,
+        d_agent: float,
+        res: PlanResult,
+        hfov_deg: float,
+    ) -> PlanResult | None:
+        """Stop here when no step gets closer and the object is in sight just beyond the stop.
+
+        Within a step of the stop region, where none of the 12 forward steps lowers the
+        distance to it (the region lies between the headings, or past furniture the body cannot
+        pass: a painting above a bed), the agent is as close as its moves allow; the best move
+        leads away and back again. A clear sight line within ``stop_m + forward_step_m / 2``
+        then counts as the stop (dev5-0007 went to and fro on a view point 0.93 m from the
+        painting for 50 steps, then gave it up).
+        """
+        cfg = self.config
+        if res.waypoint_xy is None or res.unreachable or d_agent > cfg.forward_step_m:
+            return None
+        wx, wy = res.waypoint_xy
+        after = float(field_at(f, vssm.grid, np.array([wx]), np.array([wy]))[0])
+        if after < d_agent - CLOSER_M:
+            return None
+        stop_m = sight.stop_levels(goal, cfg)[self._level] + cfg.forward_step_m / 2
+        done = sight.stop_action(
+            vssm, obs, goal, stop_m, hfov_deg, cfg, self.controller.turn_towards, may_look=False
+        )
+        if done is not None:
+            done.reason = f"{done.reason} (closest reachable)"
+        return done

@@ -83,6 +83,10 @@ class Recovery:
         self.recent.append((pose.x_m, pose.y_m, collision))
         del self.recent[: -self.config.stuck_window_steps]
 
+    def stop_retracing(self) -> None:
+        """Give up a retrace in progress (the trail and the avoided spots stay)."""
+        self.remaining = 0
+
     def extend_trail(self, pose: Pose) -> None:
         """Append a breadcrumb, erasing loops (coming back near an older one cuts the trail
         there), keeping the newest ``trail_length``."""
