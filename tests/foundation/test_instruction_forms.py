@@ -224,3 +224,41 @@ def test_a_stationary_device_is_its_own_place_and_leads_a_handheld_ones_places(p
     # to before any place the phone may lie on.
     committed = _committed(proposer.propose("I need to check my email."))
     assert "computer" in committed and not {"nightstand", "desk"} & set(committed), committed
+
+
+@pytest.mark.parametrize(
+    ("text", "soiled"),
+    [
+        ("where do I put my dirty socks", ("sock",)),
+        ("these socks stink, where do they go", ("sock",)),
+        ("the mugs are all filthy", ("mug",)),
+        ("a smelly old towel", ("towel",)),
+        ("where do I put my socks", ()),
+        ("the towel reeks", ("towel",)),  # a stink verb right after counts
+        ("the towel smells of lavender", ()),  # "smell" alone is no dirt
+        ("I smell a towel burning", ()),  # not said of the thing
+    ],
+)
+def test_a_thing_said_to_be_dirty_is_found(text, soiled):
+    assert parse_instruction(text, VOCAB).soiled == soiled
+
+
+@pytest.mark.parametrize(
+    ("text", "first"),
+    [
+        ("where do I put my dirty shirt", "laundry basket"),
+        ("these socks stink, where do they go", "laundry basket"),
+        ("where do the dirty mugs go", "dishwasher"),
+        ("where does the greasy frying pan go", "sink"),
+    ],
+)
+def test_a_dirty_thing_goes_where_it_is_washed_not_where_it_is_kept(proposer, text, first):
+    # Sentences written for this test: the state word changes the place.
+    committed = _committed(proposer.propose(text))
+    assert committed[0] == first, committed
+    assert not {"wardrobe", "dresser", "cabinet"} & set(committed), committed
+
+
+def test_a_clean_thing_still_goes_where_it_is_kept(proposer):
+    committed = _committed(proposer.propose("where do I put my socks"))
+    assert committed[0] == "dresser", committed

@@ -262,3 +262,16 @@ def test_handheld_devices_are_kept_somewhere_and_stationary_ones_are_not_handhel
     assert vocab.get("towel").looked_for_in_places  # a handled kind, no flag needed
     flagged = [o["name"] for o in raw["objects"] if "handheld" in o]
     assert all(o["handheld"] is True for o in raw["objects"] if "handheld" in o), flagged
+
+
+def test_dirty_state_and_washed_in_places(raw, vocab):
+    spec = raw["states"]["dirty"]
+    assert spec["about"] and set(vocab.dirty_cues) == set(spec["cues"])
+    assert {"dirty", "filthy", "muddy", "smelly"} <= set(vocab.dirty_cues)
+    assert all(w == normalize(w) and " " not in w for w in (*spec["cues"], *spec["verbs_after"]))
+    washers = {p for e in vocab.entries for p in e.washed_in}
+    # Every place a dirty thing is taken to is an entry the simulator can show.
+    assert washers == {"laundry basket", "washing machine", "dishwasher", "sink"}
+    assert vocab.get("sock").washed_in[0] == "laundry basket"
+    assert vocab.get("mug").washed_in[0] == "dishwasher"
+    assert not vocab.get("couch").washed_in and not vocab.get("suit").washed_in  # dry-cleaned

@@ -305,6 +305,9 @@ class ParsedInstruction:
     # The instruction matches a situation frame (frames.py: "ketchup on my white trousers"):
     # the named things are the situation (what is acted on), not what serves it.
     situation: bool = False
+    # Named things said to be dirty ("my dirty socks", "the mugs are filthy", "these socks
+    # stink"): they go where they are washed (VocabEntry.washed_in), not where they are kept.
+    soiled: tuple[str, ...] = ()
 
     @property
     def names_object(self) -> bool:
@@ -608,7 +611,30 @@ def parse_instruction(
         request=request if request != need else "",
         wanted=wanted,
         situation=bool(situations),
+        soiled=_soiled(norm, mentions, vocabulary),
     )
+
+
+def _soiled(norm: str, mentions: list[Mention], vocabulary: Vocabulary) -> tuple[str, ...]:
+    """Categories of the mentions a dirty word is said of: right before it (at most one word
+    between: "my dirty old socks"), after it as a predicate ("the mugs are all filthy"), or a
+    smell verb right after it ("these socks stink")."""
+    if not vocabulary.dirty_cues or not mentions:
+        return ()
+    cue = "|".join(re.escape(c) for c in vocabulary.dirty_cues)
+    before = re.compile(rf"\b(?:{cue})\s+(?:[a-z']+\s+)?$")
+    verbs = "|".join(re.escape(v) for v in vocabulary.dirty_verbs) or "(?!)"
+    after = re.compile(
+        rf"^\s*(?:(?:is|are|was|were|got|get|getting|look|looks|all)\s+)*"
+        rf"(?:(?:so|really|very|totally|completely|absolutely|a\s+bit)\s+)?(?:{cue})\b"
+        rf"|^\s*(?:{verbs})\b"
+    )
+    out = [
+        m.category
+        for m in mentions
+        if m.span != (0, 0) and (before.search(norm[: m.span[0]]) or after.match(norm[m.span[1] :]))
+    ]
+    return tuple(dict.fromkeys(out))
 
 
 def _without_unmet_qualities(

@@ -95,6 +95,10 @@ class VocabEntry:
     # A device carried in the hand (a remote, a phone, a torch): like a small thing, it is
     # looked for where it is kept; a device that stays put (a tv, a printer) is seen by itself.
     handheld: bool = False
+    # Where the thing goes to be washed when it is dirty ("my dirty socks": the laundry basket,
+    # "the dirty mugs": the dishwasher), most likely first; the cue words of the state are
+    # ``Vocabulary.dirty_cues``.
+    washed_in: tuple[str, ...] = ()
 
     @property
     def looked_for_in_places(self) -> bool:
@@ -126,6 +130,10 @@ class Vocabulary:
     # and the words after which such a word is not about the object ("soft light").
     qualities: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     quality_exceptions: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    # Words that say a thing is dirty ("my muddy boots", "these socks stink"): such a thing is
+    # taken where it is washed (``VocabEntry.washed_in``), not where it is kept.
+    dirty_cues: tuple[str, ...] = ()
+    dirty_verbs: tuple[str, ...] = ()  # right after the thing only: "these socks stink"
     _index: Mapping[str, str] = field(default_factory=dict, repr=False)
     # Entry by name, and each entry's places (see :meth:`places`), built once.
     _by_name: Mapping[str, VocabEntry] = field(default_factory=dict, repr=False, compare=False)
@@ -302,6 +310,7 @@ def load_vocabulary() -> Vocabulary:
             appears_as=tuple(o.get("appears_as", ())),
             qualities=tuple(o.get("qualities", ())),
             handheld=bool(o.get("handheld", False)),
+            washed_in=tuple(o.get("washed_in", ())),
         )
         for o in data["objects"]
     )
@@ -310,6 +319,8 @@ def load_vocabulary() -> Vocabulary:
         entries,
         qualities={q: tuple(d["cues"]) for q, d in qualities.items()},
         quality_exceptions={q: tuple(d.get("not_before", ())) for q, d in qualities.items()},
+        dirty_cues=tuple(data.get("states", {}).get("dirty", {}).get("cues", ())),
+        dirty_verbs=tuple(data.get("states", {}).get("dirty", {}).get("verbs_after", ())),
     )
 
 

@@ -474,7 +474,13 @@ class EmbeddingProposer:
             if key not in out or out[key].score < shown.score:
                 out[key] = shown
             entry = self.vocab.get(o.category)
-            if entry is None or not entry.kept_in:
+            if entry is None:
+                continue
+            # A thing said to be dirty goes where it is washed ("where do I put my dirty socks":
+            # the laundry basket, not the dresser they are kept in).
+            dirty = o.category in parsed.soiled and bool(entry.washed_in)
+            places = entry.washed_in if dirty else entry.kept_in
+            if not places:
                 continue
             # A wanted thing handled ("have we got any juice?") is asked for like "where is it".
             thing_asked = asked or (
@@ -503,10 +509,11 @@ class EmbeddingProposer:
                 # place (the nightstand of a phone, to check the email) behind any device that
                 # stays put and serves it at all (the computer at 0.65 of the phone).
                 lead = _PATIENT_PLACE_LEAD
-            for place, step in zip(entry.kept_in, _PLACE_STEPS, strict=False):
+            why = f"where dirty {o.category} is washed" if dirty else f"where {o.category} is kept"
+            for place, step in zip(places, _PLACE_STEPS, strict=False):
                 s = round(o.score * lead * step, 3)
                 if place not in out or out[place].score < s:
-                    out[place] = TargetObject(place, {}, f"where {o.category} is kept", s)
+                    out[place] = TargetObject(place, {}, why, s)
                 holder = self.vocab.get(place)
                 if holder is not None and holder.kind == "container" and holder.kept_in:
                     # A container place (the kitchen drawer spoons are in) is itself kept in
