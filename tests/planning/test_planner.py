@@ -272,19 +272,29 @@ def test_a_farther_stop_beats_a_long_way_round_to_the_nearest():
     assert action is Action.STOP and pose.x_m < 4.8 and path_round <= 4.5
 
 
+def _object_and_tall_wall(x, half_cells, *, wall_x, explored):
+    """A map with an object's cells across y = 0 at ``x`` (2 x ``half_cells`` + 1 cells) and a
+    tall wall one cell thick at ``wall_x``; ``explored`` (rows each side, columns before and after
+    the object) is marked explored. Returns (vssm, object cells)."""
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(x, 0.0)
+    cells = np.array([[r + dr, c] for dr in range(-half_cells, half_cells + 1)])
+    v.occupied[cells[:, 0], cells[:, 1]] = True
+    wr, wc = v.grid.point_to_cell(wall_x, 0.0)
+    v.occupied[wr - 30 : wr + 31, wc] = True
+    v.tall[wr - 30 : wr + 31, wc] = True
+    rows, before, after = explored
+    v.explored[r - rows : r + rows, c - before : c + after] = True
+    v.refresh()
+    return v, cells
+
+
 def test_no_stop_on_the_far_side_of_the_wall_a_painting_hangs_on():
     # The painting's cells lie on the wall's surface; from the other room the line of sight
     # crosses the wall just before reaching them (mapped one cell thick here, as a 10 cm wall
     # often is after projection).
     k = CameraIntrinsics(16, 12, 79.0)
-    v = VSSM(center_xy=(0, 0))
-    r, c = v.grid.point_to_cell(2.0, 0.0)
-    painting = np.array([[r + dr, c] for dr in range(-4, 5)])
-    v.occupied[painting[:, 0], painting[:, 1]] = True
-    v.occupied[r - 30 : r + 31, c + 1] = True
-    v.tall[r - 30 : r + 31, c + 1] = True
-    v.explored[r - 40 : r + 40, c - 40 : c + 40] = True
-    v.refresh()
+    v, painting = _object_and_tall_wall(2.0, 4, wall_x=2.06, explored=(40, 40, 40))
     goal = ObjectGoal("painting", painting)
     for x, yaw, expect_stop in ((2.45, math.pi, False), (1.6, 0.0, True)):
         obs = Observation(
@@ -436,15 +446,7 @@ def test_a_retrace_is_dropped_by_the_object_not_resumed_on_leaving():
     # stop here. A retrace left half done must not resume on the next step away (it led back
     # here, and the agent went to and fro for 200 steps).
     k = CameraIntrinsics(16, 12, 79.0)
-    v = VSSM(center_xy=(0, 0))
-    r, c = v.grid.point_to_cell(2.2, 0.0)
-    sink = np.array([[r + dr, c] for dr in range(-3, 4)])
-    v.occupied[sink[:, 0], sink[:, 1]] = True
-    wr, wc = v.grid.point_to_cell(1.9, 0.0)
-    v.occupied[wr - 30 : wr + 31, wc] = True
-    v.tall[wr - 30 : wr + 31, wc] = True
-    v.explored[r - 60 : r + 60, c - 60 : c + 40] = True
-    v.refresh()
+    v, sink = _object_and_tall_wall(2.2, 3, wall_x=1.9, explored=(60, 60, 40))
     planner = Planner()
     here = Pose(1.6, 0.0, 0.0)
     planner.recovery.extend_trail(Pose(1.35, 0.0, 0.0))
