@@ -262,3 +262,24 @@ def test_a_dirty_thing_goes_where_it_is_washed_not_where_it_is_kept(proposer, te
 def test_a_clean_thing_still_goes_where_it_is_kept(proposer):
     committed = _committed(proposer.propose("where do I put my socks"))
     assert committed[0] == "dresser", committed
+
+
+def test_plural_only_nouns_keep_their_form():
+    # "clothes" has no singular in use ("clothe" was proposed).
+    p = parse_instruction("where are my clothes kept", VOCAB)
+    assert [m.category for m in p.targets] == ["clothes"]
+
+
+def test_a_thing_the_vocabulary_lacks_asked_where_gets_guessed_furniture(proposer):
+    # Not a vocabulary entry: the furniture that best serves putting it away is proposed after
+    # it, a little below a known thing's places (sentences written for this test).
+    assert VOCAB.get("clothes") is None and VOCAB.get("binoculars") is None
+    objects = proposer.propose("where are my clothes kept").objects
+    committed = _committed(proposer.propose("where are my clothes kept"))
+    assert "wardrobe" in committed, objects
+    kinds = {VOCAB.get(o.category).kind for o in objects if VOCAB.get(o.category)}
+    assert kinds <= {"furniture", "container", "structure"}, objects
+    binoculars = proposer.propose("where are the binoculars").objects
+    assert binoculars[0].category == "binoculars" and len(binoculars) > 1, binoculars
+    # A known thing keeps its own places, no guess: the board games' bookshelf.
+    assert _committed(proposer.propose("where do we keep the board games"))[0] == "bookshelf"

@@ -719,6 +719,15 @@ _PLURAL_ONLY = {
     "jeans",
     "headphones",
     "tongs",
+    # Nouns with no singular in use: "where are my clothes kept" proposed a "clothe".
+    "clothes",
+    "trousers",
+    "shorts",
+    "leggings",
+    "pajamas",
+    "pyjamas",
+    "binoculars",
+    "goggles",
 }
 
 

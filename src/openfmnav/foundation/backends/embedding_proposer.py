@@ -72,6 +72,12 @@ _SERVES_TOO = 0.9
 # usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
 # nightstand) only once nothing else is left to explore (below the agent's commit fraction).
 _PLACE_STEPS = (1.0, 0.75, 0.55)
+# Where a thing the vocabulary does not know is kept is a guess (the furniture that best
+# serves "put away the <thing>", among the _GUESS_POOL best-ranked entries of these kinds): its
+# places lead at this fraction of a known thing's.
+_GUESSED_PLACE_LEAD = 0.8
+_GUESS_POOL = 12
+_STORAGE_KINDS = frozenset({"furniture", "container", "structure"})
 # A handheld device ranked for a need (not named) has its places proposed only while no thing
 # that stays put serves the need at this fraction of its score (the agent's commit fraction):
 # a phone and a computer both check the email, and the computer is seen by itself.
@@ -475,6 +481,12 @@ class EmbeddingProposer:
                 out[key] = shown
             entry = self.vocab.get(o.category)
             if entry is None:
+                if asked and o.category in named_things:
+                    # A thing the vocabulary does not know, asked where it is kept ("where are
+                    # the binoculars?"): the furniture that best serves putting it away.
+                    guessed = self._storage_guess(o.category)
+                    lead = (1.0 if parsed.place_asked else 0.9) * _GUESSED_PLACE_LEAD
+                    self._add_places(out, o, guessed, lead, f"where things like {o.category} go")
                 continue
             # A thing said to be dirty goes where it is washed ("where do I put my dirty socks":
             # the laundry basket, not the dresser they are kept in).
@@ -510,19 +522,43 @@ class EmbeddingProposer:
                 # stays put and serves it at all (the computer at 0.65 of the phone).
                 lead = _PATIENT_PLACE_LEAD
             why = f"where dirty {o.category} is washed" if dirty else f"where {o.category} is kept"
-            for place, step in zip(places, _PLACE_STEPS, strict=False):
-                s = round(o.score * lead * step, 3)
-                if place not in out or out[place].score < s:
-                    out[place] = TargetObject(place, {}, why, s)
-                holder = self.vocab.get(place)
-                if holder is not None and holder.kind == "container" and holder.kept_in:
-                    # A container place (the kitchen drawer spoons are in) is itself kept in
-                    # furniture (the counter): that serves nearly as well, and can be seen.
-                    outer, s2 = holder.kept_in[0], round(_HOLDER_STEP * s, 3)
-                    if outer not in out or out[outer].score < s2:
-                        out[outer] = TargetObject(outer, {}, f"where {place} is", s2)
+            self._add_places(out, o, places, lead, why)
         # Stable sort: equal scores keep the order above (the named thing before its places).
         return sorted(out.values(), key=lambda o: -o.score)
+
+    def _add_places(
+        self,
+        out: dict[str, TargetObject],
+        o: TargetObject,
+        places: Sequence[str],
+        lead: float,
+        why: str,
+    ) -> None:
+        """Put ``places`` in ``out`` after ``o``: ``o.score x lead`` times the place steps."""
+        for place, step in zip(places, _PLACE_STEPS, strict=False):
+            s = round(o.score * lead * step, 3)
+            if place not in out or out[place].score < s:
+                out[place] = TargetObject(place, {}, why, s)
+            holder = self.vocab.get(place)
+            if holder is not None and holder.kind == "container" and holder.kept_in:
+                # A container place (the kitchen drawer spoons are in) is itself kept in
+                # furniture (the counter): that serves nearly as well, and can be seen.
+                outer, s2 = holder.kept_in[0], round(_HOLDER_STEP * s, 3)
+                if outer not in out or out[outer].score < s2:
+                    out[outer] = TargetObject(outer, {}, f"where {place} is", s2)
+
+    def _storage_guess(self, name: str) -> tuple[str, ...]:
+        """Up to three pieces of furniture (or containers, structures) that best serve putting
+        away ``name``, a thing the vocabulary does not know, best first."""
+        scores = self.ranker.vocabulary_scores(f"put away the {name}")
+        entries = self.vocab.entries
+        order = np.argsort(-scores, kind="stable")
+        out = [
+            entries[int(i)].name
+            for i in order[:_GUESS_POOL]
+            if entries[int(i)].kind in _STORAGE_KINDS and entries[int(i)].name != name
+        ]
+        return tuple(out[: len(_PLACE_STEPS)])
 
     def _with_appearance(self, ranked: list[TargetObject]) -> list[TargetObject]:
         """Add the entries each object appears as (``appears_as``), with its attributes, at
