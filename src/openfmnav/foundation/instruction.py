@@ -33,6 +33,7 @@ reports with a low confidence instead of guessing.
 
 from __future__ import annotations
 
+import functools
 import logging
 import re
 from collections.abc import Callable, Mapping
@@ -617,24 +618,40 @@ def parse_instruction(
 
 def _soiled(norm: str, mentions: list[Mention], vocabulary: Vocabulary) -> tuple[str, ...]:
     """Categories of the mentions a dirty word is said of: right before it (at most one word
-    between: "my dirty old socks"), after it as a predicate ("the mugs are all filthy"), or a
-    smell verb right after it ("these socks stink")."""
-    if not vocabulary.dirty_cues or not mentions:
+    between, as for a quality word: "my dirty old socks"), after it as a predicate ("the mugs
+    are all filthy"), or a stink verb right after it ("these socks stink")."""
+    if not mentions or not vocabulary.dirty_cues:
         return ()
-    cue = "|".join(re.escape(c) for c in vocabulary.dirty_cues)
-    before = re.compile(rf"\b(?:{cue})\s+(?:[a-z']+\s+)?$")
-    verbs = "|".join(re.escape(v) for v in vocabulary.dirty_verbs) or "(?!)"
-    after = re.compile(
-        rf"^\s*(?:(?:is|are|was|were|got|get|getting|look|looks|all)\s+)*"
-        rf"(?:(?:so|really|very|totally|completely|absolutely|a\s+bit)\s+)?(?:{cue})\b"
-        rf"|^\s*(?:{verbs})\b"
-    )
+    spans = vocabulary.dirty_spans(norm)
+    after = _said_after(vocabulary.dirty_cues, vocabulary.dirty_verbs)
     out = [
         m.category
         for m in mentions
-        if m.span != (0, 0) and (before.search(norm[: m.span[0]]) or after.match(norm[m.span[1] :]))
+        if m.span != (0, 0)
+        and (
+            any(end <= m.span[0] and _right_before(norm, end, m.span[0]) for _s, end in spans)
+            or after.match(norm[m.span[1] :])
+        )
     ]
     return tuple(dict.fromkeys(out))
+
+
+@functools.lru_cache(maxsize=4)
+def _said_after(cues: tuple[str, ...], verbs: tuple[str, ...]) -> re.Pattern[str]:
+    """A dirty word as the predicate right after a thing ("are all filthy"), or a stink verb."""
+    cue = "|".join(re.escape(c) for c in cues)
+    verb = "|".join(re.escape(v) for v in verbs) or "(?!)"
+    return re.compile(
+        rf"^\s*(?:(?:is|are|was|were|got|get|getting|look|looks|all)\s+)*"
+        rf"(?:(?:so|really|very|totally|completely|absolutely|a\s+bit)\s+)?(?:{cue})\b"
+        rf"|^\s*(?:{verb})\b"
+    )
+
+
+def _right_before(norm: str, end: int, start: int) -> bool:
+    """Whether the word ending at ``end`` comes right before the one at ``start``, at most one
+    word between ("a comfy old seat", "my dirty old socks")."""
+    return re.fullmatch(r"\s*(?:[a-z']+\s+)?", norm[end:start]) is not None
 
 
 def _without_unmet_qualities(
@@ -658,7 +675,7 @@ def _without_unmet_qualities(
             and any(
                 quality not in entry.qualities
                 and end <= m.span[0]
-                and re.fullmatch(r"\s*(?:[a-z']+\s+)?", norm[end : m.span[0]])
+                and _right_before(norm, end, m.span[0])
                 for quality, _start, end in cues
             )
         )

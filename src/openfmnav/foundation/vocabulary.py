@@ -179,6 +179,13 @@ class Vocabulary:
                 out.extend((quality, m.start(), m.end()) for m in pattern.finditer(norm))
         return sorted(out, key=lambda c: c[1])
 
+    def dirty_spans(self, norm: str) -> list[tuple[int, int]]:
+        """(start, end) of each word of the normalized text ``norm`` that says a thing is dirty
+        (``dirty_cues``), in text order."""
+        if not self.dirty_cues:
+            return []
+        return [(m.start(), m.end()) for m in _cue_pattern(self.dirty_cues, ()).finditer(norm)]
+
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(e.name for e in self.entries)

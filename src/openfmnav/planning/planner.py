@@ -380,12 +380,12 @@ class Planner:
     ) -> PlanResult | None:
         """Stop here when no step gets closer and the object is in sight just beyond the stop.
 
-        Within a step of the stop region, where none of the 12 forward steps lowers the
-        distance to it (the region lies between the headings, or past furniture the body cannot
-        pass: a painting above a bed), the agent is as close as its moves allow; the best move
-        leads away and back again. A clear sight line within ``stop_m + forward_step_m / 2``
-        then counts as the stop (dev5-0007 went to and fro on a view point 0.93 m from the
-        painting for 50 steps, then gave it up).
+        Within a step of the stop region, where the step the controller chose (the best of the
+        12 headings, turns priced in) does not lower the distance to it (the region lies between
+        the headings, or past furniture the body cannot pass: a painting above a bed), the agent
+        is as close as its moves allow; that move leads away and back again. A clear sight
+        line within ``stop_m + forward_step_m / 2`` then counts as the stop (dev5-0007 went to
+        and fro on a view point 0.93 m from the painting for 50 steps, then gave it up).
         """
         cfg = self.config
         if res.waypoint_xy is None or res.unreachable or d_agent > cfg.forward_step_m:
