@@ -283,3 +283,111 @@ def test_a_thing_the_vocabulary_lacks_asked_where_gets_guessed_furniture(propose
     assert binoculars[0].category == "binoculars" and len(binoculars) > 1, binoculars
     # A known thing keeps its own places, no guess: the board games' bookshelf.
     assert _committed(proposer.propose("where do we keep the board games"))[0] == "bookshelf"
+
+
+@pytest.mark.parametrize(
+    ("text", "target", "thing"),
+    [
+        ("please hang my coat on the coat rack", "coat rack", "coat"),
+        ("pop the milk in the fridge", "refrigerator", "milk"),
+        ("put the laptop on the desk", "desk", "computer"),
+    ],
+)
+def test_a_placing_verb_makes_the_destination_the_target(text, target, thing):
+    # Sentences written for this test: the thing put somewhere is context, not the target.
+    p = parse_instruction(text, VOCAB)
+    assert [m.category for m in p.targets] == [target]
+    assert (target, "holds", thing) in {(r.target, r.relation, r.anchor) for r in p.context}
+
+
+def test_a_relation_without_a_placing_verb_keeps_its_target():
+    p = parse_instruction("the lamp next to the sofa", VOCAB)
+    assert [m.category for m in p.targets] == ["lamp"]
+
+
+def test_oh_no_is_not_a_negated_colour():
+    p = parse_instruction("oh no, the blue vase fell over", VOCAB)
+    assert p.targets[0].attributes == {"color": "blue"} and not p.targets[0].negated
+    # A real negation still is one.
+    assert parse_instruction("the vase, no blue one", VOCAB).targets[0].negated == {"color": "blue"}
+
+
+def test_dish_as_a_verb_names_no_dish():
+    assert not parse_instruction("dish out the stew please", VOCAB).targets
+
+
+@pytest.mark.parametrize(
+    ("text", "mentioned_only"),
+    [
+        ("the hallway door squeaks whenever it opens", True),
+        ("dozing off in front of the telly sounds ideal", True),
+        ("bring me something to wipe the table with", True),
+        ("Turn on the fan.", False),
+        ("the chair near the window please", False),
+        ("the red chair, not the blue one", False),
+        ("I'll be in the armchair", False),
+        ("I need somewhere to stash the spare towels", False),
+    ],
+)
+def test_things_only_mentioned_are_told_from_things_asked_for(text, mentioned_only):
+    # Sentences written for this test: a statement about a thing, or an ask for something left
+    # unnamed, mentions the thing; a command, a bare naming or a first-person line asks for it.
+    assert parse_instruction(text, VOCAB).mentioned_only is mentioned_only
+
+
+def test_a_thing_only_mentioned_is_not_the_answer(proposer):
+    p = proposer.propose("bring me something to wipe the table with")
+    assert p.objects[0].category != "dining table", p.objects
+    table = next(o for o in p.objects if o.category == "dining table")
+    assert table.score < 0.6 and "acted on" in table.reason
+    # A thing that stays put is passed over only for one that clearly serves better.
+    dozing = proposer.propose("dozing off in front of the telly sounds ideal").objects
+    assert dozing[0].category in {"couch", "armchair"}, dozing
+    assert proposer.propose("Turn on the fan.").objects[0].category == "fan"
+
+
+def test_a_where_question_about_doing_something_is_no_where_kept():
+    assert not parse_instruction("I've got this sponge, where should I use it?", VOCAB).where_kept
+    assert parse_instruction("where should I put this sponge", VOCAB).where_kept
+
+
+@pytest.mark.parametrize(
+    ("text", "need"),
+    [
+        ("the baby has porridge all over her face", "wipe my face clean"),
+        (
+            "my son came in from the garden caked in mud",
+            "have a bath or a shower to get myself clean",
+        ),
+        ("there's glitter all over me", "have a bath or a shower to get myself clean"),
+        ("set the table for six, please", "set the dining table for a meal"),
+    ],
+)
+def test_mess_on_a_person_and_laying_the_table_are_situations(text, need):
+    # Sentences written for this test: the mess, not the food named, states the need.
+    from openfmnav.foundation.frames import situation_needs
+    from openfmnav.foundation.vocabulary import normalize
+
+    assert need in situation_needs(normalize(text))
+
+
+def test_mess_on_a_person_is_washed_off_not_looked_for(proposer):
+    committed = _committed(proposer.propose("my son came in from the garden caked in mud"))
+    assert committed[0] in {"shower", "bathtub"}, committed
+    # A person is no thing to find.
+    assert not parse_instruction("my son came in from the garden caked in mud", VOCAB).targets
+
+
+@pytest.mark.parametrize(
+    ("text", "meaning"),
+    [
+        ("i'm absolutely parched", "i am thirsty and want a drink"),
+        ("i'm really starving", "i am hungry"),
+        ("it's chucking it down outside", "it is raining heavily"),
+        ("it's nippy out", "cold"),
+    ],
+)
+def test_household_slang_with_an_intensifier_is_read_literally(text, meaning):
+    from openfmnav.foundation.lexicon import literal
+
+    assert meaning in literal(text)

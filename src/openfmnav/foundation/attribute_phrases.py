@@ -28,7 +28,8 @@ _MATERIAL_NOUN = {
 _ATTR_RE = "|".join(sorted(_ATTR_KIND, key=len, reverse=True))
 _FILLER_ATTR = r"(?:colou?r(?:ed)?|one|ones|painted|looking)"
 _NEGATION = re.compile(
-    r"\b(?:not|isn't|isnt|aren't|arent|no|never|except|but not|other than|rather than|instead of)"
+    r"\b(?:not|isn't|isnt|aren't|arent|(?<!oh )(?<!uh )no|never|except|but not|other than|"
+    r"rather than|instead of)"
     r"\s+(?:the\s+|a\s+|an\s+|that\s+|one\s+|is\s+|are\s+)*(" + _ATTR_RE + r")\b(?:\s+one)?"
 )
 # Words that only place the thing ("the chair over there that's red") or hedge the colour ("the

@@ -78,6 +78,48 @@ _FRAMES: tuple[tuple[str, str], ...] = (
         "wash my hands at the sink",
     ),
 )
+# Mess on a person, not on a thing: what washes it off serves, not the mess ("spaghetti sauce
+# in her hair": not the pasta).
+_MESS = (
+    r"(?:mud|muck|dirt|sand|paint|ink|glue|jam|sauce|ketchup|gravy|chocolate|food|yoghurt|"
+    r"yogurt|porridge|cereal|sick|vomit|poo|grease|oil|flour|glitter|slime|soot|grass)"
+)
+_PERSON = r"(?:me|him|her|them|us|himself|herself|myself|yourself|the baby|the kids|the toddler)"
+_BODY = r"(?:hair|body|legs|arms|feet|knees|head|neck|back)"
+_FACE = r"(?:face|mouth|chin|cheeks|lips|nose)"
+_OWNER = r"(?:my|his|her|their|your|the baby's|the kids'|the toddler's)"
+_FRAMES = (
+    *_FRAMES,
+    (
+        r"\b"
+        + _MESS
+        + r" (?:all )?(?:over|round|around|on|in|off) "
+        + _OWNER
+        + r" "
+        + _FACE
+        + r"\b",
+        "wipe my face clean",
+    ),
+    (
+        r"\b(?:"
+        + _MESS
+        + r" (?:all )?(?:over|round|around|on|in|off) (?:"
+        + _OWNER
+        + r" "
+        + _BODY
+        + r"|"
+        + _PERSON
+        + r")|(?:covered|caked|plastered|smeared) (?:\w+ )?(?:in|with) "
+        + _MESS
+        + r")\b",
+        "have a bath or a shower to get myself clean",
+    ),
+    (
+        r"\b(?:(?:lay|set|laying|setting) (?:the |out the )?(?:table|places|plates|cutlery|"
+        r"knives and forks)|(?:lay|put|set) (?:the )?(?:plates|cutlery|places) out)\b",
+        "set the dining table for a meal",
+    ),
+)
 _COMPILED = tuple((re.compile(p), need) for p, need in _FRAMES)
 
 

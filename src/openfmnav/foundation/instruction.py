@@ -166,6 +166,59 @@ _PLACE_ASKED = re.compile(
     r"\b(?:place for|place to (?:put|keep|store)|where (?:do|does|can|should|would) (?:i|we|you|"
     r"one|they) (?:put|keep|store|hang|leave)|where .* (?:kept|stored|belong|go)\b|put away)"
 )
+# An ask for a thing left unnamed ("bring me something to dish it out into the bowls with",
+# "want something to read in bed"): the things named are what it is for, not what is asked for.
+_ASKS_UNNAMED = re.compile(
+    r"\b(?:something|anything|summat|owt|somewhere|some place|a place|a spot|a thing)\s+"
+    r"(?:to|for|i can|we can|you can|that can|that will|that would|which can|i could)\b"
+    r"(?! (?:keep|store|stash|put away|tidy)\b)"
+)
+# A where-question about doing something ("where can a person wash it off", "where should I use
+# it"): the place of an activity is asked, not where a named thing is kept.
+_WHERE_TO_DO = re.compile(
+    r"\bwhere (?:can|could|should|do|does|would|shall) (?:i|we|you|one|a person|someone|he|she|"
+    r"they|the kids) (?!put\b|keep\b|store\b|find\b|get\b|leave\b|hang\b|stash\b|stick\b|"
+    r"buy\b|look\b|go\b|pop\b|place\b|set\b|dump\b|chuck\b|throw\b|toss\b|return\b)[a-z]+"
+)
+# A placing verb before the thing ("put the PlayStation on the TV stand", "can you hang my coat
+# on the coat rack"): the object it goes on or in is the destination asked for.
+_PLACING = re.compile(
+    r"(?:^|\b(?:please|pls|can you|could you|would you|will you|and|then|go and|to|help me)\s+)"
+    r"(?:put|place|set|stand|stick|pop|leave|hang|lay|move|return|plug)\s+(?:\S+\s+){0,4}$"
+)
+_PLACING_RELATIONS = frozenset(
+    {"on", "in", "inside", "on top of", "under", "underneath", "beneath", "below", "above"}
+)
+# A sentence that begins with a verb is a command about the thing ("turn on the fan", "lay the
+# baby in the cot"), not a statement about it ("the bedroom door squeaks").
+_COMMAND_START = re.compile(
+    r"^(?:(?:oh|ok|okay|right|so|now|hey|please|pls|robot|just|quick|quickly)\s+)*(?:turn|"
+    r"switch|open|close|shut|lay|put|place|set|start|stop|play|feed|water|wash|clean|tidy|grab|"
+    r"pick|pass|hand|give|check|make|fill|empty|plug|unplug|charge|hang|fold|sit|lie|wipe|dry|"
+    r"light|boil|heat|cook|warm|cool|chill|lock|unlock|move|carry|push|pull|sort|fix|change|run|"
+    r"pour|bring|take|get|find|go|show|fetch|use|let|try|keep|leave|stick|pop|load|unload|lift|"
+    r"help|mind|watch|wake|ring|call|answer|read|tell|remind|turn|spray|mop|sweep|dust|iron|"
+    r"press|sew|cut|chop|slice|bake|fry|toast|serve|pack|unpack|store|return|dim|brighten|raise|"
+    r"lower|adjust|tune|record|print|scan|copy|send|write|draw|paint|stand|hold|cover|wrap|"
+    r"throw|toss|bin|chuck|dump|recycle|rinse|scrub|soak|drain|flush|fluff|plump|straighten)\b"
+)
+_RELATION_PHRASE = re.compile(
+    r"\b(?:" + "|".join(re.escape(r) for r in _RELATIONS) + r")\s+(?:\S+\s+){0,3}?\S+"
+    r"(?=\s*$|\s+(?:" + "|".join(re.escape(r) for r in _RELATIONS) + r"|and|or|please)\b)"
+)
+# Words that say nothing of a need when a sentence names a thing ("the blue one, thanks",
+# "my bed please"): a sentence with other words is a statement about the thing.
+_NAMING_ONLY = frozenset(
+    {w for r in _RELATIONS for w in r.split()}
+    | _DETERMINERS
+    | {"these", "his", "her", "their", "its", "it", "it's", "one", "ones", "and", "or", "is"}
+    | {"are", "s", "that's", "please", "pls", "plz", "thanks", "thank", "you", "cheers", "now"}
+    | {"here", "there", "over", "right", "just", "again", "robot", "hey", "hi", "ok", "okay"}
+    | {"oh", "so", "um", "uh", "well", "quick", "quickly", "asap", "too", "also", "mate", "sir"}
+    | {"colored", "coloured", "color", "colour", "made", "of", "with", "the", "which", "room"}
+    | {"not", "but", "other", "another", "else", "both", "two", "three", "four", "first", "second"}
+    | {"last", "only", "same", "big", "small", "little", "large", "new", "old", "nice"}
+)
 # Request frames stripped from a need: "I need something to cut food" -> "cut food".
 _FRAME = re.compile(
     r"^(?:(?:hey|hi|hello|ok|okay|so|um|uh|well|robot|please|pls|kindly|go and)\s+)*"
@@ -230,6 +283,76 @@ _NOT_A_THING = {
     "his",
     "their",
 }
+# People are not things to find ("my son came in caked in mud"): a guessed phrase with one of
+# these words names no object.
+_PEOPLE = frozenset(
+    {
+        "son",
+        "sons",
+        "daughter",
+        "daughters",
+        "kid",
+        "kids",
+        "child",
+        "children",
+        "baby",
+        "babies",
+        "toddler",
+        "toddlers",
+        "boy",
+        "boys",
+        "girl",
+        "girls",
+        "man",
+        "men",
+        "woman",
+        "women",
+        "wife",
+        "husband",
+        "partner",
+        "mum",
+        "mom",
+        "mummy",
+        "mommy",
+        "dad",
+        "daddy",
+        "mother",
+        "father",
+        "parents",
+        "grandma",
+        "granny",
+        "nan",
+        "nana",
+        "grandpa",
+        "grandad",
+        "grandfather",
+        "grandmother",
+        "gran",
+        "brother",
+        "sister",
+        "friend",
+        "friends",
+        "guest",
+        "guests",
+        "neighbour",
+        "neighbor",
+        "family",
+        "auntie",
+        "aunt",
+        "uncle",
+        "cousin",
+        "nephew",
+        "niece",
+        "teenager",
+        "teen",
+        "people",
+        "person",
+        "everyone",
+        "everybody",
+        "somebody",
+        "someone",
+    }
+)
 # A phrase with one of these words names a place to be found, not a thing ("the comfiest spot").
 _PLACE_WORDS = frozenset({"spot", "place", "somewhere", "where", "area", "corner"})
 # Words after a thing that say it is kept or gone, not part of its name ("where are my clothes
@@ -306,6 +429,14 @@ class ParsedInstruction:
     # The instruction matches a situation frame (frames.py: "ketchup on my white trousers"):
     # the named things are the situation (what is acted on), not what serves it.
     situation: bool = False
+    # The named things are only mentioned, not asked for: a statement about them ("the bedroom
+    # door squeaks", "lounging in front of the telly sounds perfect") or an ask for something
+    # unnamed ("something to read in bed"). What serves the need ranks first; a named thing only
+    # where the need itself ranks it (the proposer's _SERVES_TOO).
+    mentioned_only: bool = False
+    # Something left unnamed is asked for ("bring me something to wipe the table with"): no
+    # named thing is the answer while anything else serves the need.
+    asks_unnamed: bool = False
     # Named things said to be dirty ("my dirty socks", "the mugs are filthy", "these socks
     # stink"): they go where they are washed (VocabEntry.washed_in), not where they are kept.
     soiled: tuple[str, ...] = ()
@@ -504,6 +635,7 @@ def parse_instruction(
             and phrase not in _NOT_A_THING
             and words[0] not in _NOT_A_THING
             and not _PLACE_WORDS & set(words)
+            and not _PEOPLE & set(words)
             and not any(normalize(r) == phrase for r in rooms)
             and all(w in lex for w in words)
             and len(words) <= 3
@@ -533,7 +665,9 @@ def parse_instruction(
     kept = _without_unmet_qualities(norm, mentions, vocabulary)
     excluded.extend(m.category for m in mentions if m not in kept)
     mentions = kept
-    where_kept = bool(mentions) and bool(_WHERE_KEPT.search(norm))
+    where_kept = bool(mentions) and bool(_WHERE_KEPT.search(norm)) and not _only_where_to_do(norm)
+    if mentions and relations:
+        mentions, relations = _destination(norm, mentions, relations, raw_mentions)
     wanted = any(
         m.known
         and m.span != (0, 0)
@@ -552,6 +686,26 @@ def parse_instruction(
         and not _REL_CLAUSE.search(norm)
     )
     situations = situation_needs(norm, [m.span for m in mentions]) if confidence >= 0.5 else ()
+    asks_unnamed = bool(_ASKS_UNNAMED.search(norm))
+    if asks_unnamed:
+        finding = False
+    statement = (
+        bool(mentions)
+        and not finding
+        and not where_kept
+        and not question
+        and not imperative
+        and not _REL_CLAUSE.search(norm)
+        and not _COMMAND_START.match(norm)
+        and _says_more(norm, mentions, relations, lex, vocabulary)
+    )
+    mentioned_only = (
+        bool(mentions)
+        and not wanted
+        and not where_kept
+        and not problem
+        and (asks_unnamed or (statement and not personal))
+    )
     chore = (
         bool(mentions)
         and not finding
@@ -559,7 +713,13 @@ def parse_instruction(
         and (bool(_CHORE.search(norm)) or bool(situations))
     )
     need = request = ""
-    if not mentions or problem or chore or (personal and not finding and not where_kept):
+    if (
+        not mentions
+        or problem
+        or chore
+        or mentioned_only
+        or (personal and not finding and not where_kept)
+    ):
         fixed = dict(typos)
         need, request = _strip_frame(
             [
@@ -612,8 +772,101 @@ def parse_instruction(
         request=request if request != need else "",
         wanted=wanted,
         situation=bool(situations),
+        mentioned_only=mentioned_only,
+        asks_unnamed=mentioned_only and asks_unnamed,
         soiled=_soiled(norm, mentions, vocabulary),
     )
+
+
+def _only_where_to_do(norm: str) -> bool:
+    """Whether every where-kept cue of ``norm`` is a where-question about doing something."""
+    rest = _WHERE_TO_DO.sub(" ", norm)
+    return rest != norm and not _WHERE_KEPT.search(rest)
+
+
+def _destination(
+    norm: str,
+    mentions: list[Mention],
+    relations: list[Relation],
+    raw_mentions: list[tuple[int, int, str]],
+) -> tuple[list[Mention], list[Relation]]:
+    """A thing after a placing verb ("put the PlayStation on the TV stand"): the object it is
+    put on or in becomes the target, the thing and its relation stay as context."""
+    first = mentions[0]
+    rel = relations[0]
+    if (
+        len(mentions) != 1
+        or rel.target != first.category
+        or rel.relation not in _PLACING_RELATIONS
+        or not _PLACING.search(norm[: first.span[0]])
+    ):
+        return mentions, relations
+    span = next(
+        ((a, b) for a, b, n in raw_mentions if n == rel.anchor and a >= first.span[1]), None
+    )
+    if span is None:
+        return mentions, relations
+    target = Mention(rel.anchor, {}, {}, False, True, span)
+    return [target], [Relation(rel.anchor, "holds", first.category), *relations[1:]]
+
+
+def _says_more(
+    norm: str,
+    mentions: list[Mention],
+    relations: list[Relation],
+    lex: frozenset[str],
+    vocabulary: Vocabulary,
+) -> bool:
+    """Whether ``norm`` has an English word beyond the named things, their attributes, their
+    relations and courtesy words: then it is a statement about them, not a bare naming."""
+    named = {w for m in mentions for w in norm[m.span[0] : m.span[1]].split()}
+    for m in mentions:
+        # Words between a determiner and the noun describe it ("the king size bed").
+        head = _MODIFIED.search(norm[: m.span[0]])
+        if head is not None:
+            named.update(head.group(1).split())
+    named |= {w for r in relations for w in f"{r.target} {r.anchor}".split()}
+    named |= {w for m in mentions for v in m.attributes.values() for w in str(v).split()}
+    named |= {w for m in mentions for v in m.negated.values() for w in str(v).split()}
+    # What follows a relation word up to the next noun only places the thing ("on the shelf",
+    # "between the two armchairs").
+    bare = _RELATION_PHRASE.sub(" ", norm)
+    words = [w for w in bare.replace("'", " ' ").split() if w != "'"]
+    attrs = set(_ATTR_KIND)
+    names = _name_words(vocabulary)
+    return any(
+        w not in _NAMING_ONLY
+        and w not in named
+        and w not in attrs
+        and w not in names
+        and w in lex
+        and len(w) > 1
+        for w in words
+    )
+
+
+_MODIFIED = re.compile(
+    r"\b(?:the|a|an|my|our|your|this|that|these|those|his|her|their)\s+((?:[a-z']+\s+){1,3})$"
+)
+_NAME_WORDS: dict[int, tuple[Vocabulary, frozenset[str]]] = {}
+
+
+def _name_words(vocabulary: Vocabulary) -> frozenset[str]:
+    """Every word of the vocabulary's names, synonyms and plurals ("king" of "king size bed"):
+    words that describe or name things, not what is said about them."""
+    hit = _NAME_WORDS.get(id(vocabulary))
+    if hit is not None and hit[0] is vocabulary:
+        return hit[1]
+    words = frozenset(
+        w
+        for e in vocabulary.entries
+        for key in (e.name, *e.synonyms, *e.plurals)
+        for w in normalize(key).split()
+    )
+    if len(_NAME_WORDS) > 8:
+        _NAME_WORDS.clear()
+    _NAME_WORDS[id(vocabulary)] = (vocabulary, words)
+    return words
 
 
 def _soiled(norm: str, mentions: list[Mention], vocabulary: Vocabulary) -> tuple[str, ...]:
@@ -791,7 +1044,10 @@ def _strip_frame(sentences: list[str]) -> tuple[str, str]:
 
 
 # An object's name used as a verb: "sink into the sofa", "iron out the details".
-_VERB_USE = re.compile(r"(?:sink|sinking|iron|ironing) (?:back |down )?(?:into|in to|out)\b")
+_VERB_USE = re.compile(
+    r"(?:sink|sinking|iron|ironing) (?:back |down )?(?:into|in to|out)\b"
+    r"|dish(?:ing)? (?:it |them |some |the \w+ )?(?:out|up)\b"
+)
 
 
 # A clause that only names who is spoken to ("kids, ...", "..., mate").

@@ -394,6 +394,8 @@ def _correct_typos(
 # -> a telephone, "hit the hay" -> hay fever medicine), each with its literal meaning, which
 # replaces it before the instruction is read. Whole phrases only (and single words that have
 # no other household sense), in normalized form. Hand-written from everyday English.
+# An intensifier between "i'm" and the word ("i'm absolutely parched").
+_VERY = r"(?:(?:so|really|absolutely|totally|completely|utterly|bloody|well|dead|proper) )?"
 _IDIOMS: tuple[tuple[str, str], ...] = (
     (r"nature(?:'s| is)? call(?:s|ing)?|the call of nature|spend a penny", "i need the toilet"),
     (r"powder my nose|the little (?:boys|girls|boy's|girl's) room", "i need the toilet"),
@@ -417,12 +419,24 @@ _IDIOMS: tuple[tuple[str, str], ...] = (
         r"anything good on (?:tonight|tv|telly|the telly|the box)|what's on (?:tv|telly|the telly)",
         "watch tv",
     ),
-    (r"i could eat a horse|(?:i'm|i am) (?:starving|famished|peckish)", "i am hungry"),
+    (
+        r"i could eat a horse|(?:i'm|i am) " + _VERY + r"(?:starving|famished|peckish)",
+        "i am hungry",
+    ),
     (r"grab a bite|a bite to eat", "eat something"),
-    (r"wet my whistle|(?:i'm|i am) parched", "i am thirsty and want a drink"),
+    (r"wet my whistle|(?:i'm|i am) " + _VERY + r"parched", "i am thirsty and want a drink"),
     (r"put my feet up|take a load off", "sit down and relax"),
     (r"veg out|chill out|kick back", "relax on the couch"),
-    (r"(?:i'm|i am) (?:knackered|pooped|wiped out|dead on my feet)", "i am exhausted"),
+    (
+        r"(?:i'm|i am) " + _VERY + r"(?:knackered|pooped|wiped out|dead on my feet|shattered)",
+        "i am exhausted",
+    ),
+    (
+        r"(?:bucketing|chucking|tipping|pouring|pissing|lashing) (?:it )?down|"
+        r"raining cats and dogs",
+        "it is raining heavily",
+    ),
+    (r"(?<=it's )(?:a bit )?(?:nippy|parky)|brass monkeys", "cold"),
     (r"a cuppa", "a cup of tea"),
 )
 _IDIOM_RE = tuple((re.compile(rf"\b(?:{p})(?![a-z'])"), lit) for p, lit in _IDIOMS)

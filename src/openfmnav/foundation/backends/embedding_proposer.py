@@ -384,18 +384,34 @@ class EmbeddingProposer:
         patients: set[str] = set()
         for o in named:
             entry = self.vocab.get(o.category)
-            if entry is None or entry.kind not in _PATIENT_KINDS or o.category not in index:
+            if entry is None or o.category not in index:
                 continue
             r = float(raw_all[index[o.category]])
-            better = [
-                (name, s)
-                for name, s, raw in ranking
-                if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
-                or (
-                    raw >= max(r, top) - _INSTRUMENT_MARGIN
-                    and getattr(self.vocab.get(name), "kind", "") in _INSTRUMENT_KINDS
-                )
-            ]
+            if parsed.asks_unnamed:
+                # "something to wipe the table with": the named things are what it is for.
+                better = [(name, s) for name, s, _raw in ranking]
+            elif entry.kind in _PATIENT_KINDS:
+                better = [
+                    (name, s)
+                    for name, s, raw in ranking
+                    if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
+                    or (
+                        raw >= max(r, top) - _INSTRUMENT_MARGIN
+                        and getattr(self.vocab.get(name), "kind", "") in _INSTRUMENT_KINDS
+                    )
+                ]
+            elif parsed.mentioned_only:
+                # A thing that stays put and is only mentioned ("lounging in front of the
+                # telly"): acted on only where something not handled serves the need clearly
+                # better (by the instrument margin).
+                better = [
+                    (name, s)
+                    for name, s, raw in ranking
+                    if raw > r + _INSTRUMENT_MARGIN
+                    and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS
+                ]
+            else:
+                continue
             if better:
                 patients.add(o.category)
                 for name, s in better:
