@@ -204,6 +204,13 @@ class PlannerConfig:
     # goal first relaxes its stop distance, any goal then its clearance to agent_radius_m,
     # each after this many steps again).
     stuck_steps: int = field(default=25, metadata=bounds(1, 100000))
+    # Pacing: a goal pursued for pace_steps steps in a row (away from an object goal) while the
+    # agent stayed within pace_extent_m (bounding box side) is reported unreachable. A map
+    # that changes with the view can make the plan lead back and forth between two spots, the
+    # goal distance jumping at each (read as a wall found, then as progress), so stuck_steps
+    # never counts up (dev5-0044: 300 steps over 1 m). 0 turns the check off.
+    pace_steps: int = field(default=48, metadata=bounds(0, 100000))
+    pace_extent_m: float = field(default=1.25, metadata=bounds(0.0, 100.0))
     # LOOK_DOWN when the floor ahead is unexplored, at most once per this many steps.
     look_cooldown_steps: int = field(default=15, metadata=bounds(0, 100000))
     # Turn to face an object goal before STOP so that it is in sight: the object must lie

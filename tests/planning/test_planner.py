@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from openfmnav.config import PlannerConfig
 from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PointGoal, geodesic_distance
@@ -473,3 +474,29 @@ def test_a_painting_above_a_bed_is_stopped_at_from_the_closest_reachable_place()
     res, env, _ = _drive_to_object(world, Pose(2.0, 3.0, 0.0), "painting", (4.5, 3.0), steps=300)
     assert res.action is Action.STOP, res.reason
     assert env.distance_to_box(0) <= 1.0  # within the 1.0 m view-point radius
+
+
+def _pace(config, poses):
+    """Planner results for a goal 5 m away while the agent is at ``poses`` (whatever it chose)."""
+    v = VSSM(center_xy=(0, 0))
+    r, c = v.grid.point_to_cell(0.0, 0.0)
+    v.explored[r - 80 : r + 80, c - 80 : c + 80] = True
+    v.refresh()
+    planner = Planner(config)
+    return [planner.act(v, _obs_at(p), PointGoal((5.0, 0.0))) for p in poses]
+
+
+def test_pacing_between_two_spots_gives_the_goal_up():
+    # A map that changes with the view made the plan lead back and forth over 1 m for 300
+    # steps (dev5-0044) while the goal distance jumped so that no-progress never counted up.
+    # Here the no-progress count is kept out of the way; the pacing check alone gives up.
+    cfg = PlannerConfig(stuck_steps=100000)
+    to_and_fro = [Pose(0.0 + 0.25 * (t % 2), 0.0, 0.0) for t in range(60)]
+    res = _pace(cfg, to_and_fro)
+    first = next(i for i, x in enumerate(res) if x.unreachable)
+    assert res[first].reason == "pacing" and first == cfg.pace_steps - 1
+    # Walking on is not pacing, and 0 turns the check off.
+    walking = [Pose(0.1 * t - 3.0, 0.0, 0.0) for t in range(60)]
+    assert not any(x.unreachable for x in _pace(cfg, walking))
+    off = PlannerConfig(stuck_steps=100000, pace_steps=0)
+    assert not any(x.unreachable for x in _pace(off, to_and_fro))

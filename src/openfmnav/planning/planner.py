@@ -30,6 +30,7 @@ Each call to :meth:`Planner.act` does:
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
@@ -111,8 +112,12 @@ class Planner:
         self._camera_declined = False
         # Turns made to look at the current goal's object (bounded: see _decide).
         self._look_turns = 0
+        # Positions of the steps with a goal, away from an object goal (pacing check).
+        self._paced: deque[tuple[float, float]] = deque(maxlen=max(1, self.config.pace_steps))
+        self._near = False
         self.n_replans = 0
         self.n_clearance_relaxed = 0
+        self.n_paced = 0
 
     @property
     def n_backtracks(self) -> int:
@@ -155,6 +160,23 @@ class Planner:
         self._look_turns = 0
         self._field = None
 
+    def _pacing(self, pose: Pose) -> bool:
+        """Whether the last ``pace_steps`` steps with a goal, none of them by an object goal,
+        all stayed within a box of side ``pace_extent_m`` (the window then starts again)."""
+        cfg = self.config
+        if cfg.pace_steps <= 0 or self._near:
+            self._paced.clear()
+            return False
+        self._paced.append((pose.x_m, pose.y_m))
+        if len(self._paced) < cfg.pace_steps:
+            return False
+        xs, ys = zip(*self._paced, strict=True)
+        if max(max(xs) - min(xs), max(ys) - min(ys)) >= cfg.pace_extent_m:
+            return False
+        self._paced.clear()
+        self.n_paced += 1
+        return True
+
     # ------------------------------------------------------------------ main
     def act(self, vssm: VSSM, observation: Observation, goal: Goal | None) -> PlanResult:
         """Choose the next action towards ``goal``.
@@ -184,6 +206,7 @@ class Planner:
         near = isinstance(goal, ObjectGoal) and sight.near_object(
             vssm, pose, goal, self.config.max_stop_distance_m
         )
+        self._near = near
         if near:
             # By the object the goal test and the plan decide, and a retrace left half done
             # is dropped: resumed at every step away from here, it led straight back, and the
@@ -296,6 +319,14 @@ class Planner:
             self._since_progress = 0
         else:
             self._since_progress += 1
+        if self._pacing(pose):
+            return PlanResult(
+                Action.TURN_LEFT,
+                unreachable=True,
+                distance_m=d_agent,
+                replanned=replanned,
+                reason="pacing",
+            )
         if (
             self._since_progress > cfg.stuck_steps
             and isinstance(goal, ObjectGoal)
