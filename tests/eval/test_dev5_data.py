@@ -5,9 +5,9 @@ from collections import Counter
 from pathlib import Path
 
 import openfmnav.eval as ev
-from openfmnav.envs.sim.episodes import episodes_json, load_episodes
-from openfmnav.envs.sim.make_split import VERSIONS, load_phrasings_v3, make_split_v3
+from openfmnav.envs.sim.make_split import load_phrasings_v3
 from openfmnav.eval.devset import load_dev_set
+from tests.eval._need_split import assert_halves_regenerate
 
 DEV5 = Path(ev.__file__).parent / "data" / "dev5"
 
@@ -32,24 +32,10 @@ def test_dev5_halves_split_by_need():
 
 
 def test_dev5_episode_files_regenerate_byte_for_byte():
-    table = load_phrasings_v3(DEV5 / "phrasings.json")
-    split = json.loads((DEV5 / "split.json").read_text(encoding="utf-8"))
-    used = {s for v in VERSIONS.values() for s in v["seeds"]}
-    for half, name, title, prefix, seeds in (
-        ("tune", "dev5_tune.json", "dev5-tune", "dev5", range(830, 842)),
-        ("frozen", "dev5_frozen.json", "dev5-frozen", "dev5f", range(842, 854)),
-    ):
-        t = dict(table)
-        t["demand"] = [e for e in table["demand"] if e["need"] in set(split[half]["demand"])]
-        t["where"] = [e for e in table["where"] if e["thing"] in set(split[half]["where"])]
-        eps = make_split_v3(list(seeds), prefix=prefix, phrasings=t)
-        text = (DEV5 / name).read_text(encoding="utf-8")
-        assert episodes_json(eps, name=title, version=3) == text
-        loaded = load_episodes(DEV5 / name)
-        assert Counter(e.kind for e in loaded) == {
-            "objectnav": 24,
-            "demand": 18,
-            "attribute": 12,
-            "where": 6,
-        }
-        assert not {e.house_seed for e in loaded} & used
+    assert_halves_regenerate(
+        DEV5,
+        (
+            ("tune", "dev5_tune.json", "dev5-tune", "dev5", range(830, 842)),
+            ("frozen", "dev5_frozen.json", "dev5-frozen", "dev5f", range(842, 854)),
+        ),
+    )

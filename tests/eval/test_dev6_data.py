@@ -5,9 +5,9 @@ from collections import Counter
 from pathlib import Path
 
 import openfmnav.eval as ev
-from openfmnav.envs.sim.episodes import episodes_json, load_episodes
-from openfmnav.envs.sim.make_split import VERSIONS, load_phrasings_v3, make_split_v3
+from openfmnav.envs.sim.make_split import load_phrasings_v3
 from openfmnav.eval.devset import assign_halves, load_dev_set
+from tests.eval._need_split import assert_halves_regenerate
 
 DEV6 = Path(ev.__file__).parent / "data" / "dev6"
 
@@ -43,23 +43,10 @@ def test_dev6_phrasings_split_by_need_and_listed_in_table_order():
 
 
 def test_dev6_episode_files_regenerate_byte_for_byte():
-    table = load_phrasings_v3(DEV6 / "phrasings.json")
-    split = json.loads((DEV6 / "split.json").read_text(encoding="utf-8"))
-    used = {s for v in VERSIONS.values() for s in v["seeds"]}
-    for half, name, title, prefix, seeds in (
-        ("tune", "dev6_tune.json", "dev6-tune", "dev6", range(900, 912)),
-        ("frozen", "dev6_frozen.json", "dev6-frozen", "dev6f", range(912, 924)),
-    ):
-        t = dict(table)
-        t["demand"] = [e for e in table["demand"] if e["need"] in set(split[half]["demand"])]
-        t["where"] = [e for e in table["where"] if e["thing"] in set(split[half]["where"])]
-        eps = make_split_v3(list(seeds), prefix=prefix, phrasings=t)
-        assert episodes_json(eps, name=title, version=3) == (DEV6 / name).read_text("utf-8")
-        loaded = load_episodes(DEV6 / name)
-        assert Counter(e.kind for e in loaded) == {
-            "objectnav": 24,
-            "demand": 18,
-            "attribute": 12,
-            "where": 6,
-        }
-        assert not {e.house_seed for e in loaded} & used
+    assert_halves_regenerate(
+        DEV6,
+        (
+            ("tune", "dev6_tune.json", "dev6-tune", "dev6", range(900, 912)),
+            ("frozen", "dev6_frozen.json", "dev6-frozen", "dev6f", range(912, 924)),
+        ),
+    )
