@@ -327,6 +327,7 @@ def test_dish_as_a_verb_names_no_dish():
         ("the red chair, not the blue one", False),
         ("I'll be in the armchair", False),
         ("I need somewhere to stash the spare towels", False),
+        ("time for a bath, kiddo", False),
     ],
 )
 def test_things_only_mentioned_are_told_from_things_asked_for(text, mentioned_only):

@@ -137,6 +137,7 @@ _NEG_OBJECT = re.compile(
 # word ("a clean towel") may stand between the frame and the thing.
 _WANTED = re.compile(
     r"(?:\b(?:need|needs|want|wanted|would like|'d like|d like|wanna|could use|could do with|"
+    r"time for|ready for|"
     r"(?:i'm|im|i am|we're|we are) after)"
     r"|\b(?:got|have|there|had)\s+(?:any|some|more|enough))\s+"
     r"(?:(?:a|an|some|any|the|my|our|more|another|a few|a couple of)\s+)*"
