@@ -392,3 +392,24 @@ def test_household_slang_with_an_intensifier_is_read_literally(text, meaning):
     from openfmnav.foundation.lexicon import literal
 
     assert meaning in literal(text)
+
+
+def test_a_guessed_thing_has_no_verb_in_it():
+    # "the match is on" once proposed a "match i" (the verb singularised into the thing).
+    for text in ("the match is on in ten minutes", "the game was great"):
+        assert not parse_instruction(text, VOCAB).targets, text
+
+
+@pytest.mark.parametrize(
+    ("text", "thing"),
+    [
+        ("is there a box of matches anywhere", "matchbox"),
+        ("I need a lighter for the barbecue", "lighter"),
+        ("stick this note on the fridge with a fridge magnet", "magnet"),
+        ("get me a chip clip", "bag clip"),
+        ("my guitar is out of tune", "guitar tuner"),
+    ],
+)
+def test_small_things_added_to_the_vocabulary_are_proposed(proposer, text, thing):
+    # Sentences written for this test (entries added after dev6 tuning-half misses).
+    assert thing in [o.category for o in proposer.propose(text).objects]

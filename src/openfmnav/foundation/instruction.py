@@ -354,6 +354,11 @@ _PEOPLE = frozenset(
         "someone",
     }
 )
+# A guessed phrase with a verb in it names no thing ("the match is on": not a "match i").
+_VERB_WORDS = frozenset(
+    {"is", "are", "was", "were", "be", "been", "has", "have", "had", "does", "did", "will"}
+    | {"can", "could", "should", "would", "must", "might", "gets", "got", "goes", "went"}
+)
 # A phrase with one of these words names a place to be found, not a thing ("the comfiest spot").
 _PLACE_WORDS = frozenset({"spot", "place", "somewhere", "where", "area", "corner"})
 # Words after a thing that say it is kept or gone, not part of its name ("where are my clothes
@@ -637,6 +642,7 @@ def parse_instruction(
             and words[0] not in _NOT_A_THING
             and not _PLACE_WORDS & set(words)
             and not _PEOPLE & set(words)
+            and not _VERB_WORDS & set(words)
             and not any(normalize(r) == phrase for r in rooms)
             and all(w in lex for w in words)
             and len(words) <= 3
