@@ -13,7 +13,8 @@ objects serve the plain need.
 Hand-written from everyday English (British and American) by the openfmnav project. The
 situations, and some of their wordings ("hot cycle", "top rack", "handled raw chicken"), come
 from failures on the tuning half of the dev5 instruction set; its frozen half, whose needs are
-other needs, measures whether they carry over (see the README).
+other needs, measures whether they carry over (see the README). The last three (mess on a face,
+mess on a person, laying the table) come from failures on the tuning halves of the `dev6` sets.
 """
 
 from __future__ import annotations

@@ -53,6 +53,7 @@ from openfmnav.foundation.lexicon import (
     _rooms,
     english_lexicon,
     literal,
+    name_words,
     readability,
 )
 from openfmnav.foundation.vocabulary import (
@@ -198,7 +199,7 @@ _COMMAND_START = re.compile(
     r"pick|pass|hand|give|check|make|fill|empty|plug|unplug|charge|hang|fold|sit|lie|wipe|dry|"
     r"light|boil|heat|cook|warm|cool|chill|lock|unlock|move|carry|push|pull|sort|fix|change|run|"
     r"pour|bring|take|get|find|go|show|fetch|use|let|try|keep|leave|stick|pop|load|unload|lift|"
-    r"help|mind|watch|wake|ring|call|answer|read|tell|remind|turn|spray|mop|sweep|dust|iron|"
+    r"help|mind|watch|wake|ring|call|answer|read|tell|remind|spray|mop|sweep|dust|iron|"
     r"press|sew|cut|chop|slice|bake|fry|toast|serve|pack|unpack|store|return|dim|brighten|raise|"
     r"lower|adjust|tune|record|print|scan|copy|send|write|draw|paint|stand|hold|cover|wrap|"
     r"throw|toss|bin|chuck|dump|recycle|rinse|scrub|soak|drain|flush|fluff|plump|straighten)\b"
@@ -216,7 +217,7 @@ _NAMING_ONLY = frozenset(
     | {"are", "s", "that's", "please", "pls", "plz", "thanks", "thank", "you", "cheers", "now"}
     | {"here", "there", "over", "right", "just", "again", "robot", "hey", "hi", "ok", "okay"}
     | {"oh", "so", "um", "uh", "well", "quick", "quickly", "asap", "too", "also", "mate", "sir"}
-    | {"colored", "coloured", "color", "colour", "made", "of", "with", "the", "which", "room"}
+    | {"colored", "coloured", "color", "colour", "made", "of", "with", "which", "room"}
     | {"not", "but", "other", "another", "else", "both", "two", "three", "four", "first", "second"}
     | {"last", "only", "same", "big", "small", "little", "large", "new", "old", "nice"}
 )
@@ -437,8 +438,8 @@ class ParsedInstruction:
     situation: bool = False
     # The named things are only mentioned, not asked for: a statement about them ("the bedroom
     # door squeaks", "lounging in front of the telly sounds perfect") or an ask for something
-    # unnamed ("something to read in bed"). What serves the need ranks first; a named thing only
-    # where the need itself ranks it (the proposer's _SERVES_TOO).
+    # unnamed ("something to read in bed"). The proposer ranks the need as an activity, the
+    # named thing a patient where something serves it better (any kind of thing).
     mentioned_only: bool = False
     # Something left unnamed is asked for ("bring me something to wipe the table with"): no
     # named thing is the answer while anything else serves the need.
@@ -840,7 +841,7 @@ def _says_more(
     bare = _RELATION_PHRASE.sub(" ", norm)
     words = [w for w in bare.replace("'", " ' ").split() if w != "'"]
     attrs = set(_ATTR_KIND)
-    names = _name_words(vocabulary)
+    names = name_words(vocabulary)
     return any(
         w not in _NAMING_ONLY
         and w not in named
@@ -855,25 +856,6 @@ def _says_more(
 _MODIFIED = re.compile(
     r"\b(?:the|a|an|my|our|your|this|that|these|those|his|her|their)\s+((?:[a-z']+\s+){1,3})$"
 )
-_NAME_WORDS: dict[int, tuple[Vocabulary, frozenset[str]]] = {}
-
-
-def _name_words(vocabulary: Vocabulary) -> frozenset[str]:
-    """Every word of the vocabulary's names, synonyms and plurals ("king" of "king size bed"):
-    words that describe or name things, not what is said about them."""
-    hit = _NAME_WORDS.get(id(vocabulary))
-    if hit is not None and hit[0] is vocabulary:
-        return hit[1]
-    words = frozenset(
-        w
-        for e in vocabulary.entries
-        for key in (e.name, *e.synonyms, *e.plurals)
-        for w in normalize(key).split()
-    )
-    if len(_NAME_WORDS) > 8:
-        _NAME_WORDS.clear()
-    _NAME_WORDS[id(vocabulary)] = (vocabulary, words)
-    return words
 
 
 def _soiled(norm: str, mentions: list[Mention], vocabulary: Vocabulary) -> tuple[str, ...]:

@@ -224,9 +224,9 @@ def english_lexicon() -> frozenset[str]:
 
 # Per-vocabulary derived data, keyed by id() and checked by identity (a Vocabulary holds a dict,
 # so it is not hashable for functools caches): (vocabulary, words, fuzzy keys by length, rooms,
-# fuzzy words of keys of several words by length).
+# fuzzy words of keys of several words by length, words of names, synonyms and plurals only).
 _ByLength = dict[int, tuple[str, ...]]
-_VocabData = tuple[frozenset[str], _ByLength, tuple[str, ...], _ByLength]
+_VocabData = tuple[frozenset[str], _ByLength, tuple[str, ...], _ByLength, frozenset[str]]
 _VOCAB_WORDS: dict[int, tuple[Vocabulary, _VocabData]] = {}
 
 
@@ -235,12 +235,14 @@ def _vocab_data(vocabulary: Vocabulary) -> _VocabData:
     if hit is not None and hit[0] is vocabulary:
         return hit[1]
     words: set[str] = set()
+    names: set[str] = set()
     keys: list[str] = []
     parts: list[str] = []  # words of keys of several words ("coffee" of "coffee table")
     for e in vocabulary.entries:
         for key in (e.name, *e.synonyms, *e.plurals):
             k = normalize(key)
             words.update(k.split())
+            names.update(k.split())
             if " " not in k:
                 keys.append(k)
             else:
@@ -263,6 +265,7 @@ def _vocab_data(vocabulary: Vocabulary) -> _VocabData:
         {n: tuple(v) for n, v in by_len.items()},
         tuple(sorted(rooms, key=len, reverse=True)),
         {n: tuple(v) for n, v in parts_by_len.items()},
+        frozenset(names),
     )
     if len(_VOCAB_WORDS) > 8:
         _VOCAB_WORDS.clear()
@@ -272,8 +275,14 @@ def _vocab_data(vocabulary: Vocabulary) -> _VocabData:
 
 def _vocab_words(vocabulary: Vocabulary) -> tuple[frozenset[str], dict[int, tuple[str, ...]]]:
     """(every word of the vocabulary's keys and uses, single-word keys by length)."""
-    words, keys, _rooms, _parts = _vocab_data(vocabulary)
+    words, keys, _rooms, _parts, _names = _vocab_data(vocabulary)
     return words, keys
+
+
+def name_words(vocabulary: Vocabulary) -> frozenset[str]:
+    """Every word of the vocabulary's names, synonyms and plurals ("king" of "king size bed"):
+    words that name or describe things, not what is said about them."""
+    return _vocab_data(vocabulary)[4]
 
 
 def _close_key(word: str, keys_by_len: Mapping[int, tuple[str, ...]], cutoff: float) -> str | None:
@@ -355,7 +364,7 @@ _CONTRACTIONS = {
 def _correct_typos(
     norm: str, vocabulary: Vocabulary, lexicon: frozenset[str]
 ) -> tuple[str, tuple[tuple[str, str], ...]]:
-    vwords, keys, _rooms, parts = _vocab_data(vocabulary)
+    vwords, keys, _rooms, parts, _names = _vocab_data(vocabulary)
     out: list[str] = []
     fixes: list[tuple[str, str]] = []
     attrs = tuple(_ATTR_KIND)
