@@ -186,6 +186,18 @@ def test_new_keys_do_not_hijack_everyday_phrases(vocab):
     assert got == ["cutting board", "knife"]
 
 
+def test_a_possessive_names_the_key_of_several_words(vocab):
+    # "the dog's lead" is the dog lead, not a lead; the span covers the possessive.
+    text = "the dog's lead, where is it"
+    ((start, end, name),) = vocab.mentions(text)
+    assert name == "dog leash" and text[start:end] == "dog's lead"
+    assert [n for _s, _e, n in vocab.mentions("fill the baby's bottle")] == ["baby bottle"]
+    # A key that holds its own possessive still matches as written.
+    assert [n for _s, _e, n in vocab.mentions("pass the chef's knife")] == ["knife"]
+    # A possessor that makes no key with the thing leaves the thing alone.
+    assert [n for _s, _e, n in vocab.mentions("grandma's scissors")] == ["scissors"]
+
+
 def test_everyday_entries_have_several_use_phrasings(raw, vocab):
     # The proposer matches an instruction against each use phrase, so an everyday object needs
     # 6-15 phrasings of the needs it serves. Exempt (docs/vocabulary.md): the first 75 entries,

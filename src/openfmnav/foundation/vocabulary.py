@@ -224,17 +224,29 @@ class Vocabulary:
         norm = normalize(text)
         # One alternation of every key, longest first, compiled once per vocabulary (a pattern
         # per key recompiled on each call took seconds with 600 entries). Scanning left to right,
-        # the longest key starting at a position wins; matches never overlap.
+        # the longest key starting at a position wins; matches never overlap. A key of several
+        # words also matches with its first word possessive: "the dog's lead" names the dog
+        # lead, "the baby's bottle" the baby bottle (not the bottle alone).
         pattern = self.__dict__.get("_mentions_re")
         if pattern is None:
             keys = sorted(self._index, key=len, reverse=True)
-            alternation = "|".join(re.escape(k) for k in keys)
+            alternation = "|".join(_key_pattern(k) for k in keys)
             pattern = re.compile(rf"(?<![a-z0-9])({alternation})(?:e?s)?(?![a-z0-9])")
             object.__setattr__(self, "_mentions_re", pattern)
         taken: list[tuple[int, int, str]] = []
         for m in pattern.finditer(norm):
-            taken.append((m.start(), m.end(), self._index[m.group(1)]))
+            key = m.group(1)
+            name = self._index.get(key) or self._index[key.replace("'s ", " ", 1)]
+            taken.append((m.start(), m.end(), name))
         return sorted(taken)
+
+
+def _key_pattern(key: str) -> str:
+    """Regex of a vocabulary key: the key, its first word also possessive ("dog's lead")."""
+    first, sep, rest = key.partition(" ")
+    if not sep or "'" in key:
+        return re.escape(key)
+    return rf"{re.escape(first)}(?:'s)? {re.escape(rest)}"
 
 
 def normalize(text: str) -> str:
