@@ -23,6 +23,7 @@ from openfmnav.foundation.backends.embedding_store import (
     resolve_cache_dir,
     store_key,
 )
+from openfmnav.foundation.backends.need_ranker import ALSO_NEEDS_DISCOUNT
 from openfmnav.foundation.lexicon import _close_key, _vocab_words
 from openfmnav.foundation.vocabulary import load_vocabulary
 
@@ -138,9 +139,15 @@ def test_ranker_scores_match_the_per_phrase_definition(tmp_path):
     ranker = NeedRanker(enc, vocab, cache_dir=tmp_path)
     texts = ["wash my hands", "watch the game", "I am cold"]
     got = ranker.vocabulary_scores_many(texts)
-    phrases, owner = _use_phrases(vocab)
+    phrases, owner, offset = _use_phrases(vocab)
+    # An also_needs phrase counts ALSO_NEEDS_DISCOUNT less; uses and needs count in full.
+    for phrase, o, off in zip(phrases, owner, offset, strict=True):
+        e = vocab.entries[o]
+        full = {x.strip().lower() for x in f"{e.uses},{e.needs}".split(",")}
+        assert off == pytest.approx(0.0 if phrase.lower() in full else -ALSO_NEEDS_DISCOUNT)
+    assert (offset < 0).sum() >= 4000  # ten also_needs for each of ~500 entries
     q = enc.encode(texts)
-    p = q @ enc.encode(phrases).T
+    p = q @ enc.encode(phrases).T + offset
     s = q @ enc.encode([e.sentence for e in vocab.entries]).T
     for row in range(len(texts)):
         best = np.full(len(vocab.entries), -1.0)
@@ -173,3 +180,24 @@ def test_length_index_gives_difflib_answer(word):
     keys = [k for group in by_len.values() for k in group]
     want = difflib.get_close_matches(word, keys, 1, 0.8)
     assert _close_key(word, by_len, 0.8) == (want[0] if want else None)
+
+
+def test_an_also_needs_phrase_counts_less_than_a_need():
+    # The same phrase as a need of one thing and an also_need of another: the thing whose own
+    # needs name it ranks first, by 0.7 * ALSO_NEEDS_DISCOUNT (the phrase term's weight).
+    from openfmnav.foundation.vocabulary import VocabEntry, Vocabulary
+
+    need = "the strap on my bag snapped"
+    vocab = Vocabulary(
+        (
+            VocabEntry("sewing kit", uses="sew on a button", needs=need, kind="small"),
+            VocabEntry("safety pin", uses="pin a hem", also_needs=need, kind="small"),
+        )
+    )
+    enc = HashEncoder()
+    ranker = NeedRanker(enc, vocab)
+    kit, pin = ranker.vocabulary_scores(need)
+    q, s_kit, s_pin = enc.encode([need, *(e.sentence for e in vocab.entries)])
+    sentences = 0.3 * float(q @ s_kit - q @ s_pin)
+    assert kit - pin == pytest.approx(0.7 * ALSO_NEEDS_DISCOUNT + sentences, abs=1e-5)
+    assert ranker.closest_phrase([need], "safety pin") == need

@@ -79,7 +79,7 @@ def test_added_synonyms_name_their_object(text, category):
 
 def test_an_entry_with_uses_gets_no_name_phrase():
     # "use the power bank" would match any need with the word "bank" in it.
-    phrases, owner = _use_phrases(VOCAB)
+    phrases, owner, _offset = _use_phrases(VOCAB)
     for i, e in enumerate(VOCAB.entries):
         mine = [p for p, o in zip(phrases, owner, strict=True) if o == i]
         assert mine == list(e.phrases), e.name  # no added "use the NAME"

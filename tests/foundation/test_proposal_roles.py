@@ -164,7 +164,8 @@ def test_the_places_of_a_thing_that_stays_put_are_a_last_resort(proposer):
     ("instruction", "first"),
     [
         ("this yoghurt has gone off, bin it", "trashcan"),
-        ("the old newspapers are piling up, get rid of them please", "trashcan"),
+        # Old newspapers go to the recycling (since the also_needs phrases); either bin serves.
+        ("the old newspapers are piling up, get rid of them please", {"recycling bin", "trashcan"}),
         ("I think I'm going to throw up", "toilet"),
         ("there are dirty mugs all over the desk", {"sink", "dishwasher"}),
         ("I spilled red wine on my shirt", {"washing machine", "sink"}),

@@ -245,6 +245,18 @@ def test_mappable_objects_have_many_use_phrasings(raw, vocab):
     assert "creased" not in board.sentence
 
 
+def test_every_entry_has_needs_or_also_needs(raw):
+    # Since 2026-12-21 every entry without needs has ten also_needs (docs/vocabulary.md):
+    # phrases of several words, none repeated, none already a use or a need.
+    for o in raw["objects"]:
+        also = [p.strip() for p in o.get("also_needs", "").split(",") if p.strip()]
+        assert "needs" in o or len(also) >= 8, o["name"]
+        taken = {p.strip().lower() for p in f"{o['uses']},{o.get('needs', '')}".split(",")}
+        assert all(len(p.split()) >= 3 for p in also), o["name"]
+        assert len({p.lower() for p in also}) == len(also), o["name"]
+        assert not taken & {p.lower() for p in also}, o["name"]
+
+
 def test_qualities_are_defined_and_given_to_known_entries(raw, vocab):
     table = raw["qualities"]
     assert set(vocab.qualities) == set(table) and "soft" in table

@@ -247,7 +247,7 @@ def _vocab_data(vocabulary: Vocabulary) -> _VocabData:
                 keys.append(k)
             else:
                 parts.extend(w for w in k.split() if len(w) >= 4)
-        words.update(normalize(f"{e.uses} {e.needs}").split())
+        words.update(normalize(f"{e.uses} {e.needs} {e.also_needs}").split())
         for r in e.rooms:
             words.update(normalize(r).split())
     by_len: dict[int, list[str]] = {}

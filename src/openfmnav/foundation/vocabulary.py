@@ -84,6 +84,11 @@ class VocabEntry:
     # sentence: the reasoner compares objects by their sentences, and a sentence of 20 needs
     # would blur what the object is.
     needs: str = ""
+    # Needs it is one of the two or three best answers for, not always the best ("the strap on
+    # my bag just snapped": a safety pin, or a needle and thread), matched like ``needs`` but
+    # ``need_ranker.ALSO_NEEDS_DISCOUNT`` weaker: where something else's own needs say it
+    # serves as well, that thing ranks first.
+    also_needs: str = ""
     # Vocabulary names of the entries that show this object's attributes on the map: a broader
     # entry it is a kind of ("desk chair" -> chair) or the furniture it covers and whose look it
     # makes ("comforter" -> bed: a bed's colour is its bedspread's). The proposer proposes them
@@ -107,9 +112,10 @@ class VocabEntry:
 
     @property
     def phrases(self) -> tuple[str, ...]:
-        """Every distinct use and need phrase, ``uses`` first (what the need ranker matches)."""
+        """Every distinct use and need phrase, ``uses`` first, then ``needs`` and
+        ``also_needs`` (what the need ranker matches)."""
         out: dict[str, str] = {}
-        for p in f"{self.uses},{self.needs}".split(","):
+        for p in f"{self.uses},{self.needs},{self.also_needs}".split(","):
             if p.strip():
                 out.setdefault(p.strip().lower(), p.strip())
         return tuple(out.values())
@@ -326,6 +332,7 @@ def load_vocabulary() -> Vocabulary:
             kind=o.get("kind", ""),
             kept_in=tuple(o.get("kept_in", ())),
             needs=o.get("needs", ""),
+            also_needs=o.get("also_needs", ""),
             appears_as=tuple(o.get("appears_as", ())),
             qualities=tuple(o.get("qualities", ())),
             handheld=bool(o.get("handheld", False)),

@@ -37,9 +37,20 @@ _OPEN_SET = re.compile(
 # this much higher: about the gap between a use that fits and one that nearly does.
 QUALITY_LEAD = 0.08
 
+# An ``also_needs`` phrase (a need the thing is one of the best answers for, not always the
+# best) counts this much less than its cosine similarity. Each of the 508 entries without
+# ``needs`` got ten such phrases on 2026-12-21 (docs/vocabulary.md); at full weight their many
+# chances made a small thing or a cupboard rank first for a need the furniture serves as well
+# ("warm up last night's curry": a saucepan before the stove, "get under the duvet": the linen
+# closet before the bed). Measured on the tuning halves (0, 0.03, 0.06, 0.1): 0.06 kept every
+# hit the phrases won and lost the fewest top-1 answers of the dev5 set.
+ALSO_NEEDS_DISCOUNT = 0.06
 
-def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
-    """(phrases, owner): every entry's use and need phrases, and the entry index of each.
+
+def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """(phrases, owner, offset): every entry's use and need phrases, the entry index of each,
+    and what is added to its similarity (``-ALSO_NEEDS_DISCOUNT`` for a phrase that is only in
+    ``also_needs``, else 0).
 
     An entry's name is no use phrase ("use the NAME" only for an entry without phrases): a need
     that shares a word with a name ("do my online banking": power bank) would otherwise rank
@@ -48,13 +59,16 @@ def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray]:
     """
     phrases: list[str] = []
     owner: list[int] = []
+    offset: list[float] = []
     for i, e in enumerate(vocab.entries):
+        full = {u.strip().lower() for u in f"{e.uses},{e.needs}".split(",")}
         # No "use the NAME" phrase for an entry that has phrases: a word of the instruction
         # that is part of a name ("online banking" -> power bank) won by name alone.
         for use in e.phrases or (f"use the {e.name}",):
             phrases.append(use)
             owner.append(i)
-    return phrases, np.asarray(owner, dtype=np.int64)
+            offset.append(0.0 if use.lower() in full else -ALSO_NEEDS_DISCOUNT)
+    return phrases, np.asarray(owner, dtype=np.int64), np.asarray(offset, dtype=np.float32)
 
 
 class NeedRanker:
@@ -84,7 +98,7 @@ class NeedRanker:
         self.encoder = encoder
         self.vocab = vocabulary
         self.cache_dir = cache_dir
-        self._phrases, self._owner = _use_phrases(vocabulary)
+        self._phrases, self._owner, self._offset = _use_phrases(vocabulary)
         # _use_phrases lists each entry's phrases together, in vocabulary order, at least one
         # per entry: the start of each entry's run, for np.maximum.reduceat.
         self._starts = np.flatnonzero(np.r_[True, self._owner[1:] != self._owner[:-1]])
@@ -116,7 +130,7 @@ class NeedRanker:
         """(len(texts), len(vocabulary)) float: :meth:`vocabulary_scores` for many texts."""
         phrases, sentences = self._vectors()
         q = self.encoder.encode(list(texts))  # (T, D)
-        p = q @ phrases.T  # (T, phrases)
+        p = q @ phrases.T + self._offset  # (T, phrases)
         best = np.maximum.reduceat(p, self._starts, axis=1).astype(np.float64)  # (T, entries)
         scores = 0.7 * best + 0.3 * (q @ sentences.T)
         for t, text in enumerate(texts):
@@ -140,7 +154,7 @@ class NeedRanker:
         a = int(self._starts[index])
         b = int(self._starts[index + 1]) if index + 1 < len(self._starts) else len(self._phrases)
         phrases, _ = self._vectors()
-        sims = (self.encoder.encode(list(texts)) @ phrases[a:b].T).max(axis=0)
+        sims = (self.encoder.encode(list(texts)) @ phrases[a:b].T).max(axis=0) + self._offset[a:b]
         return self._phrases[a + int(np.argmax(sims))]
 
     def candidate_scores(self, text: str, names: Sequence[str]) -> np.ndarray:
