@@ -61,6 +61,33 @@ def test_idioms_are_read_by_their_meaning(proposer, text, expected):
     assert proposer.propose(text).objects[0].category == expected
 
 
+@pytest.mark.parametrize(
+    ("text", "coat"),
+    [
+        ("the garden bench could do with a fresh coat", False),
+        ("one more coat of varnish on the banister", False),
+        ("put the top coat on once the base is dry", False),
+        ("I need a new coat for winter", True),
+        ("where did I leave my second coat", False),  # read as paint: a rare garment phrase
+        ("hang up the kids' coats", True),
+    ],
+)
+def test_a_coat_of_paint_is_no_garment(text, coat):
+    cats = [m.category for m in parse_instruction(text, VOCAB).targets]
+    assert ("coat" in cats) is coat, cats
+
+
+def test_a_fresh_coat_is_read_as_paint(proposer):
+    top = [o.category for o in proposer.propose("I want to give the shed a fresh coat").objects]
+    assert top[0] in {"paint can", "paint roller", "paintbrush"}, top
+
+
+def test_a_cast_iron_pan_is_no_ironing_board():
+    assert [
+        m.category for m in parse_instruction("season the cast iron skillet", VOCAB).targets
+    ] == ["frying pan"]
+
+
 def test_wanted_utensil_brings_the_furniture_its_drawer_is_in(proposer):
     # A fork is kept in the kitchen drawer, and the drawer in the counter (a thing one can see).
     p = proposer.propose("I need a fork for my salad")

@@ -523,7 +523,7 @@ def parse_instruction(
     def in_negation(s: int) -> bool:
         return any(a <= s < b for a, b, _ in negated_spans)
 
-    raw_mentions = [m for m in vocabulary.mentions(norm) if not _VERB_USE.match(norm[m[0] :])]
+    raw_mentions = [m for m in vocabulary.mentions(norm) if not _other_sense(norm, m[0], m[1])]
     mentions: list[Mention] = []
     relations: list[Relation] = []
     anchors: list[tuple[int, str, str]] = []  # (position, relation, anchor category)
@@ -1037,6 +1037,21 @@ _VERB_USE = re.compile(
     r"(?:sink|sinking|iron|ironing) (?:back |down )?(?:into|in to|out)\b"
     r"|dish(?:ing)? (?:it |them |some |the \w+ )?(?:out|up)\b"
 )
+
+
+# A coat of paint, not a garment: "a coat of varnish", "a fresh coat", "the top coat".
+_COAT_OF = re.compile(
+    r"coats? of (?:paint|varnish|primer|stain|lacquer|polish|wax|emulsion|gloss|sealant)\b"
+)
+_COAT_BEFORE = re.compile(r"\b(?:fresh|second|third|top|base|final|one more) $")
+
+
+def _other_sense(norm: str, start: int, end: int) -> bool:
+    """Whether the vocabulary key at ``norm[start:end]`` is used in another sense: a name used
+    as a verb (:data:`_VERB_USE`) or a coat of paint."""
+    if _VERB_USE.match(norm[start:]) or _COAT_OF.match(norm[start:]):
+        return True
+    return norm[start:end] in ("coat", "coats") and bool(_COAT_BEFORE.search(norm[:start]))
 
 
 # A clause that only names who is spoken to ("kids, ...", "..., mate").
