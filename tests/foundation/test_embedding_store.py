@@ -23,7 +23,11 @@ from openfmnav.foundation.backends.embedding_store import (
     resolve_cache_dir,
     store_key,
 )
-from openfmnav.foundation.backends.need_ranker import ALSO_NEEDS_DISCOUNT
+from openfmnav.foundation.backends.need_ranker import (
+    ALSO_NEEDS_DISCOUNT,
+    LEXICAL_WEIGHT,
+    LexicalIndex,
+)
 from openfmnav.foundation.lexicon import _close_key, _vocab_words
 from openfmnav.foundation.vocabulary import load_vocabulary
 
@@ -152,7 +156,8 @@ def test_ranker_scores_match_the_per_phrase_definition(tmp_path):
     for row in range(len(texts)):
         best = np.full(len(vocab.entries), -1.0)
         np.maximum.at(best, owner, p[row])
-        np.testing.assert_allclose(got[row], 0.7 * best + 0.3 * s[row], rtol=0, atol=1e-6)
+        lexical = LEXICAL_WEIGHT * ranker.lexical.coverage(texts[row])
+        np.testing.assert_allclose(got[row], 0.7 * best + 0.3 * s[row] + lexical, rtol=0, atol=1e-6)
     # A fresh ranker in a new "process" reads the matrices from disk and agrees.
     enc2 = HashEncoder()
     again = NeedRanker(enc2, vocab, cache_dir=tmp_path).vocabulary_scores_many(texts)
@@ -198,6 +203,26 @@ def test_an_also_needs_phrase_counts_less_than_a_need():
     ranker = NeedRanker(enc, vocab)
     kit, pin = ranker.vocabulary_scores(need)
     q, s_kit, s_pin = enc.encode([need, *(e.sentence for e in vocab.entries)])
-    sentences = 0.3 * float(q @ s_kit - q @ s_pin)
+    sentences = 0.3 * float(q @ s_kit - q @ s_pin)  # both share every word of the need
     assert kit - pin == pytest.approx(0.7 * ALSO_NEEDS_DISCOUNT + sentences, abs=1e-5)
     assert ranker.closest_phrase([need], "safety pin") == need
+
+
+def test_lexical_coverage_weighs_shared_rare_words():
+    index = LexicalIndex(
+        [
+            ("draw a picture", "colour in a drawing"),  # crayon
+            ("draw the curtains", "block the light"),  # curtain
+            ("put up a picture", "hang a photo"),  # picture frame
+            ("sit down", "rest my legs"),  # chair
+        ]
+    )
+    # "draw" is in two objects' phrases, "picture" in two: the crayon has both.
+    got = index.coverage("my daughter wants to draw a picture")
+    assert got[0] == pytest.approx(1.0) and got[3] == 0.0
+    assert 0.0 < got[1] < 1.0 and 0.0 < got[2] < 1.0
+    # Stems: "drawing" and "pictures" are "draw" and "picture".
+    np.testing.assert_allclose(index.coverage("drawing pictures"), got)
+    # Function words and words no phrase has say nothing.
+    assert not index.coverage("I need something please").any()
+    assert not index.coverage("a unicorn").any()

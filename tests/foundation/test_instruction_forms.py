@@ -163,10 +163,13 @@ def test_work_done_to_a_named_thing_is_a_need(text, chore):
 def test_work_done_to_a_thing_leads_with_where_it_is_done(proposer):
     p = proposer.propose("scrub the frying pans")
     committed = _committed(p)
-    assert committed[0] in {"sink", "dishwasher"}, committed
+    # What the work is done with (dish soap, a brush) may come first; the first place is where
+    # it is done, and the pan itself does not lead.
+    places = [c for c in committed if not VOCAB.get(c).looked_for_in_places]
+    assert places[0] in {"sink", "dishwasher"}, committed
     assert "frying pan" not in committed[:1]
     # and the place serves in the kitchen, not in a bathroom
-    first = next(o for o in p.objects if o.category == committed[0])
+    first = next(o for o in p.objects if o.category == places[0])
     assert "kitchen" in first.rooms
 
 

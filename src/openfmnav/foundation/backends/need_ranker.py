@@ -5,7 +5,9 @@ Also :func:`named_objects`, the objects a text names itself.
 
 from __future__ import annotations
 
+import functools
 import logging
+import math
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -46,6 +48,15 @@ QUALITY_LEAD = 0.08
 # hit the phrases won and lost the fewest top-1 answers of the dev5 set.
 ALSO_NEEDS_DISCOUNT = 0.06
 
+# Weight of the words an instruction shares with an object's phrases (LexicalIndex.coverage, in
+# [0, 1]) in its need score. The sentence encoder reads a whole sentence at once and can miss
+# the one word that decides ("Emma wants to draw a unicorn": a statue, for the unicorn); a
+# shared rare word ("draw", "drain", "soak") pulls the things whose phrases say it up, as in
+# hybrid sparse and dense retrieval. Measured on the tuning halves (0.05, 0.1, 0.15, 0.2,
+# 0.3): from 0.1 on top-1 rose on every set (dev5 140 -> 152 of 245 at 0.15, dev6 92 -> 100 of
+# 150) and no hit was lost; 0.15 is the middle of that plateau.
+LEXICAL_WEIGHT = 0.15
+
 
 def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray, np.ndarray]:
     """(phrases, owner, offset): every entry's use and need phrases, the entry index of each,
@@ -76,11 +87,13 @@ class NeedRanker:
 
     The score of an object is ``0.7 * best use-phrase similarity + 0.3 * similarity to its full
     sentence``: sharp on a use that is spelt out ("wash your hands") and still sensible on a need
-    phrased differently. Every use and need phrase (``VocabEntry.phrases``) is embedded on its
-    own; the sentence names the rooms and uses only. The phrase and sentence matrices are built
-    once per ranker, batch-encoded, and kept on disk in ``cache_dir`` (see
-    :mod:`~openfmnav.foundation.backends.embedding_store`) so that a new process does not embed
-    the ~6,000 phrases again.
+    phrased differently; an ``also_needs`` phrase's similarity counts ``ALSO_NEEDS_DISCOUNT``
+    less, a quality asked for adds ``QUALITY_LEAD`` and the words shared with the object's
+    phrases add ``LEXICAL_WEIGHT * LexicalIndex.coverage``. Every use and need phrase
+    (``VocabEntry.phrases``) is embedded on its own; the sentence names the rooms and uses only.
+    The phrase and sentence matrices are built once per ranker, batch-encoded, and kept on disk
+    in ``cache_dir`` (see :mod:`~openfmnav.foundation.backends.embedding_store`) so that a new
+    process does not embed the ~11,000 phrases again.
 
     Parameters
     ----------
@@ -135,7 +148,13 @@ class NeedRanker:
         scores = 0.7 * best + 0.3 * (q @ sentences.T)
         for t, text in enumerate(texts):
             scores[t] += QUALITY_LEAD * self.quality_mask(text)
+            scores[t] += LEXICAL_WEIGHT * self.lexical.coverage(text)
         return scores
+
+    @functools.cached_property
+    def lexical(self) -> LexicalIndex:
+        """Word index of the vocabulary's use and need phrases (built on first use)."""
+        return LexicalIndex([e.phrases for e in self.vocab.entries])
 
     def quality_mask(self, text: str) -> np.ndarray:
         """(len(vocabulary),) float: 1 for an entry with a quality ``text`` asks for, else 0."""
@@ -186,3 +205,74 @@ def named_objects(text: str, vocabulary: Vocabulary) -> list[TargetObject]:
             label = parse_label(m.group(1).strip(), vocabulary)
             out[(label.category, ())] = target_from_label(label, NAMED_REASON)
     return list(out.values())
+
+
+# Words that say nothing about which object serves: function words, pronouns and the verbs
+# and nouns of asking ("need", "want", "something", "please"). Hand-written.
+_FUNCTION_WORDS_TEXT = """
+    the and for you your with this that these those are was were have has had not but all any
+    some something somewhere anything need needs want wants get got make put use find where what
+    which who how can could would should will just really very into onto from over about out off
+    then than there here they them their our ours she her his him its it's i'm i've don't can't
+    won't isn't one more much many little bit lot lots thing things stuff please now today
+    tonight gonna wanna going like also still again when while after before because
+"""
+_FUNCTION_WORDS = frozenset(_FUNCTION_WORDS_TEXT.split())
+
+
+def _stem(word: str) -> str:
+    """A crude stem that maps a word's inflections together: no possessive, no -ing, -ed or
+    plural ending, no doubled last consonant and no final e ("baking", "baked", "bake": "bak";
+    "chopping", "chop": "chop"; "dishes", "dish": "dish"; "pictures": "pictur")."""
+    word = word.replace("'s", "").strip("'")
+    for ending in ("ing", "ed"):
+        if word.endswith(ending) and len(word) - len(ending) >= 3:
+            word = word[: -len(ending)]
+            if word[-1] == word[-2] and word[-1] in "bdgmnprt":
+                word = word[:-1]  # a doubled consonant: "chopping", "stirred"
+            break
+    else:
+        if word.endswith(("ches", "shes", "sses", "xes", "zes")):
+            word = word[:-2]
+        elif word.endswith("s") and not word.endswith("ss") and len(word) >= 4:
+            word = word[:-1]
+    if word.endswith("e") and len(word) >= 4:
+        word = word[:-1]
+    return word
+
+
+def _content_stems(text: str) -> set[str]:
+    return {_stem(w) for w in normalize(text).split() if len(w) >= 3 and w not in _FUNCTION_WORDS}
+
+
+class LexicalIndex:
+    """Which objects' phrases share the content words of a text, weighted by rarity.
+
+    Parameters
+    ----------
+    phrases : sequence of sequences of str
+        Each object's use and need phrases, in vocabulary order.
+    """
+
+    def __init__(self, phrases: Sequence[Sequence[str]]) -> None:
+        self.size = len(phrases)
+        postings: dict[str, list[int]] = {}
+        for i, own in enumerate(phrases):
+            for stem in set().union(*(_content_stems(p) for p in own)) if own else ():
+                postings.setdefault(stem, []).append(i)
+        self._postings = {w: np.asarray(ix, dtype=np.int64) for w, ix in postings.items()}
+        # Inverse document frequency: a word of one object's phrases weighs log(N), a word of
+        # every object's nothing.
+        self._idf = {w: math.log(self.size / len(ix)) for w, ix in postings.items()}
+
+    def coverage(self, text: str) -> np.ndarray:
+        """(objects,) float in [0, 1]: the idf-weighted share of the known content words of
+        ``text`` that each object's phrases contain (0 everywhere for none)."""
+        out = np.zeros(self.size)
+        words = [w for w in _content_stems(text) if w in self._idf]
+        total = sum(self._idf[w] for w in words)
+        if total <= 0.0:
+            return out
+        for w in words:
+            out[self._postings[w]] += self._idf[w]
+        return out / total
