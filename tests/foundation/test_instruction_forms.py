@@ -392,6 +392,9 @@ def test_a_where_question_about_doing_something_is_no_where_kept():
         ),
         ("there's glitter all over me", "have a bath or a shower to get myself clean"),
         ("set the table for six, please", "set the dining table for a meal"),
+        ("my fingers are caked in oil from the bike chain", "wash my hands at the sink"),
+        ("hands covered in compost after repotting", "wash my hands at the sink"),
+        ("the kids are caked in soil", "have a bath or a shower to get myself clean"),
     ],
 )
 def test_mess_on_a_person_and_laying_the_table_are_situations(text, need):

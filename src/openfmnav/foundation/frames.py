@@ -14,7 +14,8 @@ Hand-written from everyday English (British and American) by the openfmnav proje
 situations, and some of their wordings ("hot cycle", "top rack", "handled raw chicken"), come
 from failures on the tuning half of the dev5 instruction set; its frozen half, whose needs are
 other needs, measures whether they carry over (see the README). The last three (mess on a face,
-mess on a person, laying the table) come from failures on the tuning halves of the `dev6` sets.
+mess on a person, laying the table) come from failures on the tuning halves of the `dev6` sets,
+and so do the hands "covered / caked in" something and soil or compost as a mess (session 14).
 """
 
 from __future__ import annotations
@@ -75,6 +76,8 @@ _FRAMES: tuple[tuple[str, str], ...] = (
     (
         r"\b(?:scrub up|wash up before|(?:paint|mud|grease|oil|dirt|glue|jam|flour|ink) "
         r"(?:all )?(?:on|over|off) (?:my|your|his|her|their) (?:hands|fingers)|"
+        r"(?:hands|fingers) (?:are |were |got )?(?:all )?(?:covered|caked|plastered|smeared|"
+        r"black|filthy|grubby|grimy|mucky) (?:in|with)|"
         r"handled raw (?:chicken|meat|fish))\b",
         "wash my hands at the sink",
     ),
@@ -83,7 +86,8 @@ _FRAMES: tuple[tuple[str, str], ...] = (
 # in her hair": not the pasta).
 _MESS = (
     r"(?:mud|muck|dirt|sand|paint|ink|glue|jam|sauce|ketchup|gravy|chocolate|food|yoghurt|"
-    r"yogurt|porridge|cereal|sick|vomit|poo|grease|oil|flour|glitter|slime|soot|grass)"
+    r"yogurt|porridge|cereal|sick|vomit|poo|grease|oil|flour|glitter|slime|soot|grass|soil|"
+    r"compost)"
 )
 _PERSON = r"(?:me|him|her|them|us|himself|herself|myself|yourself|the baby|the kids|the toddler)"
 _BODY = r"(?:hair|body|legs|arms|feet|knees|head|neck|back)"
