@@ -446,3 +446,19 @@ def test_a_guessed_thing_has_no_verb_in_it():
 def test_small_things_added_to_the_vocabulary_are_proposed(proposer, text, thing):
     # Sentences written for this test (entries added after dev6 tuning-half misses).
     assert thing in [o.category for o in proposer.propose(text).objects]
+
+
+@pytest.mark.parametrize(
+    ("text", "target", "excluded"),
+    [
+        # Sentences written for this test: what one cannot do without is needed.
+        ("I can't see a thing without my glasses. Where did I leave them?", "reading glasses", ()),
+        ("grandad is hopeless without his hearing aid", "hearing aid", ()),
+        # Otherwise "without" still excludes the thing after it.
+        ("I want a cup of tea without the sugar", "cup", ("sugar",)),
+    ],
+)
+def test_what_one_cannot_do_without_is_needed(text, target, excluded):
+    parsed = parse_instruction(text, VOCAB)
+    assert [m.category for m in parsed.targets][:1] == ([target] if target else [])
+    assert tuple(parsed.excluded) == excluded

@@ -132,6 +132,11 @@ _NEG_OBJECT = re.compile(
     r"\b(?:not|never|except|other than|rather than|instead of|anything but|without)\s+"
     r"(?:(?:on|in|at|to|into|onto|use|using|with|the|a|an|my|our|your|that|this|any)\s+)*$"
 )
+# "I can't read without my specs": what one cannot do without is needed, not excluded.
+_NEEDED_WITHOUT = re.compile(
+    r"\b(?:can't|cant|cannot|can not|couldn't|unable to|lost|useless|hopeless|blind)\b"
+    r".*\bwithout\s+(?:(?:my|the|a|an|his|her|our|your|their)\s+)*$"
+)
 # The named thing itself is wanted, directly after a want or have frame: "i need a teaspoon
 # for my tea", "i want fresh socks", "have we got any orange juice", "is there any milk left".
 # Not "i need to toast some bread" (an activity: its instrument serves). Up to one describing
@@ -533,7 +538,7 @@ def parse_instruction(
     head_start: int | None = None  # where a compound's first noun began ("bread toaster")
     for index, (start, end, name) in enumerate(raw_mentions):
         before = norm[prev_end:start]
-        if _NEG_OBJECT.search(before):
+        if _NEG_OBJECT.search(before) and not _NEEDED_WITHOUT.search(norm[:start]):
             excluded.append(name)
             excluded_words.append(norm[start:end])
             prev_end = end
