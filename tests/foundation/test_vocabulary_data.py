@@ -194,6 +194,8 @@ def test_a_possessive_names_the_key_of_several_words(vocab):
     assert [n for _s, _e, n in vocab.mentions("fill the baby's bottle")] == ["baby bottle"]
     # A key that holds its own possessive still matches as written.
     assert [n for _s, _e, n in vocab.mentions("pass the chef's knife")] == ["knife"]
+    # Sheets of paper are paper, not bed sheets.
+    assert [n for _s, _e, n in vocab.mentions("a few sheets of paper")] == ["printer paper"]
     # A possessor that makes no key with the thing leaves the thing alone.
     assert [n for _s, _e, n in vocab.mentions("grandma's scissors")] == ["scissors"]
 
