@@ -528,7 +528,7 @@ def parse_instruction(
     def in_negation(s: int) -> bool:
         return any(a <= s < b for a, b, _ in negated_spans)
 
-    raw_mentions = [m for m in vocabulary.mentions(norm) if not _other_sense(norm, m[0], m[1])]
+    raw_mentions = [m for m in vocabulary.mentions(norm) if not _OTHER_SENSE.match(norm[m[0] :])]
     mentions: list[Mention] = []
     relations: list[Relation] = []
     anchors: list[tuple[int, str, str]] = []  # (position, relation, anchor category)
@@ -1037,26 +1037,14 @@ def _strip_frame(sentences: list[str]) -> tuple[str, str]:
     return ". ".join(parts), ". ".join(requests)
 
 
-# An object's name used as a verb: "sink into the sofa", "iron out the details".
-_VERB_USE = re.compile(
+# An object's name in another sense: used as a verb ("sink into the sofa", "iron out the
+# details", "dish it out") or a coat of paint, varnish, ... (lexicon.literal reads "a fresh
+# coat" and "the top coat" as of paint).
+_OTHER_SENSE = re.compile(
     r"(?:sink|sinking|iron|ironing) (?:back |down )?(?:into|in to|out)\b"
     r"|dish(?:ing)? (?:it |them |some |the \w+ )?(?:out|up)\b"
+    r"|coats? of (?:paint|varnish|primer|stain|lacquer|polish|wax|emulsion|gloss|sealant)\b"
 )
-
-
-# A coat of paint, not a garment: "a coat of varnish", "a fresh coat", "the top coat".
-_COAT_OF = re.compile(
-    r"coats? of (?:paint|varnish|primer|stain|lacquer|polish|wax|emulsion|gloss|sealant)\b"
-)
-_COAT_BEFORE = re.compile(r"\b(?:fresh|second|third|top|base|final|one more) $")
-
-
-def _other_sense(norm: str, start: int, end: int) -> bool:
-    """Whether the vocabulary key at ``norm[start:end]`` is used in another sense: a name used
-    as a verb (:data:`_VERB_USE`) or a coat of paint."""
-    if _VERB_USE.match(norm[start:]) or _COAT_OF.match(norm[start:]):
-        return True
-    return norm[start:end] in ("coat", "coats") and bool(_COAT_BEFORE.search(norm[:start]))
 
 
 # A clause that only names who is spoken to ("kids, ...", "..., mate").

@@ -447,8 +447,13 @@ _IDIOMS: tuple[tuple[str, str], ...] = (
     ),
     (r"(?<=it's )(?:a bit )?(?:nippy|parky)|brass monkeys", "cold"),
     (r"a cuppa", "a cup of tea"),
-    # "give the shed a fresh coat": of paint (instruction._other_sense: no garment).
-    (r"(?<=a )(?:fresh|second|third|final) coat(?! of)", "fresh coat of paint"),
+    # "give the shed a fresh coat", "the top coat": of paint, which names no garment
+    # (instruction._OTHER_SENSE).
+    (
+        r"(?:fresh|second|third|final|top|base|one more) coats?"
+        r"(?! of| rack| closet| hook| hanger| stand| peg)",
+        r"\g<0> of paint",
+    ),
 )
 _IDIOM_RE = tuple((re.compile(rf"\b(?:{p})(?![a-z'])"), lit) for p, lit in _IDIOMS)
 
