@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from openfmnav.baselines import FBEAgent, RandomAgent
+from openfmnav.agent.baselines import FBEAgent, RandomAgent
 from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.types import Action, Detection, Observation, Pose, StepInfo
 

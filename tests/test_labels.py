@@ -4,7 +4,7 @@ import pytest
 
 from openfmnav.config import MapConfig
 from openfmnav.foundation.roles import object_prompt
-from openfmnav.foundation.vocabulary import normalize
+from openfmnav.language.vocabulary import normalize
 from openfmnav.labels import normalize_label
 from openfmnav.mapping import VSSM
 

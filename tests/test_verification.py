@@ -8,10 +8,10 @@ import pytest
 
 from openfmnav.config import AgentConfig, ConfigError, load_config
 from openfmnav.foundation.lookalikes import LOOKALIKE_GROUPS, lookalikes
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.vocabulary import load_vocabulary
 from openfmnav.mapping.projection import pixels_to_world
 from openfmnav.types import CameraIntrinsics, Detection, Observation, Pose
-from openfmnav.verification import (
+from openfmnav.verification.verifier import (
     TargetVerifier,
     make_verifier,
     place_detection,
@@ -338,7 +338,7 @@ def _world():
 
 @pytest.mark.parametrize("verify", [False, True])
 def test_fbe_with_verification_rejects_a_persistent_false_positive(verify):
-    from openfmnav.baselines import FBEAgent
+    from openfmnav.agent.baselines import FBEAgent
     from openfmnav.config import Config
     from openfmnav.envs.boxworld import BoxWorldEnv
     from openfmnav.types import Action

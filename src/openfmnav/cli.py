@@ -1,7 +1,7 @@
 """The ``openfmnav`` command line: ``scene | run | eval | compare | report | propose | bench |
 catalog``.
 
-Each command lives in ``openfmnav.commands.<name>`` and provides ``register(subparsers)``, which
+Each command lives in ``openfmnav.commands.<name>_cli`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
 dependencies inside ``func`` so that ``openfmnav --help`` stays fast.
 
@@ -62,9 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
-            module = importlib.import_module(f"openfmnav.commands.{name}")
+            module = importlib.import_module(f"openfmnav.commands.{name}_cli")
         except ModuleNotFoundError as exc:
-            if exc.name != f"openfmnav.commands.{name}":
+            if exc.name != f"openfmnav.commands.{name}_cli":
                 raise
             continue
         module.register(sub)

@@ -395,7 +395,7 @@ class AgentConfig:
     # sight of it) vote less than room_off_fit for those rooms (a sink beside a toilet and a
     # shower) is passed over for the first room_patience_steps steps while frontiers remain,
     # and comes after every other instance later; the room-telling objects
-    # (openfmnav.foundation.rooms.ROOM_MARKERS) join the detector prompt. 0 = off.
+    # (openfmnav.language.rooms.ROOM_MARKERS) join the detector prompt. 0 = off.
     room_patience_steps: int = field(default=300, metadata=bounds(0, 100000))
     room_radius_m: float = field(default=2.5, metadata=bounds(0.1, 20.0))
     room_off_fit: float = field(default=0.3, metadata=bounds(0.0, 1.0))
@@ -414,7 +414,7 @@ class AgentConfig:
     sensor_fault: str = field(default="stop", metadata=choices("warn", "stop", "raise"))
     dead_depth_steps: int = field(default=20, metadata=bounds(1, 100000))
     max_pose_jump_m: float = field(default=1.0, metadata=bounds(0.01, 1000.0))
-    # Target verification (openfmnav.verification): evidence per candidate fused over views, a
+    # Target verification (openfmnav.verification.verifier): evidence per candidate fused over views, a
     # STOP only at a confirmed candidate seen again at close range, rejected ones remembered.
     # None: on for openfmnav, off for fbe; true/false force it for either.
     verification: bool | None = None

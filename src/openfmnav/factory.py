@@ -152,7 +152,7 @@ def make_agent(
             ablations=ablations,
             step_budget=config.sim.max_steps,
         )
-    from openfmnav import baselines
+    from openfmnav.agent import baselines
 
     if name == "fbe":
         roles = roles if roles is not None else make_roles(config)

@@ -3,7 +3,7 @@
 Every part that compares labels (the agent's prompt and proposals, the VSSM's channels, the FBE
 baseline's targets, the detector prompt) uses it, so ``"Bed."``, ``" bed"`` and ``"bed"`` are the
 same object everywhere. The vocabulary's looser matching key
-(:func:`openfmnav.foundation.vocabulary.normalize`, which also drops punctuation) builds on it.
+(:func:`openfmnav.language.vocabulary.normalize`, which also drops punctuation) builds on it.
 """
 
 from __future__ import annotations

@@ -391,7 +391,7 @@ class StepExtra:
         The planner's step (the agent: ``reached``, ``unreachable``; FBE: ``reason``,
         ``distance_m``, ``replanned``).
     verify_stop : dict or None
-        The close-range re-check before a STOP (:mod:`openfmnav.verification`).
+        The close-range re-check before a STOP (:mod:`openfmnav.verification.verifier`).
     verification : list of dict or None
         Verification events of this frame.
     stopped_for : list of str or None

@@ -5,7 +5,7 @@ import pytest
 from openfmnav.config import SimConfig
 from openfmnav.envs.sim.env import SimEnv
 from openfmnav.envs.sim.episodes import Episode, load_episodes
-from openfmnav.envs.sim.oracle import ShortestPathFollower, run_oracle_episode
+from openfmnav.envs.sim.shortest_path import ShortestPathFollower, run_oracle_episode
 from tests.envs.conftest import box_house, make_object
 
 TINY = SimConfig(width_px=32, height_px=24)

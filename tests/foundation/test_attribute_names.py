@@ -16,8 +16,8 @@ import pytest
 
 from openfmnav.envs.sim.catalog import CATEGORIES, SPECS
 from openfmnav.foundation.backends.embedding import EmbeddingProposer
-from openfmnav.foundation.instruction import parse_instruction
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.instruction import parse_instruction
+from openfmnav.language.vocabulary import load_vocabulary
 
 # category: (colours the simulator gives it, names a user may call it by)
 NAMES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {

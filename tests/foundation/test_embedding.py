@@ -9,7 +9,7 @@ from openfmnav.foundation.backends.embedding import (
     EmbeddingReasoner,
     goal_objects,
 )
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.vocabulary import load_vocabulary
 from openfmnav.types import AreaDescription, AreaObject
 
 
@@ -340,7 +340,7 @@ def test_judge_settles_a_carried_thing_in_its_likeliest_place_on_the_map(encoder
 
 
 def test_likely_places_vote_by_what_is_kept_with_the_thing():
-    from openfmnav.foundation.vocabulary import likely_places, load_vocabulary, places_of
+    from openfmnav.language.vocabulary import likely_places, load_vocabulary, places_of
 
     v = load_vocabulary()
     assert places_of(v, "sugar") == {"pantry", "cabinet"}

@@ -28,8 +28,8 @@ from openfmnav.foundation.backends.need_ranker import (
     LEXICAL_WEIGHT,
     LexicalIndex,
 )
-from openfmnav.foundation.lexicon import _close_key, _vocab_words
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.lexicon import _close_key, _vocab_words
+from openfmnav.language.vocabulary import load_vocabulary
 
 
 class HashEncoder:
@@ -190,7 +190,7 @@ def test_length_index_gives_difflib_answer(word):
 def test_an_also_needs_phrase_counts_less_than_a_need():
     # The same phrase as a need of one thing and an also_need of another: the thing whose own
     # needs name it ranks first, by 0.7 * ALSO_NEEDS_DISCOUNT (the phrase term's weight).
-    from openfmnav.foundation.vocabulary import VocabEntry, Vocabulary
+    from openfmnav.language.vocabulary import VocabEntry, Vocabulary
 
     need = "the strap on my bag snapped"
     vocab = Vocabulary(

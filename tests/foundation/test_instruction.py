@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from openfmnav.foundation.instruction import parse_instruction, readability
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.instruction import parse_instruction, readability
+from openfmnav.language.vocabulary import load_vocabulary
 
 V = load_vocabulary()
 
@@ -230,13 +230,13 @@ def test_lost_thing_phrasings_ask_where_it_is(text) -> None:
     ],
 )
 def test_more_household_idioms_are_read_literally(text, meaning) -> None:
-    from openfmnav.foundation.lexicon import literal
+    from openfmnav.language.lexicon import literal
 
     assert meaning in literal(parse_instruction(text, V).normalized)
 
 
 def test_the_smallest_room_is_the_toilet_only_as_a_destination() -> None:
-    from openfmnav.foundation.lexicon import literal
+    from openfmnav.language.lexicon import literal
 
     assert "toilet" not in literal("this is the smallest room we have")
     assert [m.category for m in parse_instruction("where's the smallest room", V).targets] == [

@@ -10,8 +10,8 @@ import pytest
 
 from openfmnav.foundation.backends.embedding import EmbeddingProposer
 from openfmnav.foundation.backends.need_ranker import _use_phrases
-from openfmnav.foundation.instruction import parse_instruction
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.instruction import parse_instruction
+from openfmnav.language.vocabulary import load_vocabulary
 
 VOCAB = load_vocabulary()
 
@@ -399,8 +399,8 @@ def test_a_where_question_about_doing_something_is_no_where_kept():
 )
 def test_mess_on_a_person_and_laying_the_table_are_situations(text, need):
     # Sentences written for this test: the mess, not the food named, states the need.
-    from openfmnav.foundation.frames import situation_needs
-    from openfmnav.foundation.vocabulary import normalize
+    from openfmnav.language.frames import situation_needs
+    from openfmnav.language.vocabulary import normalize
 
     assert need in situation_needs(normalize(text))
 
@@ -422,7 +422,7 @@ def test_mess_on_a_person_is_washed_off_not_looked_for(proposer):
     ],
 )
 def test_household_slang_with_an_intensifier_is_read_literally(text, meaning):
-    from openfmnav.foundation.lexicon import literal
+    from openfmnav.language.lexicon import literal
 
     assert meaning in literal(text)
 

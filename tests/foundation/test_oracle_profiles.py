@@ -29,7 +29,7 @@ from openfmnav.foundation.profiles import (
     resolve_detector,
     resolve_sim,
 )
-from openfmnav.foundation.vocabulary import load_vocabulary, parse_label
+from openfmnav.language.vocabulary import load_vocabulary, parse_label
 from openfmnav.types import (
     CameraIntrinsics,
     Detection,

@@ -11,7 +11,7 @@ from openfmnav.foundation.parsing import (
     parse_scores,
 )
 from openfmnav.foundation.prompting import PROMPT_NAMES, load_prompt, quote, render, select_mode
-from openfmnav.foundation.text import clean_instruction, parse_description
+from openfmnav.language.text import clean_instruction, parse_description
 
 
 @pytest.mark.parametrize(
@@ -122,7 +122,7 @@ def test_clean_instruction_and_descriptions():
 
 
 def test_area_objects_read_records_directly_and_strings_once():
-    from openfmnav.foundation.text import area_objects
+    from openfmnav.language.text import area_objects
     from openfmnav.types import AreaDescription, AreaObject
 
     record = AreaDescription.of([AreaObject("Toilet", ("beige", "white")), "bath-tub"])

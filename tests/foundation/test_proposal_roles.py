@@ -8,8 +8,8 @@ from __future__ import annotations
 import pytest
 
 from openfmnav.foundation.backends.embedding import EmbeddingJudge, EmbeddingProposer
-from openfmnav.foundation.instruction import parse_instruction
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.instruction import parse_instruction
+from openfmnav.language.vocabulary import load_vocabulary
 
 
 @pytest.fixture(scope="module")

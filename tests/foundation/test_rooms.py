@@ -3,14 +3,14 @@
 import pytest
 
 from openfmnav.foundation.parsing import parse_proposal
-from openfmnav.foundation.rooms import (
+from openfmnav.language.rooms import (
     canonical_room,
     explicit_rooms,
     instruction_rooms,
     object_rooms,
     room_fit,
 )
-from openfmnav.foundation.vocabulary import load_vocabulary
+from openfmnav.language.vocabulary import load_vocabulary
 
 V = load_vocabulary()
 
@@ -123,7 +123,7 @@ def test_a_reply_may_give_rooms():
 
 
 def test_goal_text_with_rooms_round_trips():
-    from openfmnav.foundation.rooms import label_in_rooms, split_rooms
+    from openfmnav.language.rooms import label_in_rooms, split_rooms
 
     text = ", ".join(
         [
@@ -155,7 +155,7 @@ def test_the_reasoner_reads_the_goal_rooms(encoder):
 
 
 def test_a_users_room_word_is_embedded_as_the_rooms_name():
-    from openfmnav.foundation.rooms import with_room_names
+    from openfmnav.language.rooms import with_room_names
 
     vocab = load_vocabulary()
     assert with_room_names("a comfy seat in the lounge", vocab) == "a comfy seat in the living room"

@@ -8,7 +8,7 @@ from importlib import resources
 import pytest
 
 from openfmnav.envs.sim.catalog import CATEGORIES
-from openfmnav.foundation.vocabulary import load_vocabulary, normalize
+from openfmnav.language.vocabulary import load_vocabulary, normalize
 
 KINDS = {
     "small",

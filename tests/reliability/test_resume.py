@@ -97,7 +97,7 @@ def test_records_never_hold_nan_or_inf(tmp_path):
 def test_eval_exit_status_says_when_episodes_errored(tmp_path, capsys, monkeypatch):
     import toy_world as toy
 
-    import openfmnav.commands.eval as eval_cmd
+    import openfmnav.commands.eval_cli as eval_cmd
     import openfmnav.factory as factory
 
     eps = [*toy_episodes(2), ToyEpisode("toy-crash", "crash", goal_x_m=1.0)]

@@ -30,7 +30,7 @@ reused (``reason_skipped`` in the record). Replies are also cached on disk by th
 """
 
 from openfmnav.agent.core import OpenFMNavAgent
-from openfmnav.agent.parts import (
+from openfmnav.agent.contracts import (
     ABLATIONS,
     OBJECT_RETRY_STEPS,
     REACHED_RADIUS_M,

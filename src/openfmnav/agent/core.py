@@ -1,7 +1,7 @@
 """The OpenFMNav agent class: reset, one step of Algorithm 1 and discovery.
 
 The method as a whole is described in :mod:`openfmnav.agent`; goal selection is in
-:mod:`openfmnav.agent.goals`, frontier choice in :mod:`openfmnav.agent.reasoning` and the
+:mod:`openfmnav.agent.goal_choice`, frontier choice in :mod:`openfmnav.agent.reasoning` and the
 episode record in :mod:`openfmnav.agent.record`.
 """
 
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from openfmnav.agent.goals import GoalMixin
-from openfmnav.agent.parts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
+from openfmnav.agent.goal_choice import GoalMixin
+from openfmnav.agent.contracts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig
 from openfmnav.foundation.roles import Settler
@@ -31,7 +31,7 @@ from openfmnav.types import (
     StepInfo,
     TargetObject,
 )
-from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
+from openfmnav.verification.verifier import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
 

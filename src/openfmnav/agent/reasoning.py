@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any, cast
 
-from openfmnav.agent.parts import FrontierLike, MapT, _Goal
+from openfmnav.agent.contracts import FrontierLike, MapT, _Goal
 from openfmnav.agent.state import AgentState
 from openfmnav.exploration.attributes import attributed_goals, mark_other_instances
 from openfmnav.types import AreaDescription, Observation, Pose, StepExtra

@@ -6,7 +6,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from openfmnav.agent.parts import MapT, _label_text
+from openfmnav.agent.contracts import MapT, _label_text
 from openfmnav.agent.state import AgentState
 from openfmnav.types import Action
 

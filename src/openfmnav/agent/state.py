@@ -7,14 +7,14 @@ from typing import Any, Generic
 
 import numpy as np
 
-from openfmnav.agent.parts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
+from openfmnav.agent.contracts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
-from openfmnav.foundation.rooms import ROOM_MARKERS, label_in_rooms, room_fit
-from openfmnav.foundation.vocabulary import CARRIED_KINDS, load_vocabulary
+from openfmnav.language.rooms import ROOM_MARKERS, label_in_rooms, room_fit
+from openfmnav.language.vocabulary import CARRIED_KINDS, load_vocabulary
 from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import AreaDescription, StepExtra, StepInfo, TargetObject
-from openfmnav.verification import TargetVerifier
+from openfmnav.verification.verifier import TargetVerifier
 
 # The first details kept per episode (the counts stay complete).
 MAX_FALLBACK_DETAILS = 50

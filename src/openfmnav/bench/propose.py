@@ -61,7 +61,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _words(text: str) -> list[str]:
-    from openfmnav.foundation.vocabulary import normalize
+    from openfmnav.language.vocabulary import normalize
 
     return normalize(text).split()
 
@@ -162,7 +162,7 @@ def evaluate(
     if top_k < 1:
         raise ValueError(f"top_k must be >= 1, got {top_k}")
     if canonical is None:
-        from openfmnav.foundation.vocabulary import load_vocabulary
+        from openfmnav.language.vocabulary import load_vocabulary
 
         canonical = load_vocabulary().canonical
     rows: list[dict[str, Any]] = []

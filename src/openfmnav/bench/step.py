@@ -36,7 +36,7 @@ from openfmnav.planning import PointGoal
 from openfmnav.planning.fmm import geodesic_distance, inflate
 from openfmnav.planning.planner import Planner
 from openfmnav.types import Action, CameraIntrinsics, Detection, Observation, Pose
-from openfmnav.verification import make_verifier, verification_enabled
+from openfmnav.verification.verifier import make_verifier, verification_enabled
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

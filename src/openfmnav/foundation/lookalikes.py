@@ -4,7 +4,7 @@ Proposer-side commonsense, written by hand from what household objects look like
 size), independent of any simulator: groups of categories that share a silhouette (seats, flat
 screens and frames on a wall, white box appliances, ...). The look-alikes of a category are the
 other members of its groups, in group order, nearest first. Target verification
-(:mod:`openfmnav.verification`) asks the detector for them too and treats a look-alike detected
+(:mod:`openfmnav.verification.verifier`) asks the detector for them too and treats a look-alike detected
 at a candidate's place as evidence against the candidate.
 
 Categories outside the vocabulary or in no group have no look-alikes (verification then relies
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import functools
 
-from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, parse_label
+from openfmnav.language.vocabulary import Vocabulary, load_vocabulary, parse_label
 
 #: Groups of visually similar categories (vocabulary names). Order within a group: most typical
 #: member first; a category's look-alikes are listed in the order its groups are written here.

@@ -15,8 +15,8 @@ import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from openfmnav.foundation.rooms import canonical_room
-from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
+from openfmnav.language.rooms import canonical_room
+from openfmnav.language.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
 from openfmnav.types import TargetObject
 
 

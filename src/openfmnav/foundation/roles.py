@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-from openfmnav.foundation.instruction import Relation
+from openfmnav.language.instruction import Relation
 from openfmnav.labels import normalize_label
 from openfmnav.types import AreaDescription, Detection, Observation, TargetObject
 
@@ -28,7 +28,7 @@ class Proposal:
     non-English text, emoji or gibberish); ``context`` holds the relations the instruction gives
     (``"the lamp next to the sofa"``: lamp next to couch), which are never targets. Each
     object may name the rooms where it serves (:attr:`TargetObject.rooms`, see
-    :mod:`openfmnav.foundation.rooms`).
+    :mod:`openfmnav.language.rooms`).
     """
 
     objects: tuple[TargetObject, ...]

@@ -9,7 +9,7 @@
   offscreen RGB-D + instance rendering.
 * :mod:`~openfmnav.envs.sim.episodes`: ``Episode``, ``load_episodes("sim-val")``.
 * :class:`SimEnv`: the Gymnasium-style environment;
-  :mod:`~openfmnav.envs.sim.oracle`: a privileged shortest-path follower;
+  :mod:`~openfmnav.envs.sim.shortest_path`: a privileged shortest-path follower;
   :mod:`~openfmnav.envs.sim.make_split`: regenerates the shipped ``sim-val`` split.
 
 Importing this package does not import MuJoCo; that happens when a house is first built.

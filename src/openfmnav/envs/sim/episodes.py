@@ -36,7 +36,7 @@ and 50 objects on average), 5 per house: 72 ObjectNav (bed 13, plant 13, chair 1
 couch 12, toilet 10), 24 demand-style, 24 attribute-style. Geodesic start distance 4.0-17.8 m
 (mean 8.3 m, 1.7 times the straight line); in 6 of 120 a target is in sight (within 5 m) from
 the start pose turned through 360°; every episode is finished by the privileged
-:class:`~openfmnav.envs.sim.oracle.ShortestPathFollower` (success 1.0, SPL 0.91, 46 steps mean).
+:class:`~openfmnav.envs.sim.shortest_path.ShortestPathFollower` (success 1.0, SPL 0.91, 46 steps mean).
 
 ``sim-val`` v2 at a glance: 120 episodes over 24 large houses (seeds 200-223, 10-14 rooms,
 202 m² and 79 objects on average), 5 per house: 72 ObjectNav (couch 15, tv 15, plant 13,

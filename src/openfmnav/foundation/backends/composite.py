@@ -6,8 +6,8 @@ from collections.abc import Sequence
 from typing import Protocol
 
 from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage
-from openfmnav.foundation.text import clean_instruction
-from openfmnav.foundation.vocabulary import (
+from openfmnav.language.text import clean_instruction
+from openfmnav.language.vocabulary import (
     load_vocabulary,
     normalize,
     parse_label,

@@ -36,11 +36,11 @@ from openfmnav.foundation.backends.encoder import (
     shared_encoder,
 )
 from openfmnav.foundation.backends.need_ranker import NeedRanker, _use_phrases, named_objects
-from openfmnav.foundation.instruction import parse_instruction
+from openfmnav.language.instruction import parse_instruction
 from openfmnav.foundation.roles import Scores, Usage
-from openfmnav.foundation.rooms import ROOM_OFF_FIT, room_fit, split_rooms
-from openfmnav.foundation.text import area_objects
-from openfmnav.foundation.vocabulary import (
+from openfmnav.language.rooms import ROOM_OFF_FIT, room_fit, split_rooms
+from openfmnav.language.text import area_objects
+from openfmnav.language.vocabulary import (
     CARRIED_KINDS,
     Vocabulary,
     likely_places,
@@ -354,7 +354,7 @@ class EmbeddingJudge:
         score, if it reaches the proposer's minimum score (else none: nothing seen serves).
         A need that names a thing carried about ("I need sugar for my tea": its first
         proposal is the named sugar) gets the likeliest place for it among the candidates
-        (:func:`~openfmnav.foundation.vocabulary.likely_places`: the counter), if any.
+        (:func:`~openfmnav.language.vocabulary.likely_places`: the counter), if any.
         """
         names = list(dict.fromkeys(self.vocab.canonical(c) for c in candidates if normalize(c)))
         if not names:

@@ -14,11 +14,11 @@ import numpy as np
 from openfmnav.config import RoleConfig
 from openfmnav.foundation.backends.encoder import TextEncoder, shared_encoder
 from openfmnav.foundation.backends.need_ranker import NeedRanker
-from openfmnav.foundation.instruction import ParsedInstruction, parse_instruction
+from openfmnav.language.instruction import ParsedInstruction, parse_instruction
 from openfmnav.foundation.roles import Proposal, Usage
-from openfmnav.foundation.rooms import instruction_rooms, object_rooms, with_room_names
-from openfmnav.foundation.text import clean_instruction
-from openfmnav.foundation.vocabulary import (
+from openfmnav.language.rooms import instruction_rooms, object_rooms, with_room_names
+from openfmnav.language.text import clean_instruction
+from openfmnav.language.vocabulary import (
     ATTRIBUTE_WORDS,
     CARRIED_KINDS,
     HANDLED_KINDS,

@@ -21,7 +21,7 @@ import numpy as np
 
 from openfmnav.config import RoleConfig
 from openfmnav.foundation.roles import Usage, object_prompt
-from openfmnav.foundation.vocabulary import normalize
+from openfmnav.language.vocabulary import normalize
 from openfmnav.types import Detection, Observation
 
 log = logging.getLogger(__name__)

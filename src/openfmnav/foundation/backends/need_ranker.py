@@ -16,7 +16,7 @@ import numpy as np
 
 from openfmnav.foundation.backends.embedding_store import encode_stored
 from openfmnav.foundation.backends.encoder import TextEncoder
-from openfmnav.foundation.vocabulary import (
+from openfmnav.language.vocabulary import (
     Vocabulary,
     attributes_before,
     normalize,

@@ -32,7 +32,7 @@ from openfmnav.foundation.profiles import (
     resolve_detector,
 )
 from openfmnav.foundation.roles import Usage, Verdict
-from openfmnav.foundation.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
+from openfmnav.language.vocabulary import Vocabulary, load_vocabulary, normalize, parse_label
 from openfmnav.types import Detection, ObjectLabel, Observation, SemanticFrame
 
 #: Score of a visible instance that matches a label (before noise).

@@ -1,14 +1,14 @@
 """Attribute phrases of an instruction: colour, material and size words before or after a noun,
 negated ones ("not the red one") and attributes with no noun ("the one that is big").
 
-Used by :func:`openfmnav.foundation.instruction.parse_instruction`.
+Used by :func:`openfmnav.language.instruction.parse_instruction`.
 """
 
 from __future__ import annotations
 
 import re
 
-from openfmnav.foundation.vocabulary import _CANONICAL_ATTRIBUTE, ATTRIBUTE_WORDS
+from openfmnav.language.vocabulary import _CANONICAL_ATTRIBUTE, ATTRIBUTE_WORDS
 
 _ATTR_KIND = {w: kind for kind, words in ATTRIBUTE_WORDS.items() for w in words}
 _ATTR_CANON = _CANONICAL_ATTRIBUTE

@@ -1,6 +1,6 @@
 """Household vocabulary: object names, synonyms, rooms and uses, and phrase parsing.
 
-The vocabulary is package data (``foundation/data/vocabulary.json``). It serves three jobs:
+The vocabulary is package data (``language/data/vocabulary.json``). It serves three jobs:
 
 * canonical names: ``"sofa"`` → ``"couch"``, ``"television"`` → ``"tv"``, so that the oracle and
   the map agree on one channel per category;
@@ -317,7 +317,7 @@ def likely_places(
 def load_vocabulary() -> Vocabulary:
     """The packaged household vocabulary (read once, then cached)."""
     raw = (
-        resources.files("openfmnav.foundation")
+        resources.files("openfmnav.language")
         .joinpath("data", "vocabulary.json")
         .read_text(encoding="utf-8")
     )

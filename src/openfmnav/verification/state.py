@@ -1,5 +1,5 @@
 """State of target verification: the evidence kept per candidate object and the verdict of a
-close-range re-check (:mod:`openfmnav.verification` fills and reads them)."""
+close-range re-check (:mod:`openfmnav.verification.verifier` fills and reads them)."""
 
 from __future__ import annotations
 

@@ -134,7 +134,7 @@ def situation_needs(normalized: str, names: Sequence[tuple[int, int]] = ()) -> t
     Parameters
     ----------
     normalized : str
-        An instruction in :func:`~openfmnav.foundation.vocabulary.normalize` form.
+        An instruction in :func:`~openfmnav.language.vocabulary.normalize` form.
     names : sequence of (start, end)
         Spans of object names in ``normalized``; a frame whose every match lies inside one of
         them does not count ("have we got any stain remover" is no stain on clothes).

@@ -20,7 +20,7 @@ blue"``, ``"the lamp next to the sofa"`` or ``"I got mud all over my fingers"`` 
   German, Italian and Portuguese function words). Non-English text, emoji and gibberish score low.
 
 Idioms are read by their meaning (``"nature calls"`` -> ``"i need the toilet"``,
-:func:`~openfmnav.foundation.lexicon.literal`) and words at a clause end that say only how
+:func:`~openfmnav.language.lexicon.literal`) and words at a clause end that say only how
 soon or how much (``"real quick pls"``, ``"tonight"``, ``"badly"``) leave the need.
 
 Typos are corrected against the vocabulary's names and synonyms with :mod:`difflib` (a word
@@ -39,7 +39,7 @@ import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-from openfmnav.foundation.attribute_phrases import (
+from openfmnav.language.attribute_phrases import (
     _ATTR_KIND,
     _ATTR_RE,
     _NEGATION,
@@ -47,8 +47,8 @@ from openfmnav.foundation.attribute_phrases import (
     _attr,
     _post_attributes,
 )
-from openfmnav.foundation.frames import situation_needs
-from openfmnav.foundation.lexicon import (
+from openfmnav.language.frames import situation_needs
+from openfmnav.language.lexicon import (
     _correct_typos,
     _rooms,
     english_lexicon,
@@ -56,7 +56,7 @@ from openfmnav.foundation.lexicon import (
     name_words,
     readability,
 )
-from openfmnav.foundation.vocabulary import (
+from openfmnav.language.vocabulary import (
     Vocabulary,
     attributes_before,
     normalize,

@@ -4,7 +4,7 @@
   drives to the nearest reachable frontier, perceives only the target categories it is given,
   and goes to and stops at the goal category once it is on the map (score >= threshold).
   With ``agent.verification: true`` it verifies the target before stopping, as OpenFMNav does
-  (:mod:`openfmnav.verification`; off by default).
+  (:mod:`openfmnav.verification.verifier`; off by default).
 * :class:`RandomAgent`: uniformly random movement actions from a seeded generator; STOP at the
   step limit.
 """
@@ -27,7 +27,7 @@ from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
 from openfmnav.sensors import FaultWatch
 from openfmnav.types import Action, Observation, StepExtra, StepInfo
-from openfmnav.verification import TargetVerifier, make_verifier, verification_enabled
+from openfmnav.verification.verifier import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
 

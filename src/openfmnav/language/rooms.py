@@ -19,7 +19,7 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
-from openfmnav.foundation.vocabulary import (
+from openfmnav.language.vocabulary import (
     CARRIED_KINDS,
     HANDLED_KINDS,
     Vocabulary,

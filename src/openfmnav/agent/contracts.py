@@ -42,7 +42,7 @@ ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot", "verification")
   step": frontier choice falls back to geometry, everything else unchanged).
 * ``cot``: no chain-of-thought: the proposer's thought is not passed to the Reasoner (the
   factory also turns ``chain_of_thought`` off in the roles' configs).
-* ``verification``: no target verification (:mod:`openfmnav.verification`): the agent stops
+* ``verification``: no target verification (:mod:`openfmnav.verification.verifier`): the agent stops
   at the first proposed object on the map, as in Algorithm 1.
 """
 

@@ -58,8 +58,8 @@ import numpy as np
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
 from openfmnav.types import Detection, Observation
-from openfmnav.verification_geometry import Placed, box_iou, place_detection, world_to_pixel
-from openfmnav.verification_state import Candidate, StopVerdict
+from openfmnav.verification.geometry import Placed, box_iou, place_detection, world_to_pixel
+from openfmnav.verification.state import Candidate, StopVerdict
 
 #: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
 MIN_EXPECTED_PX = 150.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from openfmnav.agent.parts import (
+from openfmnav.agent.contracts import (
     OBJECT_RETRY_STEPS,
     REACHED_RADIUS_M,
     UNREACHABLE_RADIUS_M,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import re
 
-from openfmnav.foundation.vocabulary import normalize
+from openfmnav.language.vocabulary import normalize
 from openfmnav.types import AreaDescription
 
 log = logging.getLogger(__name__)

@@ -16,8 +16,8 @@ import re
 from collections.abc import Mapping
 from pathlib import Path
 
-from openfmnav.foundation.attribute_phrases import _ATTR_KIND
-from openfmnav.foundation.vocabulary import Vocabulary, normalize
+from openfmnav.language.attribute_phrases import _ATTR_KIND
+from openfmnav.language.vocabulary import Vocabulary, normalize
 
 log = logging.getLogger(__name__)
 
