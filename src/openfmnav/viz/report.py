@@ -6,10 +6,12 @@ writes one ``report.html`` that needs no network when viewed: no scripts, one in
 
 * the summary table with 95% intervals (``mean [low, high]``), per-kind and failure tables;
 * a plot of success rate and SPL per episode kind across the runs;
-* per run, one row per episode, failed episodes first: a thumbnail of the trajectory drawn from
-  the record (start square, end dot, collisions as red crosses; not the agent's map, which the
-  record does not keep), instruction, proposals, frontier decisions, result, and a link to the
-  episode's video when ``DIR/videos/<episode_id>.mp4`` (or ``.gif``) exists.
+* per run, one row per episode, failed episodes first: a thumbnail of the trajectory over the
+  plan of the house (walls, targets, start, end, the object stopped at:
+  :mod:`openfmnav.viz.report_plan`; a click opens a larger, labelled map in a CSS-only
+  lightbox), or, outside the simulator, over a 1 m grid; instruction, proposals, frontier
+  decisions, result, and a link to the episode's video when ``DIR/videos/<episode_id>.mp4``
+  (or ``.gif``) exists (``eval`` writes none; put one there and the report links it).
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ import base64
 import html
 import io
 import math
+import os
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -34,6 +38,7 @@ from openfmnav.eval.summary import (
 )
 from openfmnav.extras import require
 from openfmnav.viz.map import START, TRAJECTORY
+from openfmnav.viz.report_plan import HouseCache, legend_html, plan_picture
 from openfmnav.viz.video import area_phrase
 
 CSS = """
@@ -46,6 +51,21 @@ tr.fail td { background: #fff4f4; }
 tr.ok td { background: #f4fff4; }
 td.small { font-size: 0.85em; max-width: 34em; }
 img.thumb { width: 140px; height: 140px; image-rendering: pixelated; border: 1px solid #ccc; }
+img.thumb.plan { width: auto; height: auto; image-rendering: auto; }
+a.plan { cursor: zoom-in; }
+p.legend { font-size: 0.85em; line-height: 1.8; }
+span.key { white-space: nowrap; margin-right: 1em; }
+span.sw { display: inline-block; width: 14px; height: 11px; margin-right: 4px;
+  vertical-align: middle; border: 1px solid #999; text-align: center; font-size: 11px; }
+div.lightbox { display: none; position: fixed; inset: 0; z-index: 10;
+  background: rgba(0, 0, 0, 0.72); align-items: center; justify-content: center; }
+div.lightbox:target { display: flex; }
+div.lightbox a.shut { position: absolute; inset: 0; }
+div.lightbox figure { position: relative; margin: 0; padding: 10px 12px; background: #fff;
+  max-width: 96vw; max-height: 96vh; overflow: auto; }
+div.lightbox img { display: block; max-width: 100%; }
+div.lightbox figcaption { max-width: 760px; font-size: 0.9em; }
+div.lightbox figcaption p.legend { margin: 0.3em 0 0; }
 """
 
 
@@ -54,10 +74,20 @@ def _e(x: Any) -> str:
 
 
 def _png_data_uri(img: np.ndarray) -> str:
-    ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
-    if not ok:  # pragma: no cover - cv2 encodes any uint8 RGB image
-        raise ValueError("cannot encode a thumbnail")
-    return "data:image/png;base64," + base64.b64encode(buf.tobytes()).decode("ascii")
+    """``data:`` URI of an RGB picture as a 256-colour PNG.
+
+    The plans are flat colours plus anti-aliased edges: a median-cut palette without dithering
+    keeps them (mean error < 0.1 of 255) at a seventh of the size of a true-colour PNG (15 kB
+    instead of 105 kB for a 760 px map), which matters in a report of hundreds of episodes.
+    """
+    from PIL import Image
+
+    pal = Image.fromarray(np.ascontiguousarray(img, np.uint8), "RGB").quantize(
+        256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+    )
+    buf = io.BytesIO()
+    pal.save(buf, "PNG", optimize=True)
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 def trajectory_thumbnail(record: Mapping[str, Any], size_px: int = 140) -> np.ndarray:
@@ -201,51 +231,96 @@ def _decisions_text(agent: Mapping[str, Any], limit: int = 4) -> str:
     return "; ".join(parts) + more
 
 
-def _episode_rows(run_dir: Path, records: Sequence[Mapping[str, Any]]) -> str:
-    def failed(r: Mapping[str, Any]) -> bool:
-        return not ((r.get("metrics") or {}).get("success") or 0) > 0.5
+def _video_href(run_dir: Path, eid: str, out_dir: Path) -> str | None:
+    """Link to ``run_dir/videos/<eid>.mp4`` (or ``.gif``) relative to the report, if it exists."""
+    for ext in (".mp4", ".gif"):
+        path = run_dir / "videos" / f"{eid}{ext}"
+        if path.is_file():
+            rel = os.path.relpath(path.resolve(), out_dir.resolve())
+            return Path(rel).as_posix()
+    return None
 
-    order = sorted(records, key=lambda r: (not failed(r), str(r.get("episode_id"))))
+
+def _thumbnail_cell(
+    r: Mapping[str, Any], houses: HouseCache, anchor: str, row_id: str
+) -> tuple[str, str]:
+    """The trajectory cell (plan thumbnail and its lightbox, or the grid drawing) and the
+    phrase naming the object stopped at ("" when none)."""
+    eid = _e(r.get("episode_id"))
+    plan = houses.get(r)
+    if plan is None:
+        src = _png_data_uri(trajectory_thumbnail(r))
+        return f'<td><img class="thumb" alt="trajectory of {eid}" src="{src}"></td>', ""
+    house, nav = plan
+    thumb, _, stop_text = plan_picture(r, house, nav, longest_px=240)
+    large, _, _ = plan_picture(r, house, nav, longest_px=760, labels=True)
+    caption = (
+        f"<b>{eid}</b> in {_e(house.scene_id)}: {_e(r.get('instruction', ''))}<br>"
+        f"{_e(_result_text(r))}" + (f"; {_e(stop_text)}" if stop_text else "") + legend_html()
+    )
+    return (
+        f'<td><a class="plan" href="#{anchor}" title="click for the larger map">'
+        f'<img class="thumb plan" alt="trajectory of {eid} over the plan of '
+        f'{_e(house.scene_id)}" src="{_png_data_uri(thumb)}"></a>'
+        f'<div class="lightbox" id="{anchor}"><a class="shut" href="#{row_id}" '
+        f'aria-label="close"></a><figure><a href="#{row_id}">close</a>'
+        f'<img class="map" alt="map of {eid}" src="{_png_data_uri(large)}">'
+        f"<figcaption>{caption}</figcaption></figure></div></td>",
+        stop_text,
+    )
+
+
+def _failed(r: Mapping[str, Any]) -> bool:
+    return not ((r.get("metrics") or {}).get("success") or 0) > 0.5
+
+
+def _result_text(r: Mapping[str, Any]) -> str:
+    if not _failed(r):
+        text = "success"
+    else:
+        text = f"failed: {FAILURE_NAMES.get(str(r.get('failure')), r.get('failure'))}"
+    if r.get("status") != "ok":
+        text += f" ({r.get('error')})"
+    return text
+
+
+def _episode_rows(
+    run_dir: Path,
+    records: Sequence[Mapping[str, Any]],
+    *,
+    out_dir: Path,
+    houses: HouseCache,
+    run_no: int,
+) -> str:
+    order = sorted(records, key=lambda r: (not _failed(r), str(r.get("episode_id"))))
     rows = []
     for r in order:
         eid = str(r.get("episode_id"))
+        slug = re.sub(r"[^A-Za-z0-9_-]", "_", eid)
+        row_id, anchor = f"ep-{run_no}-{slug}", f"map-{run_no}-{slug}"
         agent = r.get("agent") or {}
         props = ", ".join(str(p.get("text", p)) for p in agent.get("proposals") or []) or "-"
         m = r.get("metrics") or {}
-        video = next(
-            (
-                f"videos/{eid}{ext}"
-                for ext in (".mp4", ".gif")
-                if (run_dir / "videos" / f"{eid}{ext}").exists()
-            ),
-            None,
-        )
+        video = _video_href(run_dir, eid, out_dir)
         link = f'<a href="{_e(video)}">video</a>' if video else "no video"
-        result = (
-            "success"
-            if not failed(r)
-            else f"failed: {FAILURE_NAMES.get(str(r.get('failure')), r.get('failure'))}"
-        )
-        if r.get("status") != "ok":
-            result += f" ({r.get('error')})"
+        cell, stop_text = _thumbnail_cell(r, houses, anchor, row_id)
         dist = m.get("distance_to_goal_m")
         rows.append(
-            f'<tr class="{"fail" if failed(r) else "ok"}">'
-            f'<td><img class="thumb" alt="trajectory of {_e(eid)}" '
-            f'src="{_png_data_uri(trajectory_thumbnail(r))}"></td>'
+            f'<tr class="{"fail" if _failed(r) else "ok"}" id="{row_id}">{cell}'
             f"<td>{_e(eid)}<br>{_e(r.get('kind', ''))}</td>"
             f"<td class=small>{_e(r.get('instruction', ''))}</td>"
             f"<td class=small>{_e(props)}</td>"
             f"<td class=small>{_e(_decisions_text(agent))}</td>"
-            f"<td class=small>{_e(result)}<br>{int(r.get('steps') or 0)} steps, SPL "
+            f"<td class=small>{_e(_result_text(r))}<br>{int(r.get('steps') or 0)} steps, SPL "
             f"{float(m.get('spl') or 0):.3f}"
             + (f", distance to target {float(dist):.2f} m" if dist is not None else "")
+            + (f"<br>{_e(stop_text)}" if stop_text else "")
             + f"</td><td>{link}</td></tr>"
         )
     head = (
-        "<tr><th>trajectory</th><th>episode</th><th>instruction</th><th>proposals</th>"
-        "<th>frontier decisions (chosen area, score, of how many)</th><th>result</th>"
-        "<th>video</th></tr>"
+        "<tr><th>trajectory (click: larger map)</th><th>episode</th><th>instruction</th>"
+        "<th>proposals</th><th>frontier decisions (chosen area, score, of how many)</th>"
+        "<th>result</th><th>video</th></tr>"
     )
     return f'<table class="episodes">{head}{"".join(rows)}</table>'
 
@@ -275,7 +350,8 @@ def write_report(dirs: Sequence[str | Path], out: str | Path | None = None) -> P
     out_path = Path(out) if out is not None else paths[0] / "report.html"
     runs: list[tuple[str, Mapping[str, Any]]] = []
     sections = []
-    for d in paths:
+    houses = HouseCache()  # one generation per house, shared by all runs of the report
+    for run_no, d in enumerate(paths):
         s = load_summary(d)
         name = f"{run_name(s)} ({d.name})"
         runs.append((name, s))
@@ -284,18 +360,23 @@ def write_report(dirs: Sequence[str | Path], out: str | Path | None = None) -> P
         latest: dict[str, Mapping[str, Any]] = {str(r["episode_id"]): r for r in recs}
         sections.append(
             f"<h2>Episodes of {_e(name)}: {len(latest)} (failed first)</h2>"
-            + _episode_rows(d, list(latest.values()))
+            + legend_html()
+            + _episode_rows(
+                d, list(latest.values()), out_dir=out_path.parent, houses=houses, run_no=run_no
+            )
         )
     body = (
         "<h1>openfmnav evaluation report</h1>"
         f"<p>Runs: {_e(', '.join(n for n, _ in runs))}. Intervals are 95% (Wilson for rates, "
-        "Student-t for means), written <i>mean [low, high]</i>. Thumbnails show the agent's "
-        "path from the record (yellow square: start, blue dot: end, red crosses: collisions; "
-        "grid lines 1 m apart), not its map.</p>"
+        "Student-t for means), written <i>mean [low, high]</i>.</p>"
         + _summary_tables(runs)
         + "<h2>Success and SPL per episode kind</h2>"
         + f'<div id="kind-plot">{kind_plot_svg(runs)}</div>'
-        + "".join(sections)
+        + "<h2>Episodes</h2><p>Each thumbnail is the agent's path (from the record, not its "
+        "map) over the plan of the house, regenerated from its seed; click it for a larger, "
+        "labelled map. The object stopped at is the one nearest the agent's last object goal, "
+        "else nearest the stop point. Episodes outside the simulator are drawn over a grid "
+        "with lines 1 m apart.</p>" + "".join(sections)
     )
     page = (
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
