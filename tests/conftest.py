@@ -8,8 +8,8 @@ import pytest
 
 from openfmnav.commands.gl import use_offscreen_gl
 
-# The library never chooses MuJoCo's OpenGL backend; like the CLI, the tests do (before any
-# test module imports MuJoCo).
+# Like the CLI, the tests choose MuJoCo's offscreen OpenGL backend before any test module
+# imports MuJoCo (the library would pick one itself when headless; this also covers a display).
 use_offscreen_gl()
 
 

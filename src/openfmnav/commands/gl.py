@@ -1,57 +1,30 @@
-"""The offscreen OpenGL backend for MuJoCo, chosen by the CLI (never by the library).
+"""The ``openfmnav`` command renders offscreen, even on a machine with a display.
 
-MuJoCo reads ``MUJOCO_GL`` when it is first imported. The ``openfmnav`` command sets it (and
-``PYOPENGL_PLATFORM``) when the user has not: ``egl`` when an EGL library can be loaded, else
-``osmesa`` when OSMesa can, ``glfw`` off Linux. A program that uses the library directly sets
-``MUJOCO_GL`` itself (the test suite does, with :func:`use_offscreen_gl`).
+On a headless Linux machine the library itself chooses MuJoCo's offscreen backend when the
+simulator is first made (:func:`openfmnav.envs.sim.mj.choose_gl_backend`). With a display it
+leaves MuJoCo's default (GLFW, which opens a hidden window); the command prefers EGL or OSMesa
+there too, so a run behaves the same on a desktop as on a server.
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
-import logging
 import os
 import sys
 
-log = logging.getLogger(__name__)
-
-
-def _loadable(*names: str | None) -> bool:
-    for name in names:
-        if not name:
-            continue
-        try:
-            ctypes.CDLL(name)
-            return True
-        except OSError:
-            continue
-    return False
-
-
-def _egl_loadable() -> bool:
-    return _loadable("libEGL.so.1", ctypes.util.find_library("EGL"))
-
-
-def _osmesa_loadable() -> bool:
-    return _loadable("libOSMesa.so.8", "libOSMesa.so", ctypes.util.find_library("OSMesa"))
-
-
-def offscreen_gl_backend() -> str:
-    """``"egl"``, ``"osmesa"`` or (off Linux) ``"glfw"``: what this machine can render with."""
-    if not sys.platform.startswith("linux"):
-        return "glfw"
-    if _egl_loadable() or not _osmesa_loadable():
-        return "egl"
-    return "osmesa"
-
 
 def use_offscreen_gl() -> None:
-    """Set ``MUJOCO_GL`` (and ``PYOPENGL_PLATFORM``) unless set or MuJoCo is already imported."""
+    """Choose an offscreen ``MUJOCO_GL`` when there is a display and the user set none.
+
+    Does nothing if ``MUJOCO_GL`` is set, MuJoCo is already imported, the platform is not Linux
+    or there is no display (then the library chooses, only if the simulator is used, so commands
+    that render nothing do not import the simulator package here).
+    """
     if "mujoco" in sys.modules or os.environ.get("MUJOCO_GL"):
         return
-    backend = offscreen_gl_backend()
-    os.environ["MUJOCO_GL"] = backend
-    if backend in ("egl", "osmesa"):
-        os.environ.setdefault("PYOPENGL_PLATFORM", backend)
-    log.debug("MUJOCO_GL set to %s", backend)
+    if not sys.platform.startswith("linux"):
+        return
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return
+    from openfmnav.envs.sim.mj import choose_gl_backend
+
+    choose_gl_backend(offscreen_with_display=True)

@@ -200,7 +200,8 @@ def goal_region(
     if isinstance(goal, ObjectGoal) and src.any():
         tr, tc = np.nonzero(target)
         rr, cc = np.nonzero(src)
-        nearest = lab[rr, cc] - 1  # labels number the zero pixels in row-major order
+        # labels number the zero pixels in row-major order (int32; cv2's stubs say int or float)
+        nearest = lab[rr, cc].astype(np.intp) - 1
         blocked = sight_blocked(
             vssm.tall[r0:r1, c0:c1], target.astype(bool), rr, cc, tr[nearest], tc[nearest]
         )
