@@ -287,6 +287,27 @@ class SemanticFrame:
     objects: Mapping[int, ObjectLabel]
 
 
+def _dtype_hint(dtype: np.dtype[Any]) -> str:
+    if dtype.kind == "O":
+        return " (an array of Python objects: build it with np.asarray(x, dtype=np.float32))"
+    return ""
+
+
+def _rgb_hint(rgb: np.ndarray) -> str:
+    """What the wrong RGB array holds, to say how to convert it (only on the error path)."""
+    if rgb.dtype.kind == "O":
+        return " (an array of Python objects: build it with np.asarray(x, dtype=np.uint8))"
+    if rgb.dtype.kind not in "fiu" or rgb.size == 0:
+        return ""
+    lo, hi = float(np.nanmin(rgb)), float(np.nanmax(rgb))
+    if rgb.dtype.kind == "f" and lo >= 0.0 and hi <= 1.0:
+        return (
+            f" with values in [{lo:g}, {hi:g}] (floats in [0, 1]? convert with "
+            "(rgb * 255).round().astype(np.uint8))"
+        )
+    return f" with values in [{lo:g}, {hi:g}] (convert with rgb.clip(0, 255).astype(np.uint8))"
+
+
 @dataclass(frozen=True, eq=False)
 class Observation:
     """One egocentric RGB-D frame with odometry.
@@ -307,6 +328,17 @@ class Observation:
         Height of the optical centre above the floor.
     semantic : SemanticFrame or None
         Ground-truth instances, only from simulators (used by the oracle perceiver).
+
+    Raises
+    ------
+    TypeError
+        If ``rgb`` is not a uint8 array or ``depth_m`` not a float array (an integer depth image
+        is taken for millimetres); the message names the field, the dtype seen and the one
+        expected. Depth in the wrong unit but the right dtype is caught by the agent
+        (:func:`openfmnav.sensors.check_depth_units`), which knows the sensor's range.
+    ValueError
+        If a shape does not match ``intrinsics`` or ``tilt_rad``/``camera_height_m`` is not
+        finite.
     """
 
     rgb: np.ndarray
@@ -328,6 +360,16 @@ class Observation:
             raise TypeError(
                 f"Observation.depth_m must be float metres, got {self.depth_m.dtype} (a "
                 "millimetre depth image? use openfmnav.sensors.depth_from_millimetres)"
+            )
+        if self.depth_m.dtype.kind != "f":
+            raise TypeError(
+                f"Observation.depth_m must be float metres (float32), got dtype "
+                f"{self.depth_m.dtype}{_dtype_hint(self.depth_m.dtype)}"
+            )
+        if self.rgb.dtype != np.uint8:
+            raise TypeError(
+                f"Observation.rgb must be uint8 (0 to 255), got dtype {self.rgb.dtype}"
+                f"{_rgb_hint(self.rgb)}"
             )
         h, w = self.intrinsics.height_px, self.intrinsics.width_px
         if self.rgb.shape != (h, w, 3):

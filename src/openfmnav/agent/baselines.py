@@ -25,7 +25,7 @@ from openfmnav.foundation.roles import Perceiver
 from openfmnav.labels import normalize_label
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
-from openfmnav.sensors import FaultWatch
+from openfmnav.sensors import FaultWatch, require_observation
 from openfmnav.types import Action, Observation, StepExtra, StepInfo
 from openfmnav.verification.verifier import TargetVerifier, make_verifier, verification_enabled
 
@@ -71,7 +71,10 @@ class FBEAgent:
             self.config.agent.detection_threshold if threshold is None else float(threshold)
         )
         self.initial_scan = initial_scan
-        self.sensors = FaultWatch.from_config(self.config.agent)
+        # The robot's depth range: depth far beyond it is refused as the wrong unit.
+        self.sensors = FaultWatch.from_config(
+            self.config.agent, max_depth_m=self.config.robot.max_depth_m
+        )
         self.planner = Planner(self.config.planner, hfov_deg=self.config.sim.hfov_deg)
         self.verifier: TargetVerifier | None = (
             make_verifier(self.config.agent)
@@ -79,6 +82,7 @@ class FBEAgent:
             else None
         )
         self.reset("")
+        self._started = False  # the reset above only sets the fields; act needs a real one
 
     def reset(
         self,
@@ -117,6 +121,7 @@ class FBEAgent:
         self._detections = 0
         if self.verifier is not None:
             self.verifier.reset(self.targets)
+        self._started = True
 
     # ------------------------------------------------------------------ helpers
     def _fallback(self, fallbacks: list[str], name: str) -> None:
@@ -174,8 +179,20 @@ class FBEAgent:
 
     # ------------------------------------------------------------------ act
     def act(self, observation: Observation) -> tuple[Action, StepInfo]:
-        """One step: perceive targets, map, pick the goal, plan."""
-        obs = observation
+        """One step: perceive targets, map, pick the goal, plan.
+
+        Raises
+        ------
+        RuntimeError
+            If called before :meth:`reset`.
+        TypeError
+            If ``observation`` is not an :class:`~openfmnav.types.Observation`.
+        openfmnav.sensors.DepthUnitsError
+            If the depth is far beyond ``robot.max_depth_m`` (millimetres?).
+        """
+        if not self._started:
+            raise RuntimeError("FBEAgent.act called before reset(instruction)")
+        obs = require_observation(observation, "FBEAgent.act")
         fallbacks: list[str] = []
         faults = self.sensors.check(obs, self._t)  # raises under the "raise" policy
         if self.vssm is None:
@@ -369,15 +386,30 @@ class RandomAgent:
         self.seed = int(seed)
         self.max_steps = int(max_steps)
         self.reset("")
+        self._started = False  # as FBEAgent: act needs a reset of its own
 
     def reset(self, instruction: str, *, target_categories: Sequence[str] | None = None) -> None:
+        """Start an episode: restart the random stream (``target_categories`` are recorded)."""
         self.instruction = str(instruction)
         self.targets = list(target_categories or [])
         self._rng = np.random.default_rng(self.seed)
         self._t = 0
         self._counts: Counter[str] = Counter()
+        self._started = True
 
     def act(self, observation: Observation) -> tuple[Action, StepInfo]:
+        """A random movement action (STOP at step ``max_steps - 1``); ``observation`` is unread.
+
+        Raises
+        ------
+        RuntimeError
+            If called before :meth:`reset`.
+        TypeError
+            If ``observation`` is not an :class:`~openfmnav.types.Observation`.
+        """
+        if not self._started:
+            raise RuntimeError("RandomAgent.act called before reset(instruction)")
+        require_observation(observation, "RandomAgent.act")
         if self._t + 1 >= self.max_steps:
             action = Action.STOP
         else:

@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from openfmnav.agent.goal_choice import GoalMixin
 from openfmnav.agent.contracts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
+from openfmnav.agent.goal_choice import GoalMixin
 from openfmnav.agent.record import RecordMixin
-from openfmnav.config import AgentConfig
+from openfmnav.config import AgentConfig, RobotConfig
 from openfmnav.foundation.roles import Settler
 from openfmnav.labels import normalize_label
-from openfmnav.sensors import FaultWatch
+from openfmnav.sensors import FaultWatch, require_observation
 from openfmnav.types import (
     Action,
     AreaDescription,
@@ -86,7 +86,10 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             if verification_enabled(self.config, "openfmnav", ablations)
             else None
         )
-        self.sensors = FaultWatch.from_config(self.config)
+        # Depth far beyond the sensor's range is refused as the wrong unit; the range is the
+        # map's (robot.max_depth_m), known once the first map is made (see act), and the
+        # robot default until then.
+        self.sensors = FaultWatch.from_config(self.config, max_depth_m=RobotConfig().max_depth_m)
         self._episode = 0
         self._instruction = ""
         self._started = False
@@ -216,17 +219,26 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         ------
         RuntimeError
             If called before :meth:`reset`.
+        TypeError
+            If ``observation`` is not an :class:`~openfmnav.types.Observation`.
+        openfmnav.sensors.DepthUnitsError
+            If the depth is far beyond the sensor's range (millimetres?).
         """
         if not self._started:
             raise RuntimeError("OpenFMNavAgent.act called before reset(instruction)")
+        observation = require_observation(observation, "OpenFMNavAgent.act")
         t = self._t
         fallbacks: list[str] = []
         extra = StepExtra()
-        faults = self.sensors.check(observation, t)  # raises under the "raise" policy
         pose = observation.pose
-        self.trajectory.append((pose.x_m, pose.y_m, pose.yaw_rad))
         if self.vssm is None:
             self.vssm = self.nav.new_map(pose.xy)
+            # The map's depth range is robot.max_depth_m (a fake map in tests may have none).
+            max_depth_m = getattr(getattr(self.vssm, "config", None), "max_depth_m", None)
+            if isinstance(max_depth_m, (int, float)):
+                self.sensors.monitor.max_depth_m = float(max_depth_m)
+        faults = self.sensors.check(observation, t)  # raises under the "raise" policy
+        self.trajectory.append((pose.x_m, pose.y_m, pose.yaw_rad))
 
         # 1. Discovery, with probability σ per step.
         sigma = self.config.discover_frequency
