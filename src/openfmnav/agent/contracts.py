@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar, runtime_check
 
 import numpy as np
 
+from openfmnav.tuning import tuned, tuned_int
 from openfmnav.types import (
     Action,
     AreaDescription,
@@ -27,11 +28,11 @@ if TYPE_CHECKING:
     from openfmnav.foundation.roles import Discoverer, Perceiver, Proposer, Reasoner, Verifier
 
 # Around the goal of a frontier found unreachable (or reached), new frontiers are set aside.
-UNREACHABLE_RADIUS_M = 1.0
-REACHED_RADIUS_M = 0.5
+UNREACHABLE_RADIUS_M = tuned("contracts.unreachable_radius_m")
+REACHED_RADIUS_M = tuned("contracts.reached_radius_m")
 # An object the planner found unreachable is tried again after this many steps (the map
 # around it will have grown).
-OBJECT_RETRY_STEPS = 60
+OBJECT_RETRY_STEPS = tuned_int("contracts.object_retry_steps")
 
 ABLATIONS: tuple[str, ...] = ("discovery", "scoring", "cot", "verification")
 """Names accepted by ``OpenFMNavAgent(ablations=...)``:

@@ -13,7 +13,11 @@ from openfmnav.agent.contracts import (
     _Goal,
 )
 from openfmnav.agent.reasoning import ReasoningMixin
+from openfmnav.tuning import tuned
 from openfmnav.types import Action, Observation, Pose, StepExtra
+
+# A map instance this near (m) a blocked one, or the current object goal, is that one.
+SAME_INSTANCE_M = tuned("goal_choice.same_instance_m")
 
 
 class GoalMixin(ReasoningMixin[MapT]):
@@ -52,7 +56,9 @@ class GoalMixin(ReasoningMixin[MapT]):
             for inst in self._map().instances(label, thr):
                 cx, cy = (float(v) for v in inst.center_xy)
                 if any(
-                    lab == label and math.hypot(cx - bx, cy - by) < 0.5 and self._t < until
+                    lab == label
+                    and math.hypot(cx - bx, cy - by) < SAME_INSTANCE_M
+                    and self._t < until
                     for lab, (bx, by), until in self._blocked_instances
                 ):
                     continue
@@ -96,7 +102,8 @@ class GoalMixin(ReasoningMixin[MapT]):
                     self.goal is not None
                     and self.goal.kind == "object"
                     and self.goal.label == label
-                    and math.hypot(self.goal.xy[0] - cxy[0], self.goal.xy[1] - cxy[1]) < 0.5
+                    and math.hypot(self.goal.xy[0] - cxy[0], self.goal.xy[1] - cxy[1])
+                    < SAME_INSTANCE_M
                 )
                 if same:
                     assert self.goal is not None

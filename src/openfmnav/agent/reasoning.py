@@ -8,7 +8,11 @@ from typing import Any, cast
 from openfmnav.agent.contracts import FrontierLike, MapT, _Goal
 from openfmnav.agent.state import AgentState
 from openfmnav.exploration.attributes import attributed_goals, mark_other_instances
+from openfmnav.tuning import tuned
 from openfmnav.types import AreaDescription, Observation, Pose, StepExtra
+
+# The Reasoner's chosen frontier this near (m) the current frontier goal keeps that goal.
+SAME_FRONTIER_M = tuned("reasoning.same_frontier_m")
 
 
 class ReasoningMixin(AgentState[MapT]):
@@ -80,7 +84,7 @@ class ReasoningMixin(AgentState[MapT]):
         keep = (
             self.goal is not None
             and self.goal.kind == "frontier"
-            and math.hypot(self.goal.xy[0] - gxy[0], self.goal.xy[1] - gxy[1]) < 0.3
+            and math.hypot(self.goal.xy[0] - gxy[0], self.goal.xy[1] - gxy[1]) < SAME_FRONTIER_M
         )
         if keep:
             assert self.goal is not None

@@ -9,10 +9,11 @@ import numpy as np
 
 from openfmnav.agent.contracts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
+from openfmnav.labels import normalize_label
 from openfmnav.language.rooms import ROOM_MARKERS, label_in_rooms, room_fit
 from openfmnav.language.vocabulary import CARRIED_KINDS, load_vocabulary
-from openfmnav.labels import normalize_label
 from openfmnav.sensors import FaultWatch
+from openfmnav.tuning import tuned_int
 from openfmnav.types import AreaDescription, StepExtra, StepInfo, TargetObject
 from openfmnav.verification.verifier import TargetVerifier
 
@@ -20,7 +21,7 @@ from openfmnav.verification.verifier import TargetVerifier
 MAX_FALLBACK_DETAILS = 50
 # A map instance's room fit is recomputed after this many steps (its surroundings fill in as
 # the agent looks around; every step would redo the same sight lines).
-ROOM_FIT_STEPS = 5
+ROOM_FIT_STEPS = tuned_int("state.room_fit_steps")
 
 
 class AgentState(Generic[MapT]):

@@ -18,6 +18,13 @@ from pathlib import Path
 
 from openfmnav.language.attribute_phrases import _ATTR_KIND
 from openfmnav.language.vocabulary import Vocabulary, normalize
+from openfmnav.tuning import tuned
+
+# difflib similarity at which an unknown word is read as a typo of a vocabulary key or word,
+# or of an attribute word; a likely typo of a household word counts this much readable.
+TYPO_SIMILARITY = tuned("lexicon.typo_similarity")
+ATTRIBUTE_TYPO_SIMILARITY = tuned("lexicon.attribute_typo_similarity")
+TYPO_READABILITY_CREDIT = tuned("lexicon.typo_readability_credit")
 
 log = logging.getLogger(__name__)
 
@@ -328,8 +335,8 @@ def readability(text: str, vocabulary: Vocabulary, lexicon: frozenset[str] | Non
         base = tok.split("'")[0]
         if base in lex or base in vwords or base in _CONTRACTIONS:
             good += 1.0
-        elif len(base) >= 4 and _close_key(base, keys, 0.8):
-            good += 0.5  # a likely typo of a household word: half readable
+        elif len(base) >= 4 and _close_key(base, keys, TYPO_SIMILARITY):
+            good += TYPO_READABILITY_CREDIT  # a likely typo of a household word
     return good / total if total else 0.0
 
 
@@ -381,13 +388,13 @@ def _correct_typos(
             and not is_inflection(w, lexicon)
         ):
             # A whole key first; else a word of a longer key ("coffe table", "washing mashine").
-            fix = _close_key(w, keys, 0.8) or _close_key(w, parts, 0.8)
+            fix = _close_key(w, keys, TYPO_SIMILARITY) or _close_key(w, parts, TYPO_SIMILARITY)
             if fix is None and w.endswith("s") and len(w) >= 5:
                 # A misspelt plural: the stem's key, plural again ("couhcs" -> "couchs").
-                stem = _close_key(w[:-1], keys, 0.8)
+                stem = _close_key(w[:-1], keys, TYPO_SIMILARITY)
                 fix = stem + "s" if stem is not None else None
             if fix is None:
-                close = difflib.get_close_matches(w, attrs, 1, 0.85)
+                close = difflib.get_close_matches(w, attrs, 1, ATTRIBUTE_TYPO_SIMILARITY)
                 fix = close[0] if close else None
             # Typing slips keep the first letter; a repair that changes it ("reams" ->
             # "creams", "tarts" -> "carts") is more likely a word the lexicon lacks.

@@ -13,6 +13,10 @@ from dataclasses import dataclass
 from openfmnav.language.attribute_phrases import _ATTR_RE
 from openfmnav.language.lexicon import _correct_typos, literal, readability
 from openfmnav.language.vocabulary import Vocabulary, normalize
+from openfmnav.tuning import tuned
+
+# Readability (share of English words) from which the text is read as English.
+READABLE_CONFIDENCE = tuned("surface.readable_confidence")
 
 _IMPERATIVE = re.compile(
     r"^(?:please\s+|can you\s+|could you\s+|would you\s+|robot\s+)*(?:find|locate|look|search|"
@@ -62,7 +66,7 @@ class Surface:
     @property
     def readable(self) -> bool:
         """Mostly English: typo repair, idioms and situation frames apply."""
-        return self.confidence >= 0.5
+        return self.confidence >= READABLE_CONFIDENCE
 
 
 def read_surface(text: str, vocabulary: Vocabulary, lex: frozenset[str]) -> Surface:
@@ -75,7 +79,7 @@ def read_surface(text: str, vocabulary: Vocabulary, lex: frozenset[str]) -> Surf
     confidence = readability(raw, vocabulary, lex)
     norm = " ".join(normalize(p) for p in pieces)
     typos: tuple[tuple[str, str], ...] = ()
-    if confidence >= 0.5:
+    if confidence >= READABLE_CONFIDENCE:
         # Text mostly in other words ("je cherche une chaise") is not "corrected" into English.
         norm, typos = _correct_typos(norm, vocabulary, lex)
         # "nature calls" -> "i need the toilet": idioms are read by their meaning.

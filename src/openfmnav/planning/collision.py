@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from openfmnav.mapping.vssm import VSSM
+from openfmnav.tuning import tuned
 from openfmnav.types import Action, Pose
 
 # A step is checked at its middle and at its end (a 0.25 m step is shorter than the body's
@@ -20,10 +21,10 @@ STEP_CHECK_FRACTIONS = (0.5, 1.0)
 # width each side, 2 cells deep) is enough to change the plan; an unseen obstacle (too low,
 # thin or transparent) gets the body's whole width, 3 cells deep, so the next try goes well
 # around it.
-KNOWN_HALF_WIDTH_RADII = 0.5
-UNSEEN_HALF_WIDTH_RADII = 1.0
-KNOWN_DEPTH_CELLS = 2.0
-UNSEEN_DEPTH_CELLS = 3.0
+KNOWN_HALF_WIDTH_RADII = tuned("collision.known_half_width_radii")
+UNSEEN_HALF_WIDTH_RADII = tuned("collision.unseen_half_width_radii")
+KNOWN_DEPTH_CELLS = tuned("collision.known_depth_cells")
+UNSEEN_DEPTH_CELLS = tuned("collision.unseen_depth_cells")
 # Marks are sampled every half cell so that every cell under the strip is hit.
 MARK_SAMPLE_CELLS = 0.5
 

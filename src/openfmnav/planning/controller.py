@@ -18,10 +18,11 @@ from openfmnav.config import PlannerConfig
 from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.goals import PlanResult
 from openfmnav.planning.sight import LEVEL_TOLERANCE_TILT_STEPS
+from openfmnav.tuning import tuned_int
 from openfmnav.types import Action, Observation, Pose
 
 # Before stepping, the floor one and two steps ahead must have been seen.
-LOOK_AHEAD_STEPS = (1, 2)
+LOOK_AHEAD_STEPS = tuple(range(1, tuned_int("controller.look_ahead_steps") + 1))
 
 # ``blocked(yaws, margin_m) -> (n,) bool``: would a forward step at each heading hit a known
 # obstacle with ``margin_m`` added to the required clearance?

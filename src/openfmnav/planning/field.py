@@ -26,6 +26,7 @@ from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.fmm import block_reduce_any, geodesic_distance, inflate
 from openfmnav.planning.goals import Goal, ObjectGoal
 from openfmnav.planning.sight import sight_blocked
+from openfmnav.tuning import tuned, tuned_int
 from openfmnav.types import Pose
 
 Box = tuple[int, int, int, int]  # (r0, r1, c0, c1) fine cells, half-open
@@ -33,23 +34,23 @@ Disc = tuple[float, float, float]  # (x, y, radius) metres
 
 # The goal region lies this far inside the stop distance, so that arriving at its edge passes
 # the (euclidean) stop test despite cell rounding.
-SOURCE_INSET_M = 0.1
+SOURCE_INSET_M = tuned("field.source_inset_m")
 # A point goal's region is this fraction of its reach distance, for the same reason.
-POINT_REGION_FRACTION = 0.8
+POINT_REGION_FRACTION = tuned("field.point_region_fraction")
 # The agent may stand in an inflated cell (close to a wall): its distance is then read from the
 # best coarse cell within this many cells (plus one coarse cell).
-AGENT_WINDOW_CELLS = 2
+AGENT_WINDOW_CELLS = tuned_int("field.agent_window_cells")
 # The field "reaches the agent" when its coarse cell or one of the 8 neighbours is finite.
 START_NEIGHBOURHOOD_CELLS = 1
 # A newly blocked cell matters only if its distance is below the agent's plus this many coarse
 # cells (the agent's own cell value is read from a neighbour).
-PATH_SLACK_COARSE_CELLS = 2
+PATH_SLACK_COARSE_CELLS = tuned_int("field.path_slack_coarse_cells")
 # A field computed with less than full clearance is replaced once the agent is this far from
 # where it was computed (out of the tight spot).
-CLEARANCE_RESTORE_M = 0.5
+CLEARANCE_RESTORE_M = tuned("field.clearance_restore_m")
 # A remembered view belongs to the goal object when its detection's centre lies within the
 # object's extent plus this margin (metres) of the object's centre.
-VIEW_MATCH_MARGIN_M = 0.5
+VIEW_MATCH_MARGIN_M = tuned("field.view_match_margin_m")
 # Descent walks strictly downhill; this bound (per cell of the field's height plus width) only
 # guards against a malformed field.
 DESCENT_MAX_STEPS_PER_CELL = 4

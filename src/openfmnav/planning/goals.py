@@ -13,20 +13,21 @@ import numpy as np
 
 from openfmnav.mapping.grid import Grid
 from openfmnav.mapping.vssm import MapInstance
+from openfmnav.tuning import tuned, tuned_int
 from openfmnav.types import Action
 
 # Goal identity: a frontier's goal point drifts as the frontier grows; within a quarter metre
 # it is the same goal (progress and relaxed stop levels carry over).
-POINT_IDENTITY_M = 0.25
+POINT_IDENTITY_M = tuned("goals.point_identity_m")
 # An object is the same goal while its centre stays in the same 20-cell (1 m at 5 cm) bin.
-OBJECT_IDENTITY_CELLS = 20.0
+OBJECT_IDENTITY_CELLS = tuned("goals.object_identity_cells")
 # Field key: a point goal is keyed to the centimetre (it moves only when the agent picks anew).
 POINT_KEY_DECIMALS = 2
 # Object cells grow and jitter as the object is seen again: the key changes when the cell count
 # changes by about a fifth (4 steps per doubling) or the centre moves by a quarter metre (5
 # cells of 5 cm), not at each step.
-OBJECT_KEY_STEPS_PER_DOUBLING = 4
-OBJECT_KEY_CENTRE_CELLS = 5
+OBJECT_KEY_STEPS_PER_DOUBLING = tuned_int("goals.object_key_steps_per_doubling")
+OBJECT_KEY_CENTRE_CELLS = tuned_int("goals.object_key_centre_cells")
 
 
 @dataclass(frozen=True)

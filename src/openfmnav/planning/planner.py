@@ -59,6 +59,7 @@ from openfmnav.planning.goals import (
     goal_identity,
 )
 from openfmnav.planning.recovery import Recovery
+from openfmnav.tuning import tuned
 from openfmnav.types import Action, Observation, Pose
 
 __all__ = ["Goal", "ObjectGoal", "PlanResult", "Planner", "PointGoal"]
@@ -66,7 +67,7 @@ __all__ = ["Goal", "ObjectGoal", "PlanResult", "Planner", "PointGoal"]
 # Distances at or below this (metres) mean "inside the goal region" (the field is 0 there).
 IN_REGION_M = 1e-9
 # A step that lowers the distance to the goal region by less than this gets no closer.
-CLOSER_M = 0.01
+CLOSER_M = tuned("planner.closer_m")
 
 
 class Planner:

@@ -15,13 +15,14 @@ import numpy as np
 
 from openfmnav.config import PlannerConfig
 from openfmnav.planning.goals import PlanResult, wrap_angle
+from openfmnav.tuning import tuned
 from openfmnav.types import Action, Pose
 
 log = logging.getLogger(__name__)
 
 # Coming back within this distance of an older breadcrumb cuts the trail there (loop erasing),
 # so that retracing never goes back and forth: well below a forward step.
-TRAIL_LOOP_M = 0.1
+TRAIL_LOOP_M = tuned("recovery.trail_loop_m")
 # A breadcrumb is reached within this distance (poses repeat exactly when a step is reversed;
 # this only absorbs rounding).
 BREADCRUMB_REACH_M = 0.05

@@ -16,6 +16,7 @@ from openfmnav.config import PlannerConfig
 from openfmnav.mapping.grid import sight_blocked
 from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.goals import ObjectGoal, PlanResult, wrap_angle
+from openfmnav.tuning import tuned
 from openfmnav.types import Action, Observation, Pose
 
 # The map crop for one sight line: the box spanned by its ends plus this margin.
@@ -24,7 +25,7 @@ SIGHT_CROP_PAD_CELLS = 2
 STOP_LEVEL_DECIMALS = 3
 # The object counts as in view within hfov / 2 - face_margin_deg of the heading, but never a
 # narrower cone than this (a very narrow camera).
-MIN_FACE_LIMIT_DEG = 5.0
+MIN_FACE_LIMIT_DEG = tuned("sight.min_face_limit_deg")
 # The camera counts as level within half a tilt step (tilts come in whole steps).
 LEVEL_TOLERANCE_TILT_STEPS = 0.5
 

@@ -16,10 +16,14 @@ import numpy as np
 
 from openfmnav.labels import normalize_label
 from openfmnav.mapping.projection import pixels_to_world
+from openfmnav.tuning import tuned
 from openfmnav.types import Detection, Observation
 
 #: Mask pixels projected per detection to place it (subsampled beyond this).
 MAX_POINTS = 400
+#: Bounds (m) of a placed detection's radius (80th percentile of its points' spread).
+MIN_RADIUS_M = tuned("geometry.min_radius_m")
+MAX_RADIUS_M = tuned("geometry.max_radius_m")
 
 
 @dataclass(frozen=True)
@@ -55,7 +59,7 @@ def place_detection(det: Detection, obs: Observation) -> Placed | None:
     )
     mx, my = float(np.median(x)), float(np.median(y))
     spread = np.hypot(x - mx, y - my)
-    radius = float(np.clip(np.percentile(spread, 80), 0.15, 1.5))
+    radius = float(np.clip(np.percentile(spread, 80), MIN_RADIUS_M, MAX_RADIUS_M))
     dist = math.hypot(mx - obs.pose.x_m, my - obs.pose.y_m)
     box = det.box_xyxy
     if box is None:

@@ -57,28 +57,44 @@ import numpy as np
 
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
+from openfmnav.tuning import tuned
 from openfmnav.types import Detection, Observation
 from openfmnav.verification.geometry import Placed, box_iou, place_detection, world_to_pixel
 from openfmnav.verification.state import Candidate, StopVerdict
 
 #: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
-MIN_EXPECTED_PX = 150.0
+MIN_EXPECTED_PX = tuned("verifier.min_expected_px")
 #: Extra association distance (m) beyond the candidate's and the detection's radii.
-ASSOCIATE_M = 0.4
-#: A look-alike detection is at a candidate's place when its centre is this near (m), plus 0.3
+ASSOCIATE_M = tuned("verifier.associate_m")
+#: A look-alike detection is at a candidate's place when its centre is this near (m), plus a share
 #: of the smaller radius (depth noise and partial views move a mask's median point).
-LOOKALIKE_SAME_M = 0.5
+LOOKALIKE_SAME_M = tuned("verifier.lookalike_same_m")
+LOOKALIKE_SAME_RADIUS_SHARE = tuned("verifier.lookalike_same_radius_share")
 #: How far (m, beyond a candidate's radius) a map object's centre may lie from the candidate
 #: that speaks for it when none covers it (:meth:`TargetVerifier.goal_candidate`).
-GOAL_REACH_M = 1.2
+GOAL_REACH_M = tuned("verifier.goal_reach_m")
 #: Box IoU above which a look-alike detection is on the same object as a goal detection.
-SAME_BOX_IOU = 0.5
+SAME_BOX_IOU = tuned("verifier.same_box_iou")
+#: In view: inside the image but for these shares of its width and height at each edge, and
+#: with no surface this much (m, or the candidate's radius) in front of it.
+FRAME_MARGIN_X = tuned("verifier.frame_margin_x_share")
+FRAME_MARGIN_Y = tuned("verifier.frame_margin_y_share")
+OCCLUSION_M = tuned("verifier.occlusion_tolerance_m")
+#: Share by which a new view moves a candidate towards its detection.
+POSITION_BLEND = tuned("verifier.position_blend")
+#: Evidence is clamped this far below the reject bound and above accept + look-alike weight;
+#: after the last re-check this share of the accept bound stops.
+LLR_FLOOR_MARGIN = tuned("verifier.llr_floor_margin")
+LLR_CEILING_HEADROOM = tuned("verifier.llr_ceiling_headroom")
+RECHECK_STOP_SHARE = tuned("verifier.recheck_stop_share")
 #: Which of several candidates covering one place speaks for it (:meth:`candidate_at`).
 STATUS_ORDER: tuple[str, ...] = ("confirmed", "candidate", "rejected")
 #: Log-likelihood of a VerifyVLM "yes" / "no" (times its confidence): a model that says "no" to
 #: a target 10% and "yes" to a look-alike 30% of the time.
-VLM_YES = math.log(0.9 / 0.3)
-VLM_NO = math.log(0.1 / 0.7)
+_VLM_TARGET_NO = tuned("verifier.vlm_target_no_rate")
+_VLM_LOOKALIKE_YES = tuned("verifier.vlm_lookalike_yes_rate")
+VLM_YES = math.log((1.0 - _VLM_TARGET_NO) / _VLM_LOOKALIKE_YES)
+VLM_NO = math.log(_VLM_TARGET_NO / (1.0 - _VLM_LOOKALIKE_YES))
 
 
 class TargetVerifier:
@@ -104,10 +120,10 @@ class TargetVerifier:
         self.miss_llr = math.log((1.0 - pt) / (1.0 - pl))
         # Clamp: evidence never sinks far below the reject bound (a target rejected after a run
         # of misses comes back after a few clear views) nor far above the accept bound.
-        self._lo = config.verify_reject_llr - 0.5
+        self._lo = config.verify_reject_llr - LLR_FLOOR_MARGIN
         # Above, room for the evidence of many views: a target confirmed over 20 views is not
         # thrown away after three close misses (close masks are cut by the image edge).
-        self._hi = config.verify_accept_llr + config.verify_lookalike_weight + 8.0
+        self._hi = config.verify_accept_llr + config.verify_lookalike_weight + LLR_CEILING_HEADROOM
         self.reset([])
 
     # ------------------------------------------------------------------ episode
@@ -241,7 +257,7 @@ class TargetVerifier:
         """Whether ``p`` is the very object of ``cand`` (a confused detection shares the
         object's mask), not a neighbour within the association radius."""
         d = math.hypot(cand.xy[0] - p.xy[0], cand.xy[1] - p.xy[1])
-        return d <= LOOKALIKE_SAME_M + 0.3 * min(cand.radius_m, p.radius_m)
+        return d <= LOOKALIKE_SAME_M + LOOKALIKE_SAME_RADIUS_SHARE * min(cand.radius_m, p.radius_m)
 
     def _in_view(self, cand: Candidate, obs: Observation) -> bool:
         """Would the detector have seen ``cand`` in this frame (in the picture, near enough,
@@ -256,9 +272,9 @@ class TargetVerifier:
             return False
         u, v, zc = pix
         k = obs.intrinsics
-        if not (0.1 * k.width_px <= u <= 0.9 * k.width_px):
+        if not (FRAME_MARGIN_X * k.width_px <= u <= (1.0 - FRAME_MARGIN_X) * k.width_px):
             return False
-        if not (0.05 * k.height_px <= v <= 0.95 * k.height_px):
+        if not (FRAME_MARGIN_Y * k.height_px <= v <= (1.0 - FRAME_MARGIN_Y) * k.height_px):
             return False
         r, c = int(v), int(u)
         patch = obs.depth_m[max(0, r - 3) : r + 4, max(0, c - 3) : c + 4]
@@ -266,7 +282,7 @@ class TargetVerifier:
             valid = patch[np.isfinite(patch) & (patch > 0)]
         if valid.size == 0:
             return False  # no reading: cannot tell
-        return float(np.median(valid)) >= zc - max(0.3, cand.radius_m)
+        return float(np.median(valid)) >= zc - max(OCCLUSION_M, cand.radius_m)
 
     def update(
         self, obs: Observation, detections: Sequence[Detection], step: int
@@ -320,7 +336,7 @@ class TargetVerifier:
             elif best.id in touched:
                 continue  # two masks of one candidate in one frame: one view
             else:
-                a = 0.3
+                a = POSITION_BLEND
                 best.xy = ((1 - a) * best.xy[0] + a * p.xy[0], (1 - a) * best.xy[1] + a * p.xy[1])
                 best.z_m = (1 - a) * best.z_m + a * p.z_m
                 best.radius_m = max(best.radius_m, p.radius_m)
@@ -516,7 +532,7 @@ class TargetVerifier:
             # Close looks at a true target nearly always confirm it: still short of the bar
             # after all of them, only evidence halfway there (and not outnumbered by look-alike
             # views) is enough to stop.
-            half = 0.5 * self.config.verify_accept_llr
+            half = RECHECK_STOP_SHARE * self.config.verify_accept_llr
             if cand.llr >= half and not self.rivalled(cand):
                 return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
             if cand.llr >= half and self.rival_margin(cand) >= self.config.verify_rival_margin:

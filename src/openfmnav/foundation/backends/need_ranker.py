@@ -23,6 +23,7 @@ from openfmnav.language.vocabulary import (
     parse_label,
     target_from_label,
 )
+from openfmnav.tuning import tuned
 from openfmnav.types import NAMED_REASON, TargetObject
 
 log = logging.getLogger(__name__)
@@ -37,7 +38,7 @@ _OPEN_SET = re.compile(
 # A need that asks for a quality by one of its words ("somewhere soft to sit", "the comfiest
 # spot") ranks the objects that have it (``VocabEntry.qualities``) as if their similarity were
 # this much higher: about the gap between a use that fits and one that nearly does.
-QUALITY_LEAD = 0.08
+QUALITY_LEAD = tuned("need_ranker.quality_lead")
 
 # An ``also_needs`` phrase (a need the thing is one of the best answers for, not always the
 # best) counts this much less than its cosine similarity. Each of the 508 entries without
@@ -46,7 +47,7 @@ QUALITY_LEAD = 0.08
 # ("warm up last night's curry": a saucepan before the stove, "get under the duvet": the linen
 # closet before the bed). Measured on the tuning halves (0, 0.03, 0.06, 0.1): 0.06 kept every
 # hit the phrases won and lost the fewest top-1 answers of the dev5 set.
-ALSO_NEEDS_DISCOUNT = 0.06
+ALSO_NEEDS_DISCOUNT = tuned("need_ranker.also_needs_discount")
 
 # Weight of the words an instruction shares with an object's phrases (LexicalIndex.coverage, in
 # [0, 1]) in its need score. The sentence encoder reads a whole sentence at once and can miss
@@ -55,7 +56,11 @@ ALSO_NEEDS_DISCOUNT = 0.06
 # hybrid sparse and dense retrieval. Measured on the tuning halves (0.05, 0.1, 0.15, 0.2,
 # 0.3): from 0.1 on top-1 rose on every set (dev5 140 -> 152 of 245 at 0.15, dev6 92 -> 100 of
 # 150) and no hit was lost; 0.15 is the middle of that plateau.
-LEXICAL_WEIGHT = 0.15
+LEXICAL_WEIGHT = tuned("need_ranker.lexical_weight")
+
+# An object's use similarity: its best use phrase and its sentence ("A <name>."), weighed.
+PHRASE_WEIGHT = tuned("need_ranker.phrase_weight")
+SENTENCE_WEIGHT = tuned("need_ranker.sentence_weight")
 
 
 def _use_phrases(vocab: Vocabulary) -> tuple[list[str], np.ndarray, np.ndarray]:
@@ -145,7 +150,7 @@ class NeedRanker:
         q = self.encoder.encode(list(texts))  # (T, D)
         p = q @ phrases.T + self._offset  # (T, phrases)
         best = np.maximum.reduceat(p, self._starts, axis=1).astype(np.float64)  # (T, entries)
-        scores = 0.7 * best + 0.3 * (q @ sentences.T)
+        scores = PHRASE_WEIGHT * best + SENTENCE_WEIGHT * (q @ sentences.T)
         for t, text in enumerate(texts):
             scores[t] += QUALITY_LEAD * self.quality_mask(text)
             scores[t] += LEXICAL_WEIGHT * self.lexical.coverage(text)
@@ -187,7 +192,7 @@ class NeedRanker:
                 out[k] = all_scores[self._index[canon]]
             else:
                 v = self.encoder.encode([f"use the {canon}", f"A {canon}."])
-                out[k] = 0.7 * float(v[0] @ q) + 0.3 * float(v[1] @ q)
+                out[k] = PHRASE_WEIGHT * float(v[0] @ q) + SENTENCE_WEIGHT * float(v[1] @ q)
         return out
 
 

@@ -1,0 +1,271 @@
+# Every tuned number of the agent's decisions: one entry per constant, keyed <module>.<name>
+# (the module that reads it with openfmnav.tuning.tuned / tuned_int).
+#   value:   exactly the literal the code used (2 and 2.0 differ: tuned() wants a float,
+#            tuned_int() an int); units are in the key's name (_m metres, _deg, _px, _cells).
+#   origin:  swept | fitted | paper | hand | derived
+#            hand = set by looking at traces or by judgement; no sweep is recorded for it.
+#   source:  one line: swept over which values on which data, fitted on what, which paper, or
+#            which commit set it by hand and why (commit subjects and docs/results-history.md).
+#   decides: one line, for the README's table of numbers still set by hand.
+# Config keys (agent.verify_*, planner.*, ...) are not here: they are run options, documented
+# in config_sections.py.
+
+# --- foundation/backends/need_ranker.py: the offline proposer's need scores ---------------
+need_ranker.quality_lead:
+  value: 0.08
+  origin: swept
+  source: "swept 0.04, 0.06, 0.08 on the dev5 tune instructions (first committed proposal a target: 203, 204, 205 of 245); 5345387, docs/results-history.md"
+  decides: "how much higher a need that asks for a quality ranks the objects that have it"
+need_ranker.also_needs_discount:
+  value: 0.06
+  origin: swept
+  source: "swept 0, 0.03, 0.06, 0.1 on the tuning halves; 0.06 kept every hit the phrases won and lost the fewest dev5 top-1 answers (9bacfe6, 7dce003 section)"
+  decides: "how much less an also_needs phrase counts than its cosine similarity"
+need_ranker.lexical_weight:
+  value: 0.15
+  origin: swept
+  source: "swept 0.05, 0.1, 0.15, 0.2, 0.3 on the tuning halves; from 0.1 on top-1 rose on every set, 0.15 is the middle of that plateau (f73190c, 7dce003 section)"
+  decides: "weight of the words an instruction shares with an object's phrases in its need score"
+need_ranker.phrase_weight:
+  value: 0.7
+  origin: hand
+  source: "set with the embedding proposer (67c2770); no sweep recorded"
+  decides: "weight of an object's best use phrase (against its sentence) in its need score"
+need_ranker.sentence_weight:
+  value: 0.3
+  origin: derived
+  source: "1 - need_ranker.phrase_weight (written as the literal 0.3, which 1 - 0.7 is not in floating point)"
+  decides: "weight of an object's whole sentence (\"A <name>.\") in its need score"
+
+# --- agent/: which goal the agent pursues ------------------------------------------------
+contracts.unreachable_radius_m:
+  value: 1.0
+  origin: hand
+  source: "set by hand in 5862b2f (\"wider set-aside of unreachable frontiers\": frontiers come back a little moved); not swept"
+  decides: "radius (m) around an unreachable frontier goal within which new frontiers are set aside"
+contracts.reached_radius_m:
+  value: 0.5
+  origin: hand
+  source: "set by hand in 5862b2f with contracts.unreachable_radius_m; not swept"
+  decides: "radius (m) around a reached frontier goal within which new frontiers are set aside"
+contracts.object_retry_steps:
+  value: 60
+  origin: hand
+  source: "set by hand in c5775c8 (\"unreachable objects retried after 60 steps\": the map around it will have grown); not swept"
+  decides: "steps after which an object the planner found unreachable is tried again"
+state.room_fit_steps:
+  value: 5
+  origin: hand
+  source: "set by hand in 7c149b5 (rooms): a cache interval, every step would redo the same sight lines; not swept"
+  decides: "steps for which a map instance's room fit is kept before it is recomputed"
+goal_choice.same_instance_m:
+  value: 0.5
+  origin: hand
+  source: "an inline literal of the agent loop (e1522cf; blocked instances c5775c8), named here; not swept"
+  decides: "distance (m) within which a map instance is the blocked one, or the current object goal"
+reasoning.same_frontier_m:
+  value: 0.3
+  origin: hand
+  source: "an inline literal of the agent loop since e1522cf, named here; not swept"
+  decides: "distance (m) within which the Reasoner's chosen frontier is the current goal (kept, not re-set)"
+
+# --- verification/: evidence per candidate object ----------------------------------------
+verifier.min_expected_px:
+  value: 150.0
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "expected mask pixels above which a candidate in view and not detected counts as a miss"
+verifier.associate_m:
+  value: 0.4
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "extra distance (m, beyond both radii) within which a detection joins a candidate"
+verifier.lookalike_same_m:
+  value: 0.5
+  origin: hand
+  source: "set by hand in 8e2b7e3 (look-alikes only at the candidate's very place), from failed sim-val-v2 episodes at the realistic profile; not swept"
+  decides: "distance (m) within which a look-alike detection is at a candidate's very place"
+verifier.lookalike_same_radius_share:
+  value: 0.3
+  origin: hand
+  source: "set by hand in 8e2b7e3 with verifier.lookalike_same_m (depth noise and partial views move a mask's median); not swept"
+  decides: "share of the smaller radius added to verifier.lookalike_same_m"
+verifier.goal_reach_m:
+  value: 1.2
+  origin: hand
+  source: "set by hand in 70d32ea (the agent looked at objects no candidate covered for hundreds of steps); not swept"
+  decides: "distance (m, beyond a candidate's radius) within which a candidate speaks for a map object"
+verifier.same_box_iou:
+  value: 0.5
+  origin: hand
+  source: "set by hand in 9c2a5da (a dryer beside the washing machine is no confusion of it); not swept"
+  decides: "box IoU above which a look-alike detection is on the same object as a goal detection"
+verifier.vlm_target_no_rate:
+  value: 0.1
+  origin: derived
+  source: "the oracle VerifyVLM's error rate (c678c4f: it says no to a target 10% of the time), so its answer is weighed as what it is"
+  decides: "how often the verifier assumes a VerifyVLM says no to a true target (its no/yes log-likelihoods)"
+verifier.vlm_lookalike_yes_rate:
+  value: 0.3
+  origin: derived
+  source: "the oracle VerifyVLM's error rate (c678c4f: it says yes to a non-target 30% of the time)"
+  decides: "how often the verifier assumes a VerifyVLM says yes to a look-alike (its no/yes log-likelihoods)"
+verifier.llr_floor_margin:
+  value: 0.5
+  origin: hand
+  source: "set by hand in 994de4e: a rejected target comes back after a few clear views; not swept"
+  decides: "how far (log-likelihood) evidence may sink below the reject bound"
+verifier.llr_ceiling_headroom:
+  value: 8.0
+  origin: hand
+  source: "set by hand in 028ea4c (a target confirmed over many views survives a few close misses); not swept"
+  decides: "how far (log-likelihood, beyond accept + look-alike weight) evidence may rise"
+verifier.frame_margin_x_share:
+  value: 0.1
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "share of the image width at each side where a candidate counts as out of view"
+verifier.frame_margin_y_share:
+  value: 0.05
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "share of the image height at top and bottom where a candidate counts as out of view"
+verifier.occlusion_tolerance_m:
+  value: 0.3
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "least depth (m, or the candidate's radius if larger) in front of a candidate that hides it"
+verifier.position_blend:
+  value: 0.3
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "share by which a new view moves a candidate's position towards its detection"
+verifier.recheck_stop_share:
+  value: 0.5
+  origin: hand
+  source: "set by hand in b65f9aa (a doubtful object after four close looks is rejected, not stopped at); not swept"
+  decides: "share of the accept bound enough to stop once every close re-check is spent"
+geometry.min_radius_m:
+  value: 0.15
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "smallest radius (m) of a placed detection (80th percentile of its points' spread)"
+geometry.max_radius_m:
+  value: 1.5
+  origin: hand
+  source: "set by hand with the verifier (c3fed88); not swept"
+  decides: "largest radius (m) of a placed detection"
+
+# --- planning/: the shared planner (openfmnav and FBE) -----------------------------------
+collision.known_half_width_radii:
+  value: 0.5
+  origin: hand
+  source: "named in the planner split (d4002ba) from the earlier inline literal; not swept"
+  decides: "half-width (body radii) of the collision mark when the map already shows the obstacle"
+collision.unseen_half_width_radii:
+  value: 1.0
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "half-width (body radii) of the collision mark for an obstacle the map does not show"
+collision.known_depth_cells:
+  value: 2.0
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "depth (cells) of the collision mark when the map already shows the obstacle"
+collision.unseen_depth_cells:
+  value: 3.0
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "depth (cells) of the collision mark for an obstacle the map does not show"
+controller.look_ahead_steps:
+  value: 2
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "how many forward steps ahead the floor must have been seen before stepping"
+field.source_inset_m:
+  value: 0.1
+  origin: hand
+  source: "named in the planner split (d4002ba): arriving at the region's edge passes the euclidean stop test despite cell rounding; not swept"
+  decides: "how far (m) inside the stop distance an object goal's region lies"
+field.point_region_fraction:
+  value: 0.8
+  origin: hand
+  source: "named in the planner split (d4002ba), for the same reason as field.source_inset_m; not swept"
+  decides: "share of a point goal's reach distance its goal region covers"
+field.agent_window_cells:
+  value: 2
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "cells around an agent standing in an inflated cell searched for its distance"
+field.path_slack_coarse_cells:
+  value: 2
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "coarse cells beyond the agent's distance below which a newly blocked cell forces a new field"
+field.clearance_restore_m:
+  value: 0.5
+  origin: hand
+  source: "named in the planner split (d4002ba); not swept"
+  decides: "distance (m) from where a reduced-clearance field was computed after which full clearance returns"
+field.view_match_margin_m:
+  value: 0.5
+  origin: hand
+  source: "set by hand in bd3e882 (never plan to the unseen far side of an object); not swept"
+  decides: "margin (m) beyond an object's extent within which a remembered view belongs to it"
+goals.point_identity_m:
+  value: 0.25
+  origin: hand
+  source: "named in the planner split (d4002ba): a frontier's goal point drifts as the frontier grows; not swept"
+  decides: "distance (m) within which a new point goal is the same goal (progress carries over)"
+goals.object_identity_cells:
+  value: 20.0
+  origin: hand
+  source: "named in the planner split (d4002ba): 1 m at 5 cm cells; not swept"
+  decides: "bin size (cells) within which an object goal's centre stays the same goal"
+goals.object_key_steps_per_doubling:
+  value: 4
+  origin: hand
+  source: "named in the planner split (d4002ba): the key changes when the cell count changes by about a fifth; not swept"
+  decides: "how much an object's cell count may grow before its distance field is recomputed"
+goals.object_key_centre_cells:
+  value: 5
+  origin: hand
+  source: "named in the planner split (d4002ba): a quarter metre at 5 cm cells; not swept"
+  decides: "how far (cells) an object's centre may move before its distance field is recomputed"
+planner.closer_m:
+  value: 0.01
+  origin: hand
+  source: "set by hand in 573eca0 (where no step gets closer to a stop region, dev5-0007); not swept"
+  decides: "least drop (m) of the distance to the goal region for a step to count as closer"
+recovery.trail_loop_m:
+  value: 0.1
+  origin: hand
+  source: "named in the planner split (d4002ba): well below a forward step; not swept"
+  decides: "distance (m) to an older breadcrumb that cuts the trail there (loop erasing)"
+sight.min_face_limit_deg:
+  value: 5.0
+  origin: hand
+  source: "named in the planner split (d4002ba): only matters for a very narrow camera; not swept"
+  decides: "narrowest half-cone (deg) within which the object counts as in view"
+
+# --- language/: the rule-based instruction parser ----------------------------------------
+lexicon.typo_similarity:
+  value: 0.8
+  origin: hand
+  source: "set by hand with the instruction parser's typo fixes (15777b7); not swept"
+  decides: "difflib similarity at which an unknown word is read as a vocabulary key (a typo)"
+lexicon.attribute_typo_similarity:
+  value: 0.85
+  origin: hand
+  source: "set by hand with the instruction parser's typo fixes (15777b7); not swept"
+  decides: "difflib similarity at which an unknown word is read as an attribute word (a typo)"
+lexicon.typo_readability_credit:
+  value: 0.5
+  origin: hand
+  source: "set by hand with the readability confidence (15777b7): a likely typo of a household word is half readable; not swept"
+  decides: "how much a likely typo counts towards an instruction's readability"
+surface.readable_confidence:
+  value: 0.5
+  origin: hand
+  source: "set by hand with the readability confidence (15777b7): text mostly in other words is not corrected into English; not swept"
+  decides: "readability at which typo repair, idioms and situation frames apply"
