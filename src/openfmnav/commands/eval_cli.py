@@ -19,12 +19,18 @@ if ``OUT`` holds another agent's, config's or episode file's records); without i
 
 Exit status: 0 every episode has a result; 2 bad input (config, episode file, output directory);
 3 a missing extra or system library; 4 one or more episodes errored (their records say why;
-``--resume`` runs them again); 130 interrupted (finished episodes are kept).
+``--resume`` runs them again); 130, 143, 129 stopped by SIGINT (Ctrl-C), SIGTERM or SIGHUP: the
+workers are stopped with it and finished episodes are kept. A second ``eval`` on a directory
+that a live ``eval`` is writing (``OUT/eval.lock``), fresh or ``--resume``, is refused (2),
+naming the writer's PID.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+import threading
+import time
 from typing import Any
 
 from openfmnav.commands.common import add_agent_arguments, load_cli_config
@@ -70,25 +76,47 @@ def load_episode_list(source: str, limit: int | None) -> list[Any]:
 
     if limit is not None and limit < 1:
         raise ValueError(f"--limit must be at least 1, got {limit}")
+    t0 = time.perf_counter()
+    # A large file takes seconds to check: say so after one, so a silent wait is never long.
+    notice = threading.Timer(
+        SLOW_LOAD_S,
+        lambda: print(
+            f"openfmnav eval: loading and checking episodes from {source} ...",
+            file=sys.stderr,
+            flush=True,
+        ),
+    )
+    notice.daemon = True
+    notice.start()
     try:
-        episodes = load_episodes(source)
-    except FileNotFoundError:
-        raise
-    except ValueError as exc:
-        raise ValueError(f"cannot load episodes from {source!r}: {exc}") from exc
-    if not episodes:
-        raise ValueError(f"no episodes in {source!r}")
-    episodes = episodes[:limit] if limit else episodes
-    try:  # before any episode runs: a contradiction is refused, not recorded as an error
-        check_against_houses(episodes)
-    except ValueError as exc:
-        raise ValueError(f"{source}: {exc}") from None
+        try:
+            episodes = load_episodes(source)
+        except FileNotFoundError:
+            raise
+        except ValueError as exc:
+            raise ValueError(f"cannot load episodes from {source!r}: {exc}") from exc
+        if not episodes:
+            raise ValueError(f"no episodes in {source!r}")
+        episodes = episodes[:limit] if limit else episodes
+        try:  # before any episode runs: a contradiction is refused, not recorded as an error
+            check_against_houses(episodes)
+        except ValueError as exc:
+            raise ValueError(f"{source}: {exc}") from None
+    finally:
+        notice.cancel()
+    elapsed_s = time.perf_counter() - t0
+    if elapsed_s > SLOW_LOAD_S:
+        print(
+            f"openfmnav eval: {len(episodes)} episodes loaded and checked in {elapsed_s:.1f} s",
+            file=sys.stderr,
+            flush=True,
+        )
     return episodes
 
 
 def main(args: argparse.Namespace) -> int:
     from openfmnav.config import config_to_dict
-    from openfmnav.eval.runner import RunSpec, evaluate
+    from openfmnav.eval.runner import EvalInterrupted, RunSpec, evaluate
     from openfmnav.eval.summary import format_table, run_name
     from openfmnav.factory import check_agent
 
@@ -106,18 +134,24 @@ def main(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     source = args.episodes + (f"[:{args.limit}]" if args.limit else "")
-    res = evaluate(
-        spec,
-        episodes,
-        args.out,
-        episodes_source=source,
-        workers=workers,
-        resume=args.resume,
-        retry_errors=args.retry_errors,
-        executor=executor,
-        address=args.address,
-        progress=not args.no_progress,
-    )
+    try:
+        res = evaluate(
+            spec,
+            episodes,
+            args.out,
+            episodes_source=source,
+            workers=workers,
+            resume=args.resume,
+            retry_errors=args.retry_errors,
+            executor=executor,
+            address=args.address,
+            progress=not args.no_progress,
+        )
+    except EvalInterrupted as exc:
+        # The workers are stopped and the finished records are on disk: one line, and the
+        # shell's status for the signal (130 SIGINT, 143 SIGTERM, 129 SIGHUP).
+        print(f"openfmnav eval: {exc}", file=sys.stderr, flush=True)
+        return exc.exit_status
     s = res.summary
     print(format_table([(run_name(s), s)]))
     t = s.get("timing", {})
@@ -143,3 +177,5 @@ def main(args: argparse.Namespace) -> int:
 
 # Exit status when the run finished but some episodes errored (see the module docstring).
 EXIT_EPISODE_ERRORS = 4
+# Loading longer than this (s) prints a line on stderr; 100,000 episodes take about 2-3 s.
+SLOW_LOAD_S = 1.0

@@ -4,6 +4,11 @@ Each episode is one task. A Ray worker process builds its environment and agent 
 it sees a :class:`~openfmnav.eval.worker.RunSpec` and reuses them (see
 :func:`openfmnav.eval.worker.run_one`), so a house is not rebuilt per task needlessly. Results
 stream back in completion order and are written by the driver exactly as with local workers.
+
+Ray ends its own worker processes: a local cluster started here is shut down when the run ends
+or is interrupted, Ray's processes share the fate of the driver that started them, and an
+interrupted run cancels its tasks in flight. So Ray workers get no parent-death check of their
+own (:func:`openfmnav.eval.worker.worker_init` is called without ``parent_pid``).
 """
 
 from __future__ import annotations
@@ -73,6 +78,15 @@ def run_ray(
                     seed = episode_seed(spec.seed, episode_id(ep))
                     log.warning("ray task for %s failed: %s", episode_id(ep), exc)
                     finish(error_record(ep, seed, f"ray task failed: {type(exc).__name__}: {exc}"))
+    except BaseException:
+        # Interrupted (SIGINT/SIGTERM/SIGHUP raise in the driver, see runner.stop_on_signals):
+        # cancel the tasks in flight so a shared cluster does not run them for no one.
+        for ref in in_flight:
+            try:
+                ray.cancel(ref, force=True)
+            except Exception as exc:  # noqa: BLE001 - best effort while stopping
+                log.debug("cannot cancel a ray task: %s", exc)
+        raise
     finally:
         if started_here and not address:
             ray.shutdown()

@@ -8,17 +8,24 @@ worker's API, for compatibility).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import dataclasses
+import json
 import logging
 import multiprocessing as mp
+import os
+import signal
+import threading
 import time
 import traceback
-from collections.abc import Callable, Iterable, Sequence
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from openfmnav.eval.records import RunDir, write_json
+from openfmnav.eval.lock import RunLock, RunLockedError
+from openfmnav.eval.records import RECORDS_FILE, RunDir, dumps, write_json
 from openfmnav.eval.summary import format_table, run_name, summarize
 from openfmnav.eval.worker import (
     DEFAULT_BUILDER,
@@ -44,9 +51,12 @@ __all__ = [
     "DEFAULT_BUILDER",
     "EXECUTORS",
     "VISIBLE_SHARE",
+    "EvalInterrupted",
     "EvalResult",
+    "RunLockedError",
     "RunSpec",
     "compare_table",
+    "check_unique_ids",
     "episode_hashes",
     "episode_id",
     "episode_meta",
@@ -58,6 +68,7 @@ __all__ = [
     "run_episode",
     "run_one",
     "spec_replace",
+    "stop_on_signals",
 ]
 
 
@@ -131,6 +142,10 @@ def evaluate(
         Unknown executor, ``workers < 1``, an empty episode list or duplicate episode ids.
     RunDirError
         A non-empty ``out_dir`` without ``resume``, or another run's records with it.
+    RunLockedError
+        Another live process is writing ``out_dir`` (a :class:`RunDirError` naming its PID).
+    EvalInterrupted
+        SIGINT, SIGTERM or SIGHUP arrived: the workers were stopped, finished records kept.
     """
     if executor not in EXECUTORS:
         raise ValueError(f"unknown executor {executor!r} (allowed: {', '.join(EXECUTORS)})")
@@ -138,25 +153,66 @@ def evaluate(
         raise ValueError(f"workers must be at least 1, got {workers!r}")
     if not episodes:
         raise ValueError("no episodes to run")
+    t_prep = time.perf_counter()
     ids = [episode_id(e) for e in episodes]
-    dup = {i for i in ids if ids.count(i) > 1}
-    if dup:
-        raise ValueError(f"duplicate episode ids: {sorted(dup)[:5]}")
+    check_unique_ids(ids)
     run_dir = RunDir(out_dir)
     identity = spec.identity(episodes_source, episode_hashes(episodes))
-    done = run_dir.open(identity, resume=resume, retry_errors=retry_errors)
+    lock = RunLock(run_dir.path)
+    try:
+        return _run_locked(
+            spec,
+            episodes,
+            ids,
+            run_dir,
+            lock,
+            identity,
+            episodes_source=episodes_source,
+            t_prep=t_prep,
+            workers=workers,
+            resume=resume,
+            retry_errors=retry_errors,
+            executor=executor,
+            address=address,
+            progress=progress,
+        )
+    finally:
+        lock.release()
+
+
+def _run_locked(
+    spec: RunSpec,
+    episodes: Sequence[Any],
+    ids: list[str],
+    run_dir: RunDir,
+    lock: RunLock,
+    identity: dict[str, Any],
+    *,
+    episodes_source: str,
+    t_prep: float,
+    workers: int,
+    resume: bool,
+    retry_errors: bool,
+    executor: str,
+    address: str | None,
+    progress: bool,
+) -> EvalResult:
+    """The body of :func:`evaluate` once its arguments are checked (the caller drops ``lock``)."""
+    done = _open_locked(run_dir, lock, identity, resume=resume, retry_errors=retry_errors)
+    id_set = set(ids)
     done_ids = {str(r["episode_id"]) for r in done}
     todo = [e for e in episodes if episode_id(e) not in done_ids]
     skipped = len(episodes) - len(todo)
     if skipped:
         log.info("resuming: %d of %d episodes already done", skipped, len(episodes))
+    prep_s = time.perf_counter() - t_prep
+    if prep_s > 1.0:
+        log.info("%d episodes checked and hashed in %.1f s", len(episodes), prep_s)
     bar = _progress(len(episodes), skipped, progress)
     t0 = time.perf_counter()
     ran = 0
     successes = sum(
-        1
-        for r in done
-        if r.get("episode_id") in set(ids) and (r.get("metrics") or {}).get("success")
+        1 for r in done if r.get("episode_id") in id_set and (r.get("metrics") or {}).get("success")
     )
 
     def finish(rec: dict[str, Any]) -> None:
@@ -169,15 +225,22 @@ def evaluate(
             bar.set_postfix(SR=f"{successes / (skipped + ran):.2f}", last=rec.get("failure"))
 
     try:
-        if executor == "ray":
-            from openfmnav.eval.ray_executor import run_ray
+        with stop_on_signals():
+            if executor == "ray":
+                from openfmnav.eval.ray_executor import run_ray
 
-            run_ray(spec, todo, finish, workers=workers, address=address)
-        elif workers == 1:
-            for ep in todo:
-                finish(run_one(spec, ep))
-        else:
-            _run_pool(spec, todo, finish, workers)
+                run_ray(spec, todo, finish, workers=workers, address=address)
+            elif workers == 1:
+                for ep in todo:
+                    finish(run_one(spec, ep))
+            else:
+                _run_pool(spec, todo, finish, workers)
+    except EvalInterrupted as exc:
+        exc.out_dir = run_dir.path
+        exc.recorded = skipped + ran
+        exc.total = len(episodes)
+        log.info("%s", exc)
+        raise
     finally:
         run_dir.close()
         if bar is not None:
@@ -201,6 +264,134 @@ def evaluate(
     return EvalResult(summary=summary, out_dir=run_dir.path, ran=ran, skipped=skipped)
 
 
+def check_unique_ids(ids: Sequence[str]) -> None:
+    """Refuse repeated episode ids, in time linear in ``len(ids)``.
+
+    Raises
+    ------
+    ValueError
+        Naming up to five repeated ids (sorted).
+    """
+    if len(set(ids)) == len(ids):
+        return
+    counts = Counter(ids)
+    dup = sorted(i for i, n in counts.items() if n > 1)
+    raise ValueError(f"duplicate episode ids: {dup[:5]}")
+
+
+def _open_locked(
+    run_dir: RunDir,
+    lock: RunLock,
+    identity: dict[str, Any],
+    *,
+    resume: bool,
+    retry_errors: bool,
+) -> list[dict[str, Any]]:
+    """:meth:`RunDir.open` under the directory's lock (:mod:`.lock`); return the done records.
+
+    The lock is taken before the directory is read when it already holds a run (``run.json``),
+    so two resumes never both rewrite ``episodes.jsonl``. An absent, empty or unrelated
+    directory gets no lock file before :meth:`RunDir.open` has checked it (a lock file would make
+    an empty directory non-empty, and would litter an unrelated one); an existing lock file there
+    is still honoured. The lock is then taken right after ``run.json`` is written; should two
+    fresh runs have started in the same instant, the one that locks a ``run.json`` that is not
+    its own is refused too.
+
+    Raises
+    ------
+    RunLockedError
+        Another live process holds the directory (the message names its PID).
+    RunDirError
+        As :meth:`RunDir.open`.
+    """
+    lock.acquire(create=run_dir.run_file.exists())
+    done = run_dir.open(identity, resume=resume, retry_errors=retry_errors)
+    if not lock.held and lock.acquire(create=True):
+        written = json.loads(run_dir.run_file.read_text(encoding="utf-8"))
+        # As RunDir.open wrote it: through dumps, then write_json (both redact).
+        mine = json.loads(dumps(json.loads(dumps(dict(identity)))))
+        if written != mine:
+            raise RunLockedError(run_dir.path, None)
+    return done
+
+
+# ----------------------------------------------------------------------------------------------
+# Signals: the run stops its workers and keeps its records
+
+
+class EvalInterrupted(KeyboardInterrupt):
+    """The run was stopped by a signal (SIGINT, SIGTERM or SIGHUP); its workers are stopped.
+
+    A :class:`KeyboardInterrupt`, so code that handles Ctrl-C handles it too.
+
+    Attributes
+    ----------
+    signum : int
+    exit_status : int
+        ``128 + signum`` (130 SIGINT, 143 SIGTERM, 129 SIGHUP), the shell's convention.
+    out_dir, recorded, total
+        Set by :func:`evaluate`: the run directory, the episodes that have a record, of how many.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+        self.exit_status = 128 + self.signum
+        self.out_dir: Path | None = None
+        self.recorded: int | None = None
+        self.total: int | None = None
+
+    def __str__(self) -> str:
+        text = f"interrupted by {signal.Signals(self.signum).name}: stopped the workers"
+        if self.out_dir is not None:
+            text += (
+                f"; {self.recorded} of {self.total} episodes have a record in "
+                f"{self.out_dir / RECORDS_FILE} (--resume continues)"
+            )
+        return text
+
+
+STOP_SIGNALS: tuple[str, ...] = ("SIGINT", "SIGTERM", "SIGHUP")
+
+
+@contextlib.contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """While inside, SIGINT, SIGTERM and SIGHUP raise :class:`EvalInterrupted` in the main thread.
+
+    Without this a SIGTERM (``timeout``, a cluster scheduler) ends the runner's process at once:
+    no ``finally`` runs and the pool's workers live on. Raising instead unwinds through the
+    executors, which stop their workers. Only signals left at their default handling are taken
+    (a handler the caller installed is kept), only in the main thread (Python delivers signals
+    there), and the old handlers come back on exit. A second signal while stopping is ignored:
+    the stop is bounded (see :func:`_stop_pool`).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    stopping = False
+
+    def handler(signum: int, _frame: Any) -> None:
+        nonlocal stopping
+        if stopping:
+            return
+        stopping = True
+        raise EvalInterrupted(signum)
+
+    saved: dict[int, Any] = {}
+    for name in STOP_SIGNALS:
+        sig = getattr(signal, name, None)
+        if sig is None:  # SIGHUP on Windows
+            continue
+        current = signal.getsignal(sig)
+        if current in (signal.SIG_DFL, signal.default_int_handler):
+            saved[sig] = signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, old in saved.items():
+            signal.signal(sig, old)
+
+
 def _run_pool(
     spec: RunSpec, todo: Sequence[Any], finish: Callable[[dict[str, Any]], None], workers: int
 ) -> None:
@@ -219,7 +410,7 @@ def _run_pool(
             max_workers=min(workers, len(queue)),
             mp_context=ctx,
             initializer=worker_init,
-            initargs=(spec,),
+            initargs=(spec, os.getpid()),  # workers end when this process ends
         )
         broken = False
         in_flight: dict[cf.Future[dict[str, Any]], Any] = {}
@@ -268,8 +459,34 @@ def _run_pool(
                     solo.update(episode_id(e) for e in suspects)
                     queue[:0] = suspects
                 log.warning("a worker process died; restarting the pool")
+        except BaseException:
+            # Interrupted (a signal, Ctrl-C) or the driver failed: the episodes in flight have
+            # no one to write their records, so the workers stop now rather than finish them.
+            _stop_pool(pool)
+            broken = True  # nothing left to wait for below
+            raise
         finally:
             pool.shutdown(wait=not broken, cancel_futures=True)
+
+
+def _stop_pool(pool: cf.ProcessPoolExecutor, timeout_s: float = 5.0) -> int:
+    """Terminate the pool's worker processes (SIGTERM, then SIGKILL after ``timeout_s``).
+
+    Returns the number of workers stopped. ``ProcessPoolExecutor`` has no public way to stop
+    running work before Python 3.14 (``terminate_workers``), hence its ``_processes``.
+    """
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    deadline = time.monotonic() + timeout_s
+    for p in procs:
+        p.join(max(0.0, deadline - time.monotonic()))
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+    pool.shutdown(wait=False, cancel_futures=True)
+    return len(procs)
 
 
 def load_summary(path: str | Path) -> dict[str, Any]:

@@ -22,6 +22,7 @@ import importlib
 import json
 import logging
 import math
+import os
 import time
 import traceback
 import zlib
@@ -122,10 +123,33 @@ def episode_hashes(episodes: Sequence[Any]) -> dict[str, str]:
     out: dict[str, str] = {}
     for ep in episodes:
         is_record = dataclasses.is_dataclass(ep) and not isinstance(ep, type)
-        data = dataclasses.asdict(ep) if is_record else ep
+        data = _fields(ep) if is_record else ep
         text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
         out[episode_id(ep)] = hashlib.sha256(text.encode("utf-8")).hexdigest()
     return out
+
+
+def _fields(record: Any) -> Any:
+    """A dataclass instance as a dict for hashing: the same JSON as :func:`dataclasses.asdict`
+    (run.json hashes of older runs stay valid) without its recursive deep copy, which was most
+    of the time of hashing 100,000 episodes. Fields that hold anything but scalars and flat
+    lists, tuples or dicts of scalars go through :func:`dataclasses.asdict` as before."""
+    values = {f.name: getattr(record, f.name) for f in dataclasses.fields(record)}
+    return values if all(_flat(v) for v in values.values()) else dataclasses.asdict(record)
+
+
+_SCALARS = frozenset({str, int, float, bool, type(None)})
+
+
+def _flat(value: Any) -> bool:
+    kind = type(value)
+    if kind in _SCALARS:
+        return True
+    if kind is tuple or kind is list:
+        return all(type(v) in _SCALARS for v in value)
+    if kind is dict:
+        return all(type(v) in _SCALARS for v in value.values())
+    return False
 
 
 def episode_id(ep: Any) -> str:
@@ -343,9 +367,64 @@ def error_record(episode: Any, seed: int, exc: BaseException | str, tb: str = ""
 
 _WORKER: dict[str, Any] = {}
 
+# Linux prctl option: the signal this process receives when the thread that made it ends.
+_PR_SET_PDEATHSIG = 1
+# Exit status of a worker that found its parent gone (nobody reads it; it says why in `ps`).
+ORPHAN_EXIT = 70
 
-def worker_init(spec: RunSpec) -> None:
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Make this worker process end when the runner's process ``parent_pid`` ends.
+
+    Two mechanisms, because either alone leaves a gap: on Linux the kernel sends SIGTERM when the
+    parent dies (``prctl(PR_SET_PDEATHSIG)``, which covers SIGKILL of the parent and a worker
+    blocked inside a step); everywhere, :func:`parent_gone` is checked before each episode and
+    after each step. SIGINT is ignored: Ctrl-C reaches the whole process group, and the parent
+    decides (it stops the pool and keeps the finished records).
+    """
+    import signal
+    import sys
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
+                log.warning("prctl(PR_SET_PDEATHSIG) failed: errno %d", ctypes.get_errno())
+        except (OSError, AttributeError) as exc:  # no libc symbol: the polling check remains
+            log.warning("prctl(PR_SET_PDEATHSIG) unavailable: %s", exc)
+    _WORKER["parent_pid"] = parent_pid
+    if parent_gone():  # the parent died before the prctl above took effect
+        os._exit(ORPHAN_EXIT)
+
+
+def parent_gone() -> bool:
+    """Whether this worker's runner process has ended (the worker was re-parented)."""
+    parent = _WORKER.get("parent_pid")
+    return parent is not None and os.getppid() != parent
+
+
+def _exit_if_orphaned(*_args: Any) -> None:
+    if parent_gone():
+        os._exit(ORPHAN_EXIT)  # nobody is left to write the record: stop now, quietly
+
+
+def worker_init(spec: RunSpec, parent_pid: int | None = None) -> None:
+    """Build the environment and agent of ``spec`` for this worker.
+
+    Parameters
+    ----------
+    spec : RunSpec
+    parent_pid : int, optional
+        PID of the runner's process when this is a pool worker: the worker then ends when that
+        process ends (see :func:`_die_with_parent`). None in the runner's own process and in
+        Ray workers (Ray ends its workers itself).
+    """
     _WORKER.clear()
+    if parent_pid is not None:
+        _die_with_parent(int(parent_pid))
     _WORKER["spec"] = spec
     env, agent = load_builder(spec.builder)(spec)
     _WORKER["env"] = env
@@ -355,8 +434,17 @@ def worker_init(spec: RunSpec) -> None:
 def worker_run(episode: Any) -> dict[str, Any]:
     spec: RunSpec = _WORKER["spec"]
     seed = episode_seed(spec.seed, episode_id(episode))
+    watch = "parent_pid" in _WORKER
+    if watch:
+        _exit_if_orphaned()
     try:
-        return run_episode(_WORKER["env"], _WORKER["agent"], episode, seed=seed)
+        return run_episode(
+            _WORKER["env"],
+            _WORKER["agent"],
+            episode,
+            seed=seed,
+            on_step=_exit_if_orphaned if watch else None,
+        )
     except Exception as exc:  # noqa: BLE001 - recorded as the episode's error, run continues
         log.warning("episode %s failed: %s", episode_id(episode), exc)
         return error_record(episode, seed, exc, traceback.format_exc())

@@ -36,7 +36,8 @@ and 50 objects on average), 5 per house: 72 ObjectNav (bed 13, plant 13, chair 1
 couch 12, toilet 10), 24 demand-style, 24 attribute-style. Geodesic start distance 4.0-17.8 m
 (mean 8.3 m, 1.7 times the straight line); in 6 of 120 a target is in sight (within 5 m) from
 the start pose turned through 360°; every episode is finished by the privileged
-:class:`~openfmnav.envs.sim.shortest_path.ShortestPathFollower` (success 1.0, SPL 0.91, 46 steps mean).
+:class:`~openfmnav.envs.sim.shortest_path.ShortestPathFollower` (success 1.0, SPL 0.91, 46 steps
+mean).
 
 ``sim-val`` v2 at a glance: 120 episodes over 24 large houses (seeds 200-223, 10-14 rooms,
 202 m² and 79 objects on average), 5 per house: 72 ObjectNav (couch 15, tv 15, plant 13,
@@ -57,7 +58,10 @@ the straight line). The shortest-path follower finishes every episode (success 1
 from __future__ import annotations
 
 import json
+import logging
 import math
+import time
+from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
@@ -66,6 +70,8 @@ from typing import Any
 
 from openfmnav.envs.sim import catalog
 from openfmnav.envs.sim.house import check_seed, check_size, scene_id_for_seed
+
+log = logging.getLogger(__name__)
 
 EPISODES_FORMAT = "openfmnav-episodes-v1"
 EPISODE_KINDS = ("objectnav", "demand", "attribute", "where")
@@ -282,14 +288,16 @@ def check_against_houses(episodes: Iterable[Episode]) -> None:
     """
     from openfmnav.envs.sim.house import generate_house
 
-    houses: dict[tuple[int, str], Any] = {}
+    # House and its labels per (seed, size): ``house.labels`` builds a new dict on each access,
+    # which was most of the time of checking 100,000 episodes.
+    houses: dict[tuple[int, str], tuple[Any, Mapping[int, Any]]] = {}
     for ep in episodes:
         key = (ep.house_seed, ep.house_size)
         if key not in houses:
-            houses[key] = generate_house(*key)
-        house = houses[key]
+            built = generate_house(*key)
+            houses[key] = (built, built.labels)
+        house, labels = houses[key]
         where = f"episode {ep.episode_id!r}"
-        labels = house.labels
         missing = [t for t in ep.targets if t not in labels]
         if missing:
             raise ValueError(f"{where}: targets {missing} are not objects of {ep.scene_id}")
@@ -342,6 +350,7 @@ def load_episodes(name_or_path: str | Path) -> list[Episode]:
             )
     if not path.exists():
         raise FileNotFoundError(f"episode file not found: {str(path)!r}")
+    t0 = time.perf_counter()
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
@@ -360,9 +369,12 @@ def load_episodes(name_or_path: str | Path) -> list[Episode]:
     except ValueError as exc:
         raise ValueError(f"{path}: {exc}") from None
     ids = [e.episode_id for e in episodes]
-    if len(set(ids)) != len(ids):
-        dup = sorted({i for i in ids if ids.count(i) > 1})
+    if len(set(ids)) != len(ids):  # counted once: linear in the number of episodes
+        dup = sorted(i for i, n in Counter(ids).items() if n > 1)
         raise ValueError(f"{path}: duplicate episode ids {dup[:5]}")
+    elapsed_s = time.perf_counter() - t0
+    if elapsed_s > 1.0:
+        log.info("%s: %d episodes loaded in %.1f s", path, len(episodes), elapsed_s)
     return episodes
 
 
