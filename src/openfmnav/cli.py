@@ -6,10 +6,12 @@ adds its parser and sets ``func(args) -> int`` as the parser default. Commands i
 dependencies inside ``func`` so that ``openfmnav --help`` stays fast.
 
 Exit status of every command: 0 done; 1 a model backend failed (server unreachable, refused,
-timed out after its retries); 2 bad input (instruction, config, episode file, output
-directory); 3 a missing extra or system library; 4 (``eval``) one or more episodes errored;
-130 interrupted. Expected errors are one line on stderr, never a traceback (``-v`` logs more);
-secrets in them are masked and control characters escaped.
+timed out after its retries) or an output could not be written (disk full, file-size limit, a
+directory in the way: one line naming the file, what was written before kept); 2 bad input
+(instruction, config, episode file, output directory); 3 a missing extra or system library;
+4 (``eval``) one or more episodes errored; 130 interrupted. Expected errors are one line on
+stderr, never a traceback (``-v`` logs more); secrets in them are masked and control characters
+escaped.
 """
 
 from __future__ import annotations
@@ -84,7 +86,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
 
-    # The CLI, not the library, chooses MuJoCo's offscreen OpenGL backend (before any import).
+    # The CLI prefers MuJoCo's offscreen OpenGL backend even with a display (before any import);
+    # headless, the simulator picks one itself when it is first made (envs/sim/mj.py).
     from openfmnav.commands.gl import use_offscreen_gl
 
     use_offscreen_gl()
@@ -98,7 +101,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         code = int(args.func(args) or 0)
-        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        # A closed pipe or a full device shows here, not at interpreter exit.
+        from openfmnav.commands.common import flush_out
+
+        flush_out()
         return code
     except BrokenPipeError:
         # `openfmnav compare --json | head`: the reader has gone; stop quietly. Point stdout
@@ -116,6 +122,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ImportError as exc:
         # A missing optional extra or system library: the message names what to install.
         return error(exc, 3)
+    except OSError as exc:
+        # A write that failed while working (disk full, file-size limit, a directory in the
+        # way): one line naming the file; what was written before it is intact.
+        from openfmnav.commands.common import as_write_error
+
+        return error(as_write_error(exc), 1)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

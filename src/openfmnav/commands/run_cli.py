@@ -198,8 +198,49 @@ def final_map(agent: Any, env: Any, record: dict[str, Any], title: str) -> Any:
     return img
 
 
+def output_files(out: Path, video: str | None) -> list[Path]:
+    """The files ``run`` writes in ``out``: the record, the map picture and the video (and the
+    ``.gif`` it falls back to without ffmpeg).
+
+    Raises
+    ------
+    ValueError
+        ``video`` is not a plain ``.mp4`` or ``.gif`` file name, or is the name of another
+        output.
+    """
+    from openfmnav.eval.records import EPISODE_FILE
+
+    files = [out / EPISODE_FILE, out / "map.png"]
+    if video is not None:
+        v = Path(video)
+        if v.name != video or v.suffix.lower() not in (".mp4", ".gif"):
+            raise ValueError(f"--video must be a file name ending in .mp4 or .gif, got {video!r}")
+        if video in (EPISODE_FILE, "map.png"):
+            raise ValueError(f"--video {video!r} is the name of another output of run")
+        files += [out / video, out / v.with_suffix(".gif").name]
+    return files
+
+
+def check_inputs_not_overwritten(outputs: list[Path], reads: list[Path]) -> None:
+    """Refuse when a file ``run`` would write is one it reads (``--config``, ``--episodes``).
+
+    Raises
+    ------
+    RunDirError
+        Naming both.
+    """
+    from openfmnav.eval.records import check_output_path
+
+    for f in outputs:
+        check_output_path(f, reads=reads, guard_parent=False)
+
+
 def prepare_out_dir(out: Path) -> Path:
     """Create ``out`` (or reuse an earlier run's directory) and check that it is writable.
+
+    A non-empty directory is reused only when its ``episode.json`` is an openfmnav run record
+    (:func:`openfmnav.eval.records.is_episode_record`): a Habitat episode file of that name is
+    not overwritten.
 
     Raises
     ------
@@ -208,16 +249,29 @@ def prepare_out_dir(out: Path) -> Path:
     PermissionError
         ``out`` cannot be created or written to (read-only, a file in its path, ...).
     """
+    from openfmnav.eval.records import EPISODE_FILE, RunDirError, is_episode_record, read_json
+
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"--out {str(out)!r} exists and is not a directory")
     if out.is_dir():
         entries = sorted(p.name for p in out.iterdir())
-        if entries and "episode.json" not in entries:
+        if entries and EPISODE_FILE not in entries:
             shown = ", ".join(entries[:3]) + (", ..." if len(entries) > 3 else "")
             raise FileExistsError(
                 f"--out {str(out)!r} is not empty and holds no earlier run ({shown}); "
                 "choose another directory"
             )
+        if entries:
+            record = out / EPISODE_FILE
+            try:
+                ours = is_episode_record(read_json(record))
+            except RunDirError:  # not JSON, not readable, a directory: not ours either
+                ours = False
+            if not ours:
+                raise FileExistsError(
+                    f"--out {str(out)!r} holds an {EPISODE_FILE} that is not an openfmnav run "
+                    f"record ({record}); choose another directory"
+                )
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".openfmnav-write-test"
@@ -264,7 +318,16 @@ def main(args: argparse.Namespace) -> int:
 
     targets, size = parse_targets(args.targets), check_size(args.size)  # fail before loading
     cfg = load_cli_config(args.config, args.set)
-    out = prepare_out_dir(Path(args.out))  # before any work: nothing simulated is lost
+    from openfmnav.config import config_to_dict
+    from openfmnav.eval.records import EPISODE_FORMAT, EPISODE_FORMAT_KEY, writing
+    from openfmnav.redact import watch_config
+
+    watch_config(config_to_dict(cfg))  # the key variables it names are masked in the record
+    # Before any work, nothing simulated is lost: the outputs are not inputs, and --out is ours.
+    reads = [Path(p) for p in (args.config, args.episodes) if p and Path(p).is_file()]
+    outputs = output_files(Path(args.out), None if args.no_video else args.video)
+    check_inputs_not_overwritten(outputs, reads)
+    out = prepare_out_dir(Path(args.out))
     quiet = bool(getattr(args, "no_progress", False))
     if not quiet:
         print("loading the simulator and the models ...", file=sys.stderr, flush=True)
@@ -300,10 +363,9 @@ def main(args: argparse.Namespace) -> int:
     finally:
         progress.close()
     t_episode = time.perf_counter() - t1
+    record[EPISODE_FORMAT_KEY] = EPISODE_FORMAT
     record["episode"] = episode.to_dict()
     record["episode_choice"] = how
-    from openfmnav.config import config_to_dict
-
     record["config"] = config_to_dict(cfg)
     write_json(out / "episode.json", record)
     m = record["metrics"]
@@ -318,10 +380,12 @@ def main(args: argparse.Namespace) -> int:
     if getattr(agent, "vssm", None) is not None:
         import imageio.v2 as imageio
 
-        imageio.imwrite(out / "map.png", final_map(agent, env, record, title))
+        with writing(out / "map.png", f"the record {out / 'episode.json'} is written"):
+            imageio.imwrite(out / "map.png", final_map(agent, env, record, title))
         written.append(out / "map.png")
     if video is not None and video.n_frames:
-        written.append(video.close())
+        with writing(video.path, f"the record {out / 'episode.json'} is written"):
+            written.append(video.close())
     t_write = time.perf_counter() - t2
     env.close()
     a = record["agent"]

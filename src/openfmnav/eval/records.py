@@ -11,20 +11,27 @@ Layout of ``DIR``::
 
 A killed run loses only the episodes in flight: every finished episode is on disk before the
 next result is waited for. A torn last line (the process died while writing it) is ignored on
-reading and overwritten on resume.
+reading and overwritten on resume. A write that fails (disk full, file-size limit) is undone to
+the last complete record and raised as :class:`OutputWriteError`, which names the file.
+
+Everything written here goes through :func:`openfmnav.redact.redact`. :func:`read_json` names
+the file it could not read. :func:`check_output_path` keeps the outputs of ``report``,
+``compare`` and ``run`` off these files and off any file a command reads.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import logging
 import math
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from openfmnav.redact import redact
+from openfmnav.redact import redact, watch_config
 
 log = logging.getLogger(__name__)
 
@@ -32,6 +39,18 @@ RUN_FILE = "run.json"
 RECORDS_FILE = "episodes.jsonl"
 ERRORS_FILE = "errors.jsonl"
 SUMMARY_FILE = "summary.json"
+#: The record ``openfmnav run`` writes (one episode; see ``docs/episode.md``).
+EPISODE_FILE = "episode.json"
+#: Files of a run directory that are its records: no output of any command may replace them.
+RECORD_FILES: tuple[str, ...] = (RUN_FILE, RECORDS_FILE, ERRORS_FILE, SUMMARY_FILE, EPISODE_FILE)
+#: ``record_format`` of an ``episode.json``: what ``run --out`` checks before reusing a directory.
+EPISODE_FORMAT_KEY = "record_format"
+EPISODE_FORMAT = "openfmnav.run-episode/1"
+# Fields every openfmnav episode.json had before the marker existed (a Habitat episode file
+# has episode_id and scene_id, never metrics, trajectory, failure, agent and config together).
+_LEGACY_EPISODE_FIELDS = frozenset(
+    {"episode_id", "status", "metrics", "steps", "failure", "trajectory", "agent", "config"}
+)
 
 # Keys of run.json that must match for --resume (the rest is informational). A run.json written
 # before episode hashes existed has no "episode_sha256"; it is then not compared.
@@ -48,6 +67,37 @@ IDENTITY_KEYS: tuple[str, ...] = (
 
 class RunDirError(ValueError):
     """An output directory that cannot be used as asked (exists, other run, unreadable)."""
+
+
+class OutputWriteError(OSError):
+    """Writing an output failed (disk full, file too large, a directory, no permission).
+
+    ``str()`` is one line: ``cannot write PATH: No space left on device (ENOSPC)`` and, where
+    given, what survived (``hint``). ``errno`` and ``filename`` are those of the cause.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], exc: OSError, hint: str = "") -> None:
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        super().__init__(exc.errno, reason, str(path))
+        self.path = str(path)
+        self.reason = reason
+        self.hint = hint
+
+    def __str__(self) -> str:
+        code = errno.errorcode.get(self.errno) if self.errno else None
+        text = f"cannot write {self.path}: {self.reason}" + (f" ({code})" if code else "")
+        return text + (f"; {self.hint}" if self.hint else "")
+
+
+@contextlib.contextmanager
+def writing(path: str | os.PathLike[str], hint: str = "") -> Iterator[None]:
+    """Turn any OSError raised inside into :class:`OutputWriteError` naming ``path``."""
+    try:
+        yield
+    except OutputWriteError:
+        raise
+    except OSError as exc:
+        raise OutputWriteError(path, exc, hint) from exc
 
 
 def _json_default(value: Any) -> Any:
@@ -99,21 +149,164 @@ def dumps(obj: Any) -> str:
 
 
 def write_json(path: Path, obj: Any) -> None:
-    """Write ``obj`` as indented standard JSON atomically (temp file, fsync, rename)."""
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", encoding="utf-8") as fh:
-        json.dump(
-            redact(finite(obj)),
-            fh,
-            default=_json_default,
-            indent=2,
-            sort_keys=True,
-            allow_nan=False,
-        )
-        fh.write("\n")
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    """Write ``obj`` as indented standard JSON atomically (temp file, fsync, rename).
+
+    Raises
+    ------
+    OutputWriteError
+        The write failed (``path`` is then as it was before; the temp file is removed).
+    """
+    path = Path(path)
+    text = json.dumps(
+        redact(finite(obj)), default=_json_default, indent=2, sort_keys=True, allow_nan=False
+    )
+    write_text_atomic(path, text + "\n")
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temp file beside it (fsync, rename).
+
+    A full disk or a file-size limit leaves ``path`` as it was. ``text`` is written as given
+    (callers redact).
+
+    Raises
+    ------
+    OutputWriteError
+        Naming ``path``: the temp file or the rename failed (``path`` is a directory, ...).
+    """
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    with writing(path):
+        if path.is_dir():
+            raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+        try:
+            with open(tmp, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise
+
+
+def read_json(path: Path) -> Any:
+    """The JSON content of ``path``.
+
+    Raises
+    ------
+    RunDirError
+        Naming ``path``: it cannot be read, is not UTF-8 or is not JSON (with line and column).
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise RunDirError(f"{path}: not JSON (not UTF-8 text at byte {exc.start})") from None
+    except OSError as exc:
+        raise RunDirError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        where = f"line {exc.lineno} column {exc.colno}"
+        what = "empty" if not text.strip() else f"not JSON ({exc.msg} at {where})"
+        raise RunDirError(f"{path}: {what}") from None
+
+
+def read_json_object(path: Path) -> dict[str, Any]:
+    """:func:`read_json` of a file that must hold a JSON object (``run.json``, ...)."""
+    data = read_json(path)
+    if not isinstance(data, dict):
+        raise RunDirError(f"{path}: expected a JSON object, got {type(data).__name__}")
+    return data
+
+
+def check_run_dir_readable(path: Path) -> None:
+    """Read every record file of a run directory once, so that a damaged one is named.
+
+    Raises
+    ------
+    RunDirError
+        Naming the first file of ``path`` that is not readable JSON (or JSON lines).
+    """
+    path = Path(path)
+    for name in (RUN_FILE, SUMMARY_FILE):
+        if (path / name).exists():
+            read_json_object(path / name)
+    read_records(path / RECORDS_FILE)
+
+
+def is_episode_record(obj: Any) -> bool:
+    """Whether ``obj`` (a parsed ``episode.json``) is the record of an ``openfmnav run``.
+
+    Either it carries the format marker, or (written before the marker existed) it has every
+    field such a record has always had; a file of that name from elsewhere (a Habitat episode
+    file) has neither.
+    """
+    if not isinstance(obj, Mapping):
+        return False
+    marker = obj.get(EPISODE_FORMAT_KEY)
+    if isinstance(marker, str):
+        return marker.split("/")[0] == EPISODE_FORMAT.split("/")[0]
+    return obj.keys() >= _LEGACY_EPISODE_FIELDS
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
+    except OSError:
+        return False
+
+
+def _looks_like_run_dir(path: Path) -> bool:
+    return any((path / name).is_file() for name in (RUN_FILE, RECORDS_FILE, EPISODE_FILE))
+
+
+def check_output_path(
+    out: Path,
+    *,
+    reads: Iterable[Path] = (),
+    run_dirs: Iterable[Path] = (),
+    what: str = "--out",
+    guard_parent: bool = True,
+) -> None:
+    """Refuse an output path that is one of the records of a run or a file the command reads.
+
+    Parameters
+    ----------
+    out : Path
+        The file the command would write.
+    reads : iterable of Path
+        Files the command reads (compared as files: a symlink or hard link to one is refused).
+    run_dirs : iterable of Path
+        Run directories the command reads: none of their record files may be ``out``.
+    what : str
+        How the output is named in the message (``--out``, ``standard output``).
+    guard_parent : bool
+        Also refuse a record name in a directory that holds a run (``run.json``,
+        ``episodes.jsonl`` or ``episode.json``) though it is not among ``run_dirs``; ``run``,
+        which rewrites its own ``episode.json``, turns this off.
+
+    Raises
+    ------
+    RunDirError
+        Naming ``out`` and the file it would replace.
+    """
+    out = Path(out)
+    for f in reads:
+        if _same_file(out, Path(f)):
+            raise RunDirError(f"{what} {str(out)!r} is {str(f)!r}, which this command reads")
+    dirs = [Path(d) for d in run_dirs]
+    if guard_parent and _looks_like_run_dir(out.parent):
+        dirs.append(out.parent)
+    for d in dirs:
+        for name in RECORD_FILES:
+            rec = d / name
+            if out.name == name and _same_file(out.parent, d) or _same_file(out, rec):
+                raise RunDirError(
+                    f"{what} {str(out)!r} is {name} of the run in {str(d)!r}, one of its "
+                    "records; choose another file"
+                )
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
@@ -126,7 +319,12 @@ def read_records(path: Path) -> list[dict[str, Any]]:
     """
     if not path.exists():
         return []
-    lines = path.read_text(encoding="utf-8").splitlines()
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except UnicodeDecodeError as exc:
+        raise RunDirError(f"{path}: not JSON lines (not UTF-8 text at byte {exc.start})") from None
+    except OSError as exc:
+        raise RunDirError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     out: list[dict[str, Any]] = []
     for i, line in enumerate(lines):
         if not line.strip():
@@ -155,7 +353,7 @@ class RunDir:
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
         self.path = Path(path)
-        self._fh: Any = None
+        self._fd: int | None = None
 
     @property
     def run_file(self) -> Path:
@@ -195,6 +393,9 @@ class RunDir:
             directory holds another run (different agent, ablations, config, episodes or seed),
             naming the first key that differs.
         """
+        # The key variables the config names are masked wherever they show up (a server that
+        # echoes the key in a 401 body ends up in a record's traceback).
+        watch_config(identity.get("config"))
         identity = json.loads(dumps(dict(identity)))
         if self.path.exists() and not self.path.is_dir():
             raise RunDirError(f"output path {str(self.path)!r} exists and is not a directory")
@@ -211,10 +412,7 @@ class RunDir:
                 raise RunDirError(
                     f"cannot resume in {str(self.path)!r}: no {RUN_FILE} (not an eval run dir)"
                 )
-            try:
-                old = json.loads(self.run_file.read_text(encoding="utf-8"))
-            except json.JSONDecodeError as exc:
-                raise RunDirError(f"{self.run_file}: not JSON: {exc.msg}") from exc
+            old = read_json_object(self.run_file)
             for key in IDENTITY_KEYS:
                 if key == "episode_sha256" and key not in old:
                     continue
@@ -232,24 +430,29 @@ class RunDir:
             write_json(self.run_file, identity)
         return done
 
+    def _rewrite_lines(self, path: Path, records: list[dict[str, Any]], *, append: bool) -> None:
+        """Write ``records`` as JSON lines: appended durably, or replacing ``path`` atomically."""
+        text = "".join(dumps(rec) + "\n" for rec in records)
+        if not append:
+            write_text_atomic(path, text)
+            return
+        with writing(path, "nothing was moved"):
+            fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+            try:
+                _append_undoable(fd, text.encode("utf-8"))
+            finally:
+                os.close(fd)
+
     def _take_out_errors(self, records: list[dict[str, Any]]) -> list[dict[str, Any]]:
         """Move errored records to ``errors.jsonl`` and rewrite ``episodes.jsonl`` without them."""
         errored = [r for r in records if r.get("status") != "ok"]
         if not errored:
             return records
         kept = [r for r in records if r.get("status") == "ok"]
-        with open(self.errors_file, "a", encoding="utf-8") as fh:
-            for rec in errored:
-                fh.write(dumps(rec) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        tmp = self.records_file.with_suffix(".jsonl.tmp")
-        with open(tmp, "w", encoding="utf-8") as fh:
-            for rec in kept:
-                fh.write(dumps(rec) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, self.records_file)
+        # errors.jsonl first: if the rewrite below fails, the errored records are in both
+        # files (a resume takes them out again), never in neither.
+        self._rewrite_lines(self.errors_file, errored, append=True)
+        self._rewrite_lines(self.records_file, kept, append=False)
         log.info("resume: %d errored episode(s) will run again", len(errored))
         return kept
 
@@ -261,30 +464,59 @@ class RunDir:
         data = f.read_bytes()
         if data and not data.endswith(b"\n"):
             cut = data.rfind(b"\n") + 1
-            with open(f, "r+b") as fh:
+            with writing(f), open(f, "r+b") as fh:
                 fh.truncate(cut)
 
     def append(self, record: Mapping[str, Any]) -> None:
-        """Append one record durably (write, flush, fsync)."""
-        if self._fh is None:
-            self._fh = open(self.records_file, "a", encoding="utf-8")  # noqa: SIM115
-        self._fh.write(dumps(dict(record)) + "\n")
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
+        """Append one record durably (write, fsync).
+
+        Raises
+        ------
+        OutputWriteError
+            The disk is full, the file-size limit is reached, ...: the partial line is cut off
+            again, so the file ends with the last complete record (``--resume`` continues).
+        """
+        data = (dumps(dict(record)) + "\n").encode("utf-8")
+        hint = "the records before this one are intact; --resume continues the run"
+        with writing(self.records_file, hint):
+            if self._fd is None:
+                flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
+                self._fd = os.open(self.records_file, flags, 0o666)
+            _append_undoable(self._fd, data)
 
     def records(self) -> list[dict[str, Any]]:
         return read_records(self.records_file)
 
     def close(self) -> None:
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+        if self._fd is not None:
+            fd, self._fd = self._fd, None
+            os.close(fd)
 
     def __enter__(self) -> RunDir:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """``os.write`` until all of ``data`` is written (a regular file may take it in parts)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _append_undoable(fd: int, data: bytes) -> None:
+    """Append ``data`` to the file open at ``fd`` (O_APPEND) and fsync; on failure cut the file
+    back to its size before, so that a full disk leaves no partial line."""
+    start = os.fstat(fd).st_size
+    try:
+        _write_all(fd, data)
+        os.fsync(fd)
+    except OSError:
+        with contextlib.suppress(OSError):
+            os.ftruncate(fd, start)
+        raise
 
 
 def _flatten(value: Any, prefix: str = "") -> dict[str, Any]:

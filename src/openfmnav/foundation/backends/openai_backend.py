@@ -7,7 +7,7 @@ counted). Timeouts, connection errors, HTTP 429 and 5xx are retried ``max_retrie
 exponential backoff, then raise :class:`FoundationError`; other HTTP errors (401, 404, ...)
 raise at once.
 
-The API key is read from the environment variable named by ``RoleConfig.api_key_env`` at each
+The API key is read from the environment variable named by ``OpenAIConfig.api_key_env`` at each
 call; it is never logged, cached or kept on the object. A server at a custom ``base_url`` may
 need no key; then a placeholder is sent.
 """
@@ -24,7 +24,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from openfmnav.config import RoleConfig
+from openfmnav.config import OpenAIConfig, OpenAIProposeConfig
 from openfmnav.foundation.cache import ResponseCache, cache_key, image_sha256
 from openfmnav.foundation.errors import FoundationError
 from openfmnav.language.instruction import parse_instruction
@@ -81,7 +81,7 @@ class ChatClient:
 
     Parameters
     ----------
-    config : RoleConfig
+    config : OpenAIConfig
         ``model``, ``base_url``, ``api_key_env``, ``temperature``, ``timeout_s``,
         ``max_retries``, ``backoff_s``, ``max_tokens`` and the per-1k token prices.
     usage : Usage
@@ -96,7 +96,7 @@ class ChatClient:
 
     def __init__(
         self,
-        config: RoleConfig,
+        config: OpenAIConfig,
         usage: Usage,
         cache: ResponseCache | None = None,
         *,
@@ -233,7 +233,12 @@ class ChatClient:
         )
 
     def _where(self) -> str:
-        return f"{self.config.base_url or 'api.openai.com'} (model {self.config.model!r})"
+        from openfmnav.redact import redact_url
+
+        # Every error text names the server: its credentials and query values are masked here,
+        # at the source, so that no log, record or message can carry them.
+        url = redact_url(self.config.base_url) if self.config.base_url else "api.openai.com"
+        return f"{url} (model {self.config.model!r})"
 
 
 def _ask(
@@ -269,7 +274,7 @@ class _OpenAIRole:
 
     def __init__(
         self,
-        config: RoleConfig,
+        config: OpenAIConfig,
         usage: Usage | None = None,
         *,
         cache: ResponseCache | None = None,
@@ -288,6 +293,8 @@ class OpenAIProposer(_OpenAIRole):
     Fallback, when the reply cannot be used after one repair: the objects the instruction names
     itself, read from the household vocabulary (possibly none), with ``fallback`` set.
     """
+
+    config: OpenAIProposeConfig  # the chat keys and top_k
 
     def propose(self, instruction: str) -> Proposal:
         text = clean_instruction(instruction, self.max_instruction_chars)
