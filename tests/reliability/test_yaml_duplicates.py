@@ -104,3 +104,21 @@ def test_cli_refuses_the_config_in_one_line_with_status_2(tmp_path, capsys):
     assert err.count("\n") == 0 and "Traceback" not in err
     assert "duplicate section 'sim' (first at line 1)" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_a_set_value_with_a_duplicate_key_is_refused_in_one_line(tmp_path, capsys):
+    """``--set`` values are YAML too: a mapping that names a key twice is refused, exit 2."""
+    out = tmp_path / "r"
+    args = ["run", "find a bed", "--set", "foundation.propose={backend: embedding, backend: none}"]
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "duplicate key 'backend'" in err
+    assert not out.exists()
+
+
+def test_a_malformed_set_value_is_one_line(tmp_path, capsys):
+    assert (
+        main(["run", "find a bed", "--set", "sim.width_px=[1", "--out", str(tmp_path / "r")]) == 2
+    )
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--set 'sim.width_px=[1': not a valid YAML value" in err

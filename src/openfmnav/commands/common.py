@@ -38,6 +38,7 @@ def load_cli_config(path: str | None, sets: list[str]) -> Any:
     import yaml
 
     from openfmnav.config import load_config, with_overrides
+    from openfmnav.yaml_io import load_yaml
 
     cfg = load_config(path)
     overrides: dict[str, Any] = {}
@@ -45,7 +46,12 @@ def load_cli_config(path: str | None, sets: list[str]) -> Any:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
-        overrides[key.strip()] = yaml.safe_load(value)
+        try:
+            overrides[key.strip()] = load_yaml(value)
+        except yaml.YAMLError as exc:
+            raise ValueError(
+                f"--set {item!r}: not a valid YAML value: {' '.join(str(exc).split())}"
+            ) from exc
     return with_overrides(cfg, overrides) if overrides else cfg
 
 
