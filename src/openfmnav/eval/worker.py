@@ -425,10 +425,24 @@ def worker_init(spec: RunSpec, parent_pid: int | None = None) -> None:
     _WORKER.clear()
     if parent_pid is not None:
         _die_with_parent(int(parent_pid))
+    _redact_worker_logs()
     _WORKER["spec"] = spec
     env, agent = load_builder(spec.builder)(spec)
     _WORKER["env"] = env
     _WORKER["agent"] = agent
+
+
+def _redact_worker_logs() -> None:
+    """Mask secrets in what this worker logs: a spawned worker does not inherit the CLI's
+    redacting handlers, so its own (or Python's last-resort stderr handler) get the filter."""
+    from openfmnav.redact import RedactingFilter
+
+    handlers = [*logging.getLogger().handlers]
+    if logging.lastResort is not None:
+        handlers.append(logging.lastResort)
+    for handler in handlers:
+        if not any(isinstance(f, RedactingFilter) for f in handler.filters):
+            handler.addFilter(RedactingFilter())
 
 
 def worker_run(episode: Any) -> dict[str, Any]:
