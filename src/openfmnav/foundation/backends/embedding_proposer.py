@@ -1,5 +1,10 @@
 """ProposeLLM offline (:class:`EmbeddingProposer`): named objects kept as asked, needs mapped to
 household objects by the :class:`~openfmnav.foundation.backends.need_ranker.NeedRanker`.
+
+The proposer reads the instruction and decides what is named, what is acted on and what serves
+the need (this module); the ranking of vocabulary objects for a need is in
+:mod:`~openfmnav.foundation.backends.proposal_ranking`, the places things are kept and the
+entries they show as in :mod:`~openfmnav.foundation.backends.proposal_places`.
 """
 
 from __future__ import annotations
@@ -11,11 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
-from openfmnav.config import RoleConfig
+from openfmnav.config import EmbeddingProposeConfig
+from openfmnav.foundation.backends import proposal_places, proposal_ranking
 from openfmnav.foundation.backends.encoder import TextEncoder, shared_encoder
 from openfmnav.foundation.backends.need_ranker import NeedRanker
-from openfmnav.language.instruction import ParsedInstruction, parse_instruction
+from openfmnav.foundation.backends.proposal_ranking import (
+    INSTRUMENT_KINDS,
+    INSTRUMENT_MARGIN,
+    MIN_PROPOSAL_SCORE,
+)
 from openfmnav.foundation.roles import Proposal, Usage
+from openfmnav.language.instruction import ParsedInstruction, parse_instruction
 from openfmnav.language.rooms import instruction_rooms, object_rooms, with_room_names
 from openfmnav.language.text import clean_instruction
 from openfmnav.language.vocabulary import (
@@ -30,64 +41,24 @@ from openfmnav.types import NAMED_REASON, TargetObject
 
 log = logging.getLogger(__name__)
 
-# A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
-_MIN_PROPOSAL_SCORE = 0.35
-# Similarity gap to the best need match over which a proposal's score falls from 1 to 0.
-_SCORE_SPREAD = 0.2
-# Activities that name an object (EmbeddingProposer._activity): kinds of things acted on, kinds
-# of instruments/places that perform the activity, the similarity margin an instrument may be
-# behind the named object and still lead, and the lead of a patient's (or an accessory's)
-# storage places (below the agent's proposal_commit_fraction 0.6 of the best).
+# The least similarity of a need-ranked proposal (kept under this name for embedding.py).
+_MIN_PROPOSAL_SCORE = MIN_PROPOSAL_SCORE
+# Activities that name an object (EmbeddingProposer._activity): kinds of things acted on, and
+# of instruments/places that perform the activity (INSTRUMENT_KINDS, INSTRUMENT_MARGIN in
+# proposal_ranking).
 _PATIENT_KINDS = CARRIED_KINDS
-_INSTRUMENT_KINDS = frozenset({"appliance", "fixture", "furniture"})
-_INSTRUMENT_MARGIN = 0.06
 # Things handled rather than mapped: they never lead an activity over a named object, and their
 # places stay behind a proposal that can be mapped itself.
 _HANDLED_KINDS = HANDLED_KINDS
-_PATIENT_PLACE_LEAD = 0.55
-# Kinds of things that stay where they are and are seen by themselves: asked where one is,
-# its usual places are only a last resort (a container may be carried: a glasses case).
-_STAYS_PUT_KINDS = _INSTRUMENT_KINDS | {"decor", "plant", "structure"}
-# An appliance, fixture or furniture does the work itself (a dishwasher loads the dishes, a
-# wardrobe holds hung clothes, a piano plays music), where a thing handled only helps (dish soap,
-# a hanger). In a need's ranking such a doer is ranked as if its use similarity were _DOER_LEAD
-# higher (the margin of _INSTRUMENT_MARGIN): a smaller thing leads only when it serves the need
-# clearly better. A handled thing named after a tool ("printer paper", "dishwasher tablet") is
-# that tool's consumable or accessory: it ranks _DOER_LEAD behind the tool (kind device too)
-# when the instruction does not name the tool itself.
-_DOER_LEAD = _INSTRUMENT_MARGIN
-_DOER_KINDS = _INSTRUMENT_KINDS | {"decor"}
-_TOOL_KINDS = _INSTRUMENT_KINDS | {"device"}
 # A named thing read as the patient of the activity ("warm up my leftovers") scores this, below
 # the agent's proposal_commit_fraction 0.6: it is what is acted on, not what serves the need,
 # and is only gone to once nothing else is left to explore.
-_PATIENT_SCORE = 0.5
-# A need-ranked object's reason lists this many of its uses (then its phrase closest to the need).
-_REASON_USES = 3
+# Kept below agent.proposal_commit_fraction (checked at load): the config class holds it.
+_PATIENT_SCORE = EmbeddingProposeConfig.DEFERRED_SCORES["patient_score"]
 # In a situation frame a named thing that the plain need's own ranking scores at least this
 # (the best at 1) serves the need and is not read as a patient ("this yoghurt has gone off, bin
 # it": the bin).
 _SERVES_TOO = 0.9
-# A thing's places (kept_in, most likely first) score these fractions of the first place's: the
-# usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
-# nightstand) only once nothing else is left to explore (below the agent's commit fraction).
-_PLACE_STEPS = (1.0, 0.75, 0.55)
-# Where a thing the vocabulary does not know is kept is a guess (the furniture that best
-# serves "put away the <thing>", among the _GUESS_POOL best-ranked entries of these kinds): its
-# places lead at this fraction of a known thing's.
-_GUESSED_PLACE_LEAD = 0.8
-_GUESS_POOL = 12
-_STORAGE_KINDS = frozenset({"furniture", "container", "structure"})
-# A handheld device ranked for a need (not named) has its places proposed only while no thing
-# that stays put serves the need at this fraction of its score (the agent's commit fraction):
-# a phone and a computer both check the email, and the computer is seen by itself.
-_HANDHELD_BEHIND = 0.6
-# An entry an object appears as (``appears_as``: the bed of a bedspread, the chair of a desk
-# chair) scores this fraction of the object's score: right behind it, above its places.
-_APPEARANCE_STEP = 0.95
-# The furniture a container place is kept in ("kitchen drawer" -> counter) scores this fraction
-# of the container's score.
-_HOLDER_STEP = 0.9
 
 
 class EmbeddingProposer:
@@ -95,7 +66,7 @@ class EmbeddingProposer:
 
     Parameters
     ----------
-    config : RoleConfig
+    config : EmbeddingProposeConfig
         Uses ``top_k``, ``proposal_margin`` and ``chain_of_thought`` (without it the thought is
         empty, like the paper's no-CoT ablation).
     usage : Usage
@@ -110,7 +81,7 @@ class EmbeddingProposer:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: EmbeddingProposeConfig | None = None,
         usage: Usage | None = None,
         *,
         encoder: TextEncoder | None = None,
@@ -118,7 +89,7 @@ class EmbeddingProposer:
         max_instruction_chars: int = 2000,
         cache_dir: Path | None = None,
     ) -> None:
-        self.config = config or RoleConfig(backend="embedding")
+        self.config = config or EmbeddingProposeConfig()
         self.usage = usage if usage is not None else Usage()
         self.vocab = vocabulary or load_vocabulary()
         self._encoder = encoder
@@ -139,15 +110,9 @@ class EmbeddingProposer:
     def rank_needs(self, instruction: str) -> list[tuple[str, float]]:
         """Vocabulary objects that serve the need, best first, within the proposal band."""
         scores = self.ranker.vocabulary_scores(instruction)
-        order = np.argsort(-scores, kind="stable")
-        best = float(scores[order[0]])
-        keep: list[tuple[str, float]] = []
-        for i in order[: self.config.top_k]:
-            s = float(scores[i])
-            if keep and (s < best - self.config.proposal_margin or s < _MIN_PROPOSAL_SCORE):
-                break
-            keep.append((self.vocab.entries[int(i)].name, s))
-        return keep
+        return proposal_ranking.rank_in_band(
+            scores, self.vocab.entries, self.config.top_k, self.config.proposal_margin
+        )
 
     def propose(self, instruction: str) -> Proposal:
         """Ranked objects that satisfy ``instruction``; see the class docstring.
@@ -265,19 +230,11 @@ class EmbeddingProposer:
     def rank_scored(self, need: str, k: int) -> list[tuple[str, float]]:
         """The ``k`` vocabulary objects that best serve ``need``, each with a score in [0, 1].
 
-        The best object scores 1; another scores ``1 - (best - s) / _SCORE_SPREAD`` (clipped),
+        The best object scores 1; another scores ``1 - (best - s) / SCORE_SPREAD`` (clipped),
         so an object within the proposal margin of the best keeps most of the score.
         """
         scores = self.ranker.vocabulary_scores(need)
-        order = np.argsort(-scores, kind="stable")[:k]
-        best = float(scores[order[0]])
-        return [
-            (
-                self.vocab.entries[int(i)].name,
-                round(float(np.clip(1.0 - (best - float(scores[i])) / _SCORE_SPREAD, 0, 1)), 3),
-            )
-            for i in order
-        ]
+        return proposal_ranking.rank_scored(scores, self.vocab.entries, k)
 
     def _need_ranking(
         self,
@@ -289,63 +246,20 @@ class EmbeddingProposer:
         doers_first: bool = False,
     ) -> list[tuple[str, float, float]]:
         """(name, score in [0, 1], raw similarity) of the ``k`` best objects for ``need``,
-        objects in ``excluded`` left out (the score is relative to the best one kept).
+        objects in ``excluded`` left out; see :func:`proposal_ranking.need_ranking`.
 
         With ``request`` (the clauses of a multi-clause need that ask for something), the raw
         similarity is the mean of the need's and the request's: every clause counts, the
-        request most ("it's late, I want to sleep" is about sleeping, not the time).
-
-        With ``doers_first`` an appliance, fixture or furniture is ranked and scored as if its
-        similarity were ``_DOER_LEAD`` higher ("load the dirty dishes" -> dishwasher before
-        dish soap), and a handled thing named after a tool in the ranking that ``need`` does not
-        name ranks ``_DOER_LEAD`` behind it ("print a document" -> printer before printer
-        paper). The raw similarity returned is the unadjusted one."""
+        request most ("it's late, I want to sleep" is about sleeping, not the time)."""
+        doers = self._doer() if doers_first else None
         raw = self._raw(need, request)
-        key = raw + _DOER_LEAD * self._doer() if doers_first else raw
-        pool = [
-            int(i)
-            for i in np.argsort(-key, kind="stable")[: k + len(excluded) + 5]
-            if self.vocab.entries[int(i)].name not in excluded
-        ]
-        if doers_first:
-            key = self._accessories_behind(key, pool, need)
-            pool.sort(key=lambda i: -float(key[i]))
-        order = pool[:k]
-        best = float(key[order[0]])
-        return [
-            (
-                self.vocab.entries[i].name,
-                round(float(np.clip(1.0 - (best - float(key[i])) / _SCORE_SPREAD, 0, 1)), 3),
-                float(raw[i]),
-            )
-            for i in order
-        ]
+        return proposal_ranking.need_ranking(raw, self.vocab.entries, need, k, excluded, doers)
 
     def _doer(self) -> np.ndarray:
         """(len(vocabulary),) float: 1 for an appliance, fixture or furniture, else 0."""
         if self._doer_mask is None:
-            self._doer_mask = np.asarray([float(e.kind in _DOER_KINDS) for e in self.vocab.entries])
+            self._doer_mask = proposal_ranking.doer_mask(self.vocab.entries)
         return self._doer_mask
-
-    def _accessories_behind(self, key: np.ndarray, pool: Sequence[int], need: str) -> np.ndarray:
-        """``key`` with each handled thing of ``pool`` named after a tool of ``pool`` (its
-        first words are the tool's name: "printer paper", printer) set ``_DOER_LEAD`` behind
-        that tool, unless ``need`` names the tool ("refill the printer with paper")."""
-        words = f" {normalize(need)} "
-        entries = self.vocab.entries
-        tools = [
-            i
-            for i in pool
-            if entries[i].kind in _TOOL_KINDS and f" {entries[i].name} " not in words
-        ]
-        out = key.copy()
-        for i in pool:
-            if entries[i].kind not in _HANDLED_KINDS:
-                continue
-            for t in tools:
-                if entries[i].name.startswith(entries[t].name + " "):
-                    out[i] = min(out[i], key[t] - _DOER_LEAD)
-        return out
 
     def _activity(
         self, named: list[TargetObject], parsed: ParsedInstruction, k: int
@@ -355,7 +269,7 @@ class EmbeddingProposer:
         A named object is the *patient* of the activity (what is acted on) when it is a thing
         handled (kind small, textile or device) and another object serves the need better
         (higher use similarity), or is an appliance, fixture or furniture within
-        ``_INSTRUMENT_MARGIN`` of it and of the best object not named: "charge my phone" ->
+        ``INSTRUMENT_MARGIN`` of it and of the best object not named: "charge my phone" ->
         charger, "toast some bread" ->
         toaster, "press my trousers" -> clothes iron. Those instruments rank first (scored as in
         the need's ranking, the best at 1), then the named objects (a patient at
@@ -396,8 +310,8 @@ class EmbeddingProposer:
                     for name, s, raw in ranking
                     if (raw > r and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS)
                     or (
-                        raw >= max(r, top) - _INSTRUMENT_MARGIN
-                        and getattr(self.vocab.get(name), "kind", "") in _INSTRUMENT_KINDS
+                        raw >= max(r, top) - INSTRUMENT_MARGIN
+                        and getattr(self.vocab.get(name), "kind", "") in INSTRUMENT_KINDS
                     )
                 ]
             elif parsed.mentioned_only:
@@ -407,7 +321,7 @@ class EmbeddingProposer:
                 better = [
                     (name, s)
                     for name, s, raw in ranking
-                    if raw > r + _INSTRUMENT_MARGIN
+                    if raw > r + INSTRUMENT_MARGIN
                     and getattr(self.vocab.get(name), "kind", "") not in _HANDLED_KINDS
                 ]
             else:
@@ -476,130 +390,21 @@ class EmbeddingProposer:
         parsed: ParsedInstruction,
         patients: set[str] | frozenset[str] = frozenset(),
     ) -> list[TargetObject]:
-        """Add where each small (or asked-about) object is kept, right after it, and re-rank.
-
-        ``asked``: the instruction asks where a thing is or is kept ("where are the plates?");
-        then its places serve as well as the thing itself (first when the place is what is
-        asked for: "where do I keep my shoes?").
-        """
-        out: dict[str, TargetObject] = {}
-        named_things = {m.category for m in parsed.targets}
-        for o in ranked:
-            key = o.text
-            if asked and parsed.place_asked and o.category in named_things:
-                # "where do I put my shoes?": the place answers, the shoe itself less so.
-                shown = TargetObject(
-                    o.category, dict(o.attributes), o.reason, round(0.95 * o.score, 3)
-                )
-            else:
-                shown = o
-            if key not in out or out[key].score < shown.score:
-                out[key] = shown
-            entry = self.vocab.get(o.category)
-            if entry is None:
-                if asked and o.category in named_things:
-                    # A thing the vocabulary does not know, asked where it is kept ("where are
-                    # the binoculars?"): the furniture that best serves putting it away.
-                    guessed = self._storage_guess(o.category)
-                    lead = (1.0 if parsed.place_asked else 0.9) * _GUESSED_PLACE_LEAD
-                    self._add_places(out, o, guessed, lead, f"where things like {o.category} go")
-                continue
-            # A thing said to be dirty goes where it is washed ("where do I put my dirty socks":
-            # the laundry basket, not the dresser they are kept in).
-            dirty = o.category in parsed.soiled and bool(entry.washed_in)
-            places = entry.washed_in if dirty else entry.kept_in
-            if not places:
-                continue
-            # A wanted thing handled ("have we got any juice?") is asked for like "where is it".
-            thing_asked = asked or (
-                parsed.wanted and o.category in named_things and entry.looked_for_in_places
-            )
-            # A handled thing's places (and a handheld device's) are proposed whenever it is
-            # named (a blanket: the bed; the remote: the coffee table).
-            if not (thing_asked or entry.looked_for_in_places):
-                continue
-            lead = 1.0 if parsed.place_asked else 0.9 if thing_asked else 0.8
-            if o.category in patients:
-                lead = _PATIENT_PLACE_LEAD
-            elif thing_asked and not parsed.place_asked and entry.kind in _STAYS_PUT_KINDS:
-                # "where is the floor lamp which is red?": a lamp stays put and is seen by
-                # itself (and the nightstand it stands on is not red). Its places are only a
-                # last resort (dev5-0057 stopped at a nightstand).
-                lead = _PATIENT_PLACE_LEAD
-            elif not thing_asked and any(
-                (pe := self.vocab.get(p.category)) is not None
-                and not pe.looked_for_in_places
-                and p.score >= (_HANDHELD_BEHIND if entry.handheld else 0.9) * o.score
-                for p in ranked
-            ):
-                # An accessory's place (the desk where printer paper is kept) stays behind an
-                # instrument that serves the need itself (the printer); a handheld device's
-                # place (the nightstand of a phone, to check the email) behind any device that
-                # stays put and serves it at all (the computer at 0.65 of the phone).
-                lead = _PATIENT_PLACE_LEAD
-            why = f"where dirty {o.category} is washed" if dirty else f"where {o.category} is kept"
-            self._add_places(out, o, places, lead, why)
-        # Stable sort: equal scores keep the order above (the named thing before its places).
-        return sorted(out.values(), key=lambda o: -o.score)
-
-    def _add_places(
-        self,
-        out: dict[str, TargetObject],
-        o: TargetObject,
-        places: Sequence[str],
-        lead: float,
-        why: str,
-    ) -> None:
-        """Put ``places`` in ``out`` after ``o``: ``o.score x lead`` times the place steps."""
-        for place, step in zip(places, _PLACE_STEPS, strict=False):
-            s = round(o.score * lead * step, 3)
-            if place not in out or out[place].score < s:
-                out[place] = TargetObject(place, {}, why, s)
-            holder = self.vocab.get(place)
-            if holder is not None and holder.kind == "container" and holder.kept_in:
-                # A container place (the kitchen drawer spoons are in) is itself kept in
-                # furniture (the counter): that serves nearly as well, and can be seen.
-                outer, s2 = holder.kept_in[0], round(_HOLDER_STEP * s, 3)
-                if outer not in out or out[outer].score < s2:
-                    out[outer] = TargetObject(outer, {}, f"where {place} is", s2)
+        """Add where each small (or asked-about) object is kept, right after it, and re-rank
+        (see :func:`proposal_places.with_places`)."""
+        return proposal_places.with_places(
+            ranked, asked, parsed, self.vocab, self._storage_guess, patients
+        )
 
     def _storage_guess(self, name: str) -> tuple[str, ...]:
         """Up to three pieces of furniture (or containers, structures) that best serve putting
         away ``name``, a thing the vocabulary does not know, best first."""
         scores = self.ranker.vocabulary_scores(f"put away the {name}")
-        entries = self.vocab.entries
-        order = np.argsort(-scores, kind="stable")
-        out = [
-            entries[int(i)].name
-            for i in order[:_GUESS_POOL]
-            if entries[int(i)].kind in _STORAGE_KINDS and entries[int(i)].name != name
-        ]
-        return tuple(out[: len(_PLACE_STEPS)])
+        return proposal_places.storage_guess(scores, self.vocab.entries, name)
 
     def _with_appearance(self, ranked: list[TargetObject]) -> list[TargetObject]:
-        """Add the entries each object appears as (``appears_as``), with its attributes, at
-        ``_APPEARANCE_STEP`` of its score, and re-rank.
-
-        "the brown bedspread" -> brown comforter, then brown bed (a bed's colour is its
-        bedspread's); "the yellow desk chair" -> yellow desk chair, then yellow chair. Such an
-        entry already proposed without those attributes (the bed where a comforter is kept) is
-        replaced: it would let any bed do. An object without attributes only adds entries not
-        proposed yet.
-        """
-        out = list(ranked)
-        for o in ranked:
-            entry = self.vocab.get(o.category)
-            for name in entry.appears_as if entry is not None else ():
-                same = [p for p in out if p.category == name]
-                if same and (not o.attributes or any(p.attributes for p in same)):
-                    continue
-                out = [p for p in out if p.category != name]
-                score = round(_APPEARANCE_STEP * o.score, 3)
-                out.append(
-                    TargetObject(name, dict(o.attributes), f"{o.category} shows as it", score)
-                )
-        # Stable sort: equal scores keep the order above.
-        return sorted(out, key=lambda p: -p.score)
+        """Add the entries each object appears as (see :func:`proposal_places.with_appearance`)."""
+        return proposal_places.with_appearance(ranked, self.vocab)
 
     def _reason(self, name: str, need: str = "", request: str = "") -> str:
         """Why ``name`` serves: its first uses, and the phrase of its own closest to the need
@@ -607,12 +412,8 @@ class EmbeddingProposer:
         entry = self.vocab.get(name)
         if entry is None:
             return ""
-        uses = [u.strip() for u in entry.uses.split(",") if u.strip()][:_REASON_USES]
-        reason = f"used to {', '.join(uses)}" if uses else ""
         closest = self.ranker.closest_phrase([need, request], name) if need else None
-        if closest and closest not in uses:
-            reason = f"{reason}; closest: {closest}" if reason else f"closest: {closest}"
-        return reason
+        return proposal_ranking.use_reason(entry, closest)
 
 
 # Words that add nothing to a named object: "I want the white toilet", "I need the bathtub
