@@ -22,20 +22,36 @@ from typing import Any
 
 import yaml
 
+from openfmnav.config_roles import (
+    PERCEPTION_PROFILES,
+    ROLES,
+    EmbeddingProposeConfig,
+    EmbeddingReasonConfig,
+    FoundationConfig,
+    GroundedSAMConfig,
+    NoneConfig,
+    OpenAIConfig,
+    OpenAIProposeConfig,
+    OracleDiscoverConfig,
+    OraclePerceptConfig,
+    OracleVerifyConfig,
+    RoleConfig,
+    role_backend,
+    role_backends,
+    role_config_class,
+    unknown_key_message,
+)
 from openfmnav.config_sections import (
     _ENV_VAR_NAME,
-    PERCEPTION_PROFILES,
+    DETECTION_THRESHOLD,
     PRIOR_OBJECTS,
-    ROLE_BACKENDS,
     AgentConfig,
     ConfigError,
     EvalConfig,
     ExplorationConfig,
-    FoundationConfig,
     MapConfig,
     PlannerConfig,
     RobotConfig,
-    RoleConfig,
     SimConfig,
     T,
     _robot_copies,
@@ -57,11 +73,26 @@ __all__ = [
     "ExplorationConfig",
     "PlannerConfig",
     "RoleConfig",
+    "NoneConfig",
+    "EmbeddingProposeConfig",
+    "EmbeddingReasonConfig",
+    "OpenAIConfig",
+    "OpenAIProposeConfig",
+    "OracleDiscoverConfig",
+    "OraclePerceptConfig",
+    "OracleVerifyConfig",
+    "GroundedSAMConfig",
     "FoundationConfig",
+    "ROLES",
+    "role_backend",
+    "role_backends",
+    "role_config_class",
+    "replace_role",
+    "REMOVED_KEYS",
+    "DETECTION_THRESHOLD",
     "AgentConfig",
     "EvalConfig",
     "PRIOR_OBJECTS",
-    "ROLE_BACKENDS",
     "PERCEPTION_PROFILES",
     "Config",
     "ROBOT_SECTIONS",
@@ -98,6 +129,20 @@ class Config:
 #: Sections that carry copies of ``robot.*`` (filled by :class:`Config`).
 ROBOT_SECTIONS: tuple[str, ...] = ("sim", "map", "planner")
 
+#: Keys that were removed, and why: a config that names one is refused with the reason, rather
+#: than accepted with a warning, because each did nothing (or duplicated another key), so
+#: deleting it changes no result, while a value silently ignored hides that a tuning had no
+#: effect. (``foundation.<role>.embedding_model``: config_roles.REMOVED_ROLE_KEYS.)
+REMOVED_KEYS: dict[str, str] = {
+    "planner.waypoint_radius_m": (
+        "never read: the waypoint is the end of the cheapest heading's forward step "
+        "(planning/controller.py)"
+    ),
+    "exploration.score_threshold": (
+        "a second copy of the detection threshold; agent.detection_threshold is the one key"
+    ),
+}
+
 
 # ----------------------------------------------------------------------------------------------
 # Loading and validation
@@ -109,6 +154,10 @@ def _type_name(tp: Any) -> str:
 
 def _convert(value: Any, tp: Any, key: str, meta: Mapping[str, Any]) -> Any:
     origin = typing.get_origin(tp)
+    if tp is RoleConfig:  # foundation.<role>: the class its backend registered
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{key}: expected a mapping, got {type(value).__name__} {value!r}")
+        return _build_role(key.rsplit(".", 1)[-1], value)
     if dataclasses.is_dataclass(tp) and isinstance(tp, type):
         if not isinstance(value, Mapping):
             raise ConfigError(f"{key}: expected a mapping, got {type(value).__name__} {value!r}")
@@ -172,6 +221,8 @@ def _build(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:
                 f"{path}: moved to robot.{key} (one key per physical quantity: the simulator, "
                 f"the map and the planner all read robot.{key})"
             )
+        if path in REMOVED_KEYS:
+            raise ConfigError(f"{path}: removed ({REMOVED_KEYS[path]}); delete it from the config")
         if key not in fields:
             close = difflib.get_close_matches(key, list(fields), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
@@ -182,11 +233,45 @@ def _build(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:
     return obj
 
 
+def _role_default_backend(role: str) -> str:
+    return typing.cast(RoleConfig, getattr(FoundationConfig(), role)).backend
+
+
+def _build_role(role: str, data: Mapping[str, Any]) -> RoleConfig:
+    """``foundation.<role>`` from a mapping: the class of its ``backend`` (default: the role's
+    default backend), every other key checked against that class."""
+    prefix = f"foundation.{role}"
+    backend = data.get("backend", _role_default_backend(role))
+    if not isinstance(backend, str):
+        raise ConfigError(f"{prefix}.backend: expected a string, got {backend!r}")
+    cls = role_config_class(role, backend)
+    have = {f.name for f in dataclasses.fields(cls)}
+    for raw_key in data:
+        key = str(raw_key)
+        if key not in have:
+            close = difflib.get_close_matches(key, sorted(have), n=1)
+            raise ConfigError(unknown_key_message(role, backend, key, close[0] if close else ""))
+    return _build(cls, data, prefix)
+
+
 def _check_cross(obj: Any, prefix: str) -> None:
     if isinstance(obj, RobotConfig) and obj.min_depth_m >= obj.max_depth_m:
         raise ConfigError(
             f"{prefix}.min_depth_m: {obj.min_depth_m} must be below max_depth_m {obj.max_depth_m}"
         )
+    if isinstance(obj, Config) and isinstance(obj.foundation.propose, EmbeddingProposeConfig):
+        # The embedding proposer defers some proposals by scoring them below the agent's commit
+        # fraction (EmbeddingProposeConfig.DEFERRED_SCORES); a fraction at or below them would
+        # have the agent go to a storage place or an acted-on thing as if it served the need.
+        deferred = EmbeddingProposeConfig.DEFERRED_SCORES
+        name, top = max(deferred.items(), key=lambda kv: kv[1])
+        if obj.agent.proposal_commit_fraction <= top:
+            raise ConfigError(
+                f"agent.proposal_commit_fraction: {obj.agent.proposal_commit_fraction} must be "
+                f"above {top}, the embedding proposer's {name} (its deferred proposals score "
+                "below the commit fraction so that they are gone to only once nothing else is "
+                "left to explore)"
+            )
     if isinstance(obj, Config):  # checks that read the robot's copies, after they are filled
         p = obj.planner
         if p.squeeze_inflation_m >= p.agent_radius_m:
@@ -230,7 +315,9 @@ def load_config(source: str | Path | Mapping[str, Any] | None = None) -> Config:
     except OSError as exc:
         raise ConfigError(f"cannot read config file {str(path)!r}: {exc.strerror}") from exc
     try:
-        data = yaml.safe_load(text)
+        from openfmnav.yaml_io import load_yaml  # refuses a key or section written twice
+
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
     return config_from_dict(data or {})
@@ -258,9 +345,42 @@ def dump_config(cfg: Config) -> str:
     return yaml.safe_dump(config_to_dict(cfg), sort_keys=False)
 
 
+def replace_role(section: RoleConfig, role: str, **changes: Any) -> RoleConfig:
+    """``section`` (of ``foundation.<role>``) with ``changes``, validated.
+
+    A new ``backend`` starts from that backend's defaults and keeps the keys both backends
+    have (``chain_of_thought``, ``top_k``); any other key must belong to the new backend.
+
+    Raises
+    ------
+    ConfigError
+        A backend that cannot serve ``role``, or a key it does not have.
+    """
+    data = _switch_backend(config_to_dict(section), role, changes.get("backend"))
+    data.update(changes)
+    return _build_role(role, data)
+
+
+def _switch_backend(data: dict[str, Any], role: str, backend: Any) -> dict[str, Any]:
+    # The old backend's own keys do not carry over to a new one; the shared ones do.
+    if backend is None or backend == data.get("backend") or not isinstance(backend, str):
+        return data
+    cls = role_config_class(role, backend)
+    have = {f.name for f in dataclasses.fields(cls)}
+    return {k: v for k, v in data.items() if k in have}
+
+
 def with_overrides(cfg: Config, overrides: Mapping[str, Any]) -> Config:
-    """A copy of ``cfg`` with dotted-key overrides (``{"agent.seed": 3}``), validated."""
+    """A copy of ``cfg`` with dotted-key overrides (``{"agent.seed": 3}``), validated.
+
+    ``foundation.<role>.backend`` changes the section as :func:`replace_role` does, whatever
+    the order of the overrides, so ``--set foundation.propose.backend=openai --set
+    foundation.propose.model=gpt-4o`` works on any config.
+    """
     data = config_to_dict(cfg)
+    for role in ROLES:
+        backend = overrides.get(f"foundation.{role}.backend")
+        data["foundation"][role] = _switch_backend(data["foundation"][role], role, backend)
     for dotted, value in overrides.items():
         node = data
         *parents, leaf = dotted.split(".")

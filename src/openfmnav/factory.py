@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from openfmnav.agent import ABLATIONS, Agent, FrontierLike, NavParts, OpenFMNavAgent, RolesLike
-from openfmnav.config import Config, config_from_dict
+from openfmnav.config import Config, FoundationConfig, config_from_dict
 
 if TYPE_CHECKING:
     from openfmnav.envs.base import NavEnv
@@ -42,15 +42,18 @@ def check_agent(name: str, ablations: Sequence[str] = ()) -> None:
         raise ValueError(f"ablations apply to the openfmnav agent only, not {name!r}")
 
 
-def foundation_config(config: Config, ablations: Sequence[str] = ()) -> Any:
+def foundation_config(config: Config, ablations: Sequence[str] = ()) -> FoundationConfig:
     """The foundation config with the ablations applied (``cot``: no chain-of-thought)."""
     fc = config.foundation
     if "cot" in ablations:
+        # Only the backends that think aloud have the key (the ``none`` stand-ins do not).
+        sections = {role: getattr(fc, role) for role in ("propose", "discover", "reason")}
         fc = dataclasses.replace(
             fc,
             **{
-                role: dataclasses.replace(getattr(fc, role), chain_of_thought=False)
-                for role in ("propose", "discover", "reason")
+                role: dataclasses.replace(s, chain_of_thought=False)
+                for role, s in sections.items()
+                if hasattr(s, "chain_of_thought")
             },
         )
     return fc
@@ -60,7 +63,8 @@ def make_roles(config: Config, ablations: Sequence[str] = ()) -> Roles:
     """The four foundation roles for ``config`` (lazy: nothing loads before first use)."""
     from openfmnav.foundation import build_roles
 
-    return build_roles(foundation_config(config, ablations))
+    fc = foundation_config(config, ablations)
+    return build_roles(fc, room_off_fit=config.agent.room_off_fit)
 
 
 def clear_blocked_near(vssm: VSSM, pose: Pose, radius_m: float = 0.6) -> int:

@@ -57,7 +57,10 @@ def test_run_with_an_unreachable_llm_server_is_one_line(tmp_path, capsys):
 
 def test_api_key_in_api_key_env_is_refused_without_echoing_it(capsys):
     key = "sk-proj-" + "a1b2c3d4" * 5
-    assert main(["eval", "--out", "x", "--set", f"foundation.propose.api_key_env={key}"]) == 2
+    # api_key_env is a key of the openai backend only (the embedding proposer refuses it).
+    sets = ["--set", "foundation.propose.backend=openai"]
+    sets += ["--set", f"foundation.propose.api_key_env={key}"]
+    assert main(["eval", "--out", "x", *sets]) == 2
     err = capsys.readouterr().err
     assert "must be the name of an environment variable" in err
     assert key not in err and "a1b2c3d4" not in err

@@ -203,7 +203,7 @@ def _build_proposer(args: argparse.Namespace) -> tuple[Callable[[str], Any], Cal
     """The configured proposer with the CLI's backend/model/URL; returns (propose, close)."""
     import dataclasses
 
-    from openfmnav.config import load_config
+    from openfmnav.config import load_config, replace_role
     from openfmnav.foundation import build_roles
 
     cfg = load_config()
@@ -214,7 +214,7 @@ def _build_proposer(args: argparse.Namespace) -> tuple[Callable[[str], Any], Cal
         changes["model"] = args.model
     if args.base_url:
         changes["base_url"] = args.base_url
-    propose_cfg = dataclasses.replace(cfg.foundation.propose, **changes)
+    propose_cfg = replace_role(cfg.foundation.propose, "propose", **changes)
     roles = build_roles(dataclasses.replace(cfg.foundation, propose=propose_cfg))
     return roles.proposer.propose, roles.close
 

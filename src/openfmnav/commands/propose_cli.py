@@ -85,7 +85,7 @@ def record(instruction: str, proposal: Any) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from openfmnav.config import load_config
+    from openfmnav.config import load_config, replace_role
     from openfmnav.foundation import build_roles
     from openfmnav.foundation.errors import FoundationError
     from openfmnav.redact import terminal_safe
@@ -101,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
         changes["base_url"] = args.base_url
     if args.no_cot:
         changes["chain_of_thought"] = False
-    propose = dataclasses.replace(propose, **changes)
+    # A new backend starts from its own keys (replace_role), keeping the ones both have.
+    propose = replace_role(propose, "propose", **changes)
     # Only the proposer is used; the other roles stay offline so nothing else is configured.
     foundation = dataclasses.replace(cfg.foundation, propose=propose)
     items = _instructions(args)

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from openfmnav.config import ExplorationConfig, PlannerConfig
+from openfmnav.config import DETECTION_THRESHOLD, ExplorationConfig, PlannerConfig
 from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.fmm import block_reduce_any, geodesic_distance, inflate
 from openfmnav.types import AreaDescription, Pose
@@ -198,11 +198,12 @@ def find_frontiers(
     pose : Pose
         Agent pose (world frame); distances are measured from its position.
     config : ExplorationConfig, optional
-        Sizes, description radius, score threshold, distance downsampling.
+        Sizes, description radius, distance downsampling.
     agent_radius_m : float, optional
         Obstacle inflation for the distance field (default: ``PlannerConfig().agent_radius_m``).
     threshold : float, optional
-        Score threshold for the description labels (default ``config.score_threshold``).
+        Score threshold for the description labels (default the agent's
+        ``detection_threshold`` default, :data:`openfmnav.config.DETECTION_THRESHOLD`).
 
     Returns
     -------
@@ -210,7 +211,7 @@ def find_frontiers(
         Reachable frontiers first, by distance; unreachable ones last.
     """
     cfg = config or ExplorationConfig()
-    thr = cfg.score_threshold if threshold is None else float(threshold)
+    thr = DETECTION_THRESHOLD if threshold is None else float(threshold)
     radius = PlannerConfig().agent_radius_m if agent_radius_m is None else float(agent_radius_m)
     box0 = vssm.explored_box
     if box0 is None:

@@ -5,8 +5,9 @@ numbers (:class:`DetectorProfile`), not a model fitted to a real detector; where
 comes from is in ``docs/perception.md``. It resolves where it is used, never stored resolved in
 the config (so that ``--set foundation.percept.profile=hard`` on any config takes effect):
 
-* :func:`resolve_detector` turns the percept :class:`~openfmnav.config.RoleConfig` into the
-  concrete error model of :class:`~openfmnav.foundation.backends.oracle.OraclePerceiver`; the
+* :func:`resolve_detector` turns the percept section
+  (:class:`~openfmnav.config.OraclePerceptConfig`) into the concrete error model of
+  :class:`~openfmnav.foundation.backends.oracle.OraclePerceiver`; the
   knobs ``miss_rate``, ``false_positive_rate`` and ``score_noise``, when set (not ``None``),
   override the profile's values (see :func:`resolve_detector`);
 * :func:`resolve_sim` fills the simulator's ``sim.depth_noise_m`` and ``sim.pose_drift_m_per_m``
@@ -22,7 +23,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
-from openfmnav.config import PERCEPTION_PROFILES, Config, RoleConfig, SimConfig
+from openfmnav.config import PERCEPTION_PROFILES, Config, OraclePerceptConfig, SimConfig
 from openfmnav.labels import BASIC_COLORS
 
 PROFILES: tuple[str, ...] = PERCEPTION_PROFILES
@@ -204,7 +205,7 @@ def profile(name: str) -> DetectorProfile:
         ) from None
 
 
-def resolve_detector(role: RoleConfig) -> DetectorProfile:
+def resolve_detector(role: OraclePerceptConfig) -> DetectorProfile:
     """The error model of a percept role: its profile with the knobs that are set on top.
 
     ``miss_rate`` replaces the distance term by a flat rate (``miss_at_1m = miss_at_5m``; the
@@ -225,8 +226,13 @@ def resolve_detector(role: RoleConfig) -> DetectorProfile:
 
 def resolve_sim(config: Config) -> SimConfig:
     """``config.sim`` with ``depth_noise_m`` / ``pose_drift_m_per_m`` that are ``None`` taken
-    from ``foundation.percept.profile`` (an explicit value, 0 included, wins)."""
-    p = profile(config.foundation.percept.profile)
+    from ``foundation.percept.profile`` (an explicit value, 0 included, wins).
+
+    Only the oracle perceiver has a profile; under any other percept backend the simulator
+    adds no sensor errors unless ``sim.*`` sets them (as before, when its profile was unread
+    and "perfect")."""
+    percept = config.foundation.percept
+    p = profile(percept.profile if isinstance(percept, OraclePerceptConfig) else "perfect")
     sim = config.sim
     changes: dict[str, Any] = {}
     if sim.depth_noise_m is None:

@@ -58,10 +58,7 @@ ROOM_WORDS: Mapping[str, str] = {
     "kids room": "bedroom",
 }
 
-#: Below this share of its surroundings' room votes an object stands in another room than the
-#: one asked for (a sink beside a toilet and a towel for the pans: 0.25). An open-plan kitchen
-#: with a couch and a TV in sight still fits a kitchen (1/3).
-ROOM_OFF_FIT = 0.3
+# The share of room votes below which an object is in another room: agent.room_off_fit.
 
 #: Objects that tell rooms apart (furniture, fixtures and appliances usually found in one room):
 #: the agent adds them to the detector prompt when the proposal points to rooms, so that the

@@ -28,6 +28,8 @@ from typing import Any
 import cv2
 import numpy as np
 
+from openfmnav.config import DETECTION_THRESHOLD
+
 UNEXPLORED = (232, 232, 232)
 FREE = (255, 255, 255)
 OBSTACLE = (70, 70, 70)
@@ -250,7 +252,7 @@ def draw_map(
     goal_xy: tuple[float, float] | None = None,
     goal_text: str | None = None,
     looking_for: Sequence[str] = (),
-    threshold: float = 0.55,
+    threshold: float = DETECTION_THRESHOLD,
     box: tuple[int, int, int, int] | None = None,
     max_px: int = 720,
     legend: bool = True,

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from openfmnav.config import RoleConfig
+from openfmnav.config import AgentConfig, EmbeddingProposeConfig, EmbeddingReasonConfig
 from openfmnav.foundation.backends.embedding_proposer import _MIN_PROPOSAL_SCORE, EmbeddingProposer
 from openfmnav.foundation.backends.encoder import (
     SentenceEncoder,
@@ -38,7 +38,7 @@ from openfmnav.foundation.backends.encoder import (
 from openfmnav.foundation.backends.need_ranker import NeedRanker, _use_phrases, named_objects
 from openfmnav.language.instruction import parse_instruction
 from openfmnav.foundation.roles import Scores, Usage
-from openfmnav.language.rooms import ROOM_OFF_FIT, room_fit, split_rooms
+from openfmnav.language.rooms import room_fit, split_rooms
 from openfmnav.language.text import area_objects
 from openfmnav.language.vocabulary import (
     CARRIED_KINDS,
@@ -129,19 +129,22 @@ class EmbeddingReasoner:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: EmbeddingReasonConfig | None = None,
         usage: Usage | None = None,
         *,
         encoder: TextEncoder | None = None,
         vocabulary: Vocabulary | None = None,
         cache_dir: Path | None = None,
+        room_off_fit: float = AgentConfig.room_off_fit,
     ) -> None:
-        self.config = config or RoleConfig(backend="embedding")
+        self.config = config or EmbeddingReasonConfig()
         self.usage = usage if usage is not None else Usage()
         self.vocab = vocabulary or load_vocabulary()
         self._encoder = encoder
+        # agent.room_off_fit: the agent's test of "in another room" (build_roles passes it).
+        self._room_off_fit = room_off_fit
         self._proposer = EmbeddingProposer(
-            RoleConfig(backend="embedding", top_k=3),
+            EmbeddingProposeConfig(top_k=3),
             Usage(),
             encoder=encoder,
             vocabulary=self.vocab,
@@ -257,7 +260,7 @@ class EmbeddingReasoner:
             )
             # The goal object seen in another room than the goal's is no exact match there.
             wrong_room = np.asarray(
-                [r is not None and room[j] < ROOM_OFF_FIT for j, r in enumerate(t_rooms)]
+                [r is not None and room[j] < self._room_off_fit for j, r in enumerate(t_rooms)]
             )
             negs = [neg for _n, neg in split]
             exact = np.asarray(
@@ -300,13 +303,13 @@ class EmbeddingJudge:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: EmbeddingProposeConfig | None = None,
         *,
         encoder: TextEncoder | None = None,
         vocabulary: Vocabulary | None = None,
         cache_dir: Path | None = None,
     ) -> None:
-        self.config = config or RoleConfig(backend="embedding")
+        self.config = config or EmbeddingProposeConfig()
         self.vocab = vocabulary or load_vocabulary()
         self._proposer = EmbeddingProposer(
             self.config, Usage(), encoder=encoder, vocabulary=self.vocab, cache_dir=cache_dir

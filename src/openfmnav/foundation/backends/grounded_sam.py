@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from openfmnav.config import RoleConfig
+from openfmnav.config import GroundedSAMConfig
 from openfmnav.foundation.roles import Usage, object_prompt
 from openfmnav.language.vocabulary import normalize
 from openfmnav.types import Detection, Observation
@@ -72,8 +72,8 @@ def load_grounded_sam(dino_path: str, sam_path: str, device: str = "cpu") -> Gro
             f"sam_path={sam_path!r}); openfmnav never downloads weights: fetch them into a "
             f"folder or the Hugging Face cache first"
         ) from exc
-    dino_model.to(device).eval()  # type: ignore[arg-type]
-    sam_model.to(device).eval()  # type: ignore[arg-type]
+    dino_model.to(device).eval()
+    sam_model.to(device).eval()
     return GroundedSAMModels(dino_processor, dino_model, sam_processor, sam_model)
 
 
@@ -104,7 +104,7 @@ class GroundedSAMPerceiver:
 
     Parameters
     ----------
-    config : RoleConfig
+    config : GroundedSAMConfig
         ``grounding_dino_path``, ``sam_path``, ``box_threshold``, ``text_threshold``, ``device``.
     usage : Usage
         The role's usage record (``calls`` per :meth:`detect`).
@@ -114,12 +114,12 @@ class GroundedSAMPerceiver:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: GroundedSAMConfig | None = None,
         usage: Usage | None = None,
         *,
         models: GroundedSAMModels | None = None,
     ) -> None:
-        self.config = config or RoleConfig(backend="grounded_sam")
+        self.config = config or GroundedSAMConfig()
         self.usage = usage if usage is not None else Usage()
         self._models = models
 

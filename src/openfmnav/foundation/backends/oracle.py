@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy import ndimage
 
-from openfmnav.config import RoleConfig
+from openfmnav.config import OracleDiscoverConfig, OraclePerceptConfig, OracleVerifyConfig
 from openfmnav.foundation.profiles import (
     COLOR_NAMES,
     DetectorProfile,
@@ -88,7 +88,7 @@ class OraclePerceiver:
 
     Parameters
     ----------
-    config : RoleConfig
+    config : OraclePerceptConfig
         Uses ``profile``, ``miss_rate``, ``false_positive_rate``, ``score_noise``, ``seed``,
         ``min_pixels``.
     usage : Usage
@@ -97,12 +97,12 @@ class OraclePerceiver:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: OraclePerceptConfig | None = None,
         usage: Usage | None = None,
         *,
         vocabulary: Vocabulary | None = None,
     ) -> None:
-        self.config = config or RoleConfig(backend="oracle")
+        self.config = config or OraclePerceptConfig()
         self.usage = usage if usage is not None else Usage()
         self.vocab = vocabulary or load_vocabulary()
         self.errors: DetectorProfile = resolve_detector(self.config)
@@ -307,11 +307,11 @@ class OracleSeer:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: OracleDiscoverConfig | None = None,
         *,
         vocabulary: Vocabulary | None = None,
     ) -> None:
-        self.config = config or RoleConfig(backend="oracle")
+        self.config = config or OracleDiscoverConfig()
         self.vocab = vocabulary or load_vocabulary()
         self.rng = np.random.default_rng(self.config.seed + 1)
 
@@ -349,12 +349,12 @@ class OracleVerifier:
 
     def __init__(
         self,
-        config: RoleConfig | None = None,
+        config: OracleVerifyConfig | None = None,
         usage: Usage | None = None,
         *,
         vocabulary: Vocabulary | None = None,
     ) -> None:
-        self.config = config or RoleConfig(backend="oracle")
+        self.config = config or OracleVerifyConfig()
         self.usage = usage if usage is not None else Usage()
         self.vocab = vocabulary or load_vocabulary()
         self.rng = np.random.default_rng(self.config.seed + 2)
