@@ -1,6 +1,5 @@
 """Optional dependencies name the extra that installs them."""
 
-
 import pytest
 
 from openfmnav.extras import require

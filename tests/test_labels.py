@@ -4,8 +4,8 @@ import pytest
 
 from openfmnav.config import MapConfig
 from openfmnav.foundation.roles import object_prompt
-from openfmnav.language.vocabulary import normalize
 from openfmnav.labels import normalize_label
+from openfmnav.language.vocabulary import normalize
 from openfmnav.mapping import VSSM
 
 

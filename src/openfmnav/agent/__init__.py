@@ -29,7 +29,6 @@ as at its last call, or a part of it (a frontier was set aside); the scores of t
 reused (``reason_skipped`` in the record). Replies are also cached on disk by the roles.
 """
 
-from openfmnav.agent.core import OpenFMNavAgent
 from openfmnav.agent.contracts import (
     ABLATIONS,
     OBJECT_RETRY_STEPS,
@@ -45,6 +44,7 @@ from openfmnav.agent.contracts import (
     RolesLike,
     reset_accepts_seed,
 )
+from openfmnav.agent.core import OpenFMNavAgent
 
 __all__ = [
     "ABLATIONS",

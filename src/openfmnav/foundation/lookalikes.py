@@ -4,8 +4,8 @@ Proposer-side commonsense, written by hand from what household objects look like
 size), independent of any simulator: groups of categories that share a silhouette (seats, flat
 screens and frames on a wall, white box appliances, ...). The look-alikes of a category are the
 other members of its groups, in group order, nearest first. Target verification
-(:mod:`openfmnav.verification.verifier`) asks the detector for them too and treats a look-alike detected
-at a candidate's place as evidence against the candidate.
+(:mod:`openfmnav.verification.verifier`) asks the detector for them too and treats a look-alike
+detected at a candidate's place as evidence against the candidate.
 
 Categories outside the vocabulary or in no group have no look-alikes (verification then relies
 on repeated views alone).

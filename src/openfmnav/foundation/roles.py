@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-from openfmnav.language.instruction import Relation
 from openfmnav.labels import normalize_label
+from openfmnav.language.instruction import Relation
 from openfmnav.types import AreaDescription, Detection, Observation, TargetObject
 
 

@@ -36,8 +36,8 @@ from openfmnav.foundation.backends.encoder import (
     shared_encoder,
 )
 from openfmnav.foundation.backends.need_ranker import NeedRanker, _use_phrases, named_objects
-from openfmnav.language.instruction import parse_instruction
 from openfmnav.foundation.roles import Scores, Usage
+from openfmnav.language.instruction import parse_instruction
 from openfmnav.language.rooms import room_fit, split_rooms
 from openfmnav.language.text import area_objects
 from openfmnav.language.vocabulary import (

@@ -27,7 +27,6 @@ import numpy as np
 from openfmnav.config import OpenAIConfig, OpenAIProposeConfig
 from openfmnav.foundation.cache import ResponseCache, cache_key, image_sha256
 from openfmnav.foundation.errors import FoundationError
-from openfmnav.language.instruction import parse_instruction
 from openfmnav.foundation.parsing import (
     ReplyError,
     parse_discovery,
@@ -38,8 +37,9 @@ from openfmnav.foundation.parsing import (
 )
 from openfmnav.foundation.prompting import Prompt, quote, render, repair_message
 from openfmnav.foundation.roles import Discovery, Proposal, Scores, Usage, Verdict
-from openfmnav.language.text import clean_instruction
 from openfmnav.foundation.usage import add_error
+from openfmnav.language.instruction import parse_instruction
+from openfmnav.language.text import clean_instruction
 from openfmnav.language.vocabulary import load_vocabulary
 from openfmnav.types import AreaDescription, Observation
 
