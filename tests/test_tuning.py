@@ -24,6 +24,7 @@ DECISION_PACKAGES = (
     "language",
     "exploration",
     "planning",
+    "mapping",
 )
 _READ = re.compile(r"\btuned(?:_int)?\(\s*\"([^\"]+)\"\s*\)")
 
@@ -49,33 +50,18 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("foundation/backends/oracle.py", "FALSE_POSITIVE_SCORES"): "simulated detector scores",
     ("foundation/backends/oracle.py", "VERIFY_NONTARGET_ERROR"): "simulated VerifyVLM error",
     ("foundation/backends/oracle.py", "VERIFY_TARGET_ERROR"): "simulated VerifyVLM error",
+    ("mapping/grid.py", "SIGHT_SAMPLES_PER_CELL"): "sampling: no cell a sight line crosses missed",
+    ("mapping/grid.py", "SIGHT_SKIP_END_CELLS"): "geometry: one cell of projection noise",
+    ("mapping/label_queries.py", "LABELS_IN_SIGHT_SAMPLES"): "compute: cells of a label tried",
+    ("mapping/persist.py", "MAP_VERSION"): "the saved map's file format version",
+    ("mapping/persist.py", "ORIGIN_TOLERANCE_M"): "numeric tolerance: recomputed origins round",
+    ("mapping/projection.py", "_NO_EXTENT"): "a sentinel value, not a number",
+    ("mapping/score_fusion.py", "MAX_MASK_PIXELS"): "compute: mask pixels subsampled",
+    ("mapping/score_fusion.py", "VIEW_MEMORY"): "size of a record (views kept per label)",
 }
-# Decision numbers in modules other helpers were editing when the data file was made: to move
-# into decisions.yaml (then delete the line here; the test fails while a listed one remains
-# bare or once it has moved, so this list cannot go stale).
-PENDING: set[tuple[str, str]] = {
-    ("agent/baselines.py", "_SCAN_STEPS"),
-    ("foundation/backends/embedding.py", "_SETTLE_PLACE_SCORE"),
-    ("foundation/backends/embedding.py", "_OBJECT_COS_LO"),
-    ("foundation/backends/embedding.py", "_OBJECT_COS_HI"),
-    ("foundation/backends/embedding.py", "_THOUGHT_WEIGHT"),
-    ("foundation/backends/embedding.py", "_ROOM_WEIGHT"),
-    ("foundation/backends/embedding.py", "_OTHER_INSTANCE_FRACTION"),
-    ("foundation/backends/embedding_proposer.py", "_PATIENT_SCORE"),
-    ("foundation/backends/embedding_proposer.py", "_SERVES_TOO"),
-    ("foundation/backends/openai_backend.py", "FALLBACK_SCORE"),
-    ("foundation/backends/proposal_places.py", "PATIENT_PLACE_LEAD"),
-    ("foundation/backends/proposal_places.py", "PLACE_STEPS"),
-    ("foundation/backends/proposal_places.py", "GUESSED_PLACE_LEAD"),
-    ("foundation/backends/proposal_places.py", "GUESS_POOL"),
-    ("foundation/backends/proposal_places.py", "HANDHELD_BEHIND"),
-    ("foundation/backends/proposal_places.py", "APPEARANCE_STEP"),
-    ("foundation/backends/proposal_places.py", "HOLDER_STEP"),
-    ("foundation/backends/proposal_ranking.py", "MIN_PROPOSAL_SCORE"),
-    ("foundation/backends/proposal_ranking.py", "SCORE_SPREAD"),
-    ("foundation/backends/proposal_ranking.py", "INSTRUMENT_MARGIN"),
-    ("foundation/backends/proposal_ranking.py", "REASON_USES"),
-}
+# Decision numbers still to move into decisions.yaml (none now; the test fails while a listed
+# one remains bare or once it has moved, so this list cannot go stale).
+PENDING: set[tuple[str, str]] = set()
 
 
 def _is_bare_number(value: ast.expr) -> bool:
@@ -195,6 +181,23 @@ def test_values_match_the_constants_that_read_them() -> None:
     assert math.log(0.9 / 0.3) == verifier.VLM_YES and math.log(0.1 / 0.7) == verifier.VLM_NO
     assert (1.0 - verifier.FRAME_MARGIN_X, 1.0 - verifier.FRAME_MARGIN_Y) == (0.9, 0.95)
     assert tuned("need_ranker.phrase_weight") + tuned("need_ranker.sentence_weight") == 1.0
+
+
+def test_the_proposers_numbers_have_one_home_each() -> None:
+    from openfmnav.config import AgentConfig, EmbeddingProposeConfig
+    from openfmnav.foundation.backends import embedding_proposer, proposal_places, proposal_ranking
+
+    deferred = EmbeddingProposeConfig.DEFERRED_SCORES
+    # The place steps: the unit, this file's second step, the config class's deferred third.
+    steps = proposal_places.PLACE_STEPS
+    assert steps == (1.0, 0.75, deferred["third_place_step"])
+    assert proposal_places.GUESS_POOL == 12 and isinstance(proposal_places.GUESS_POOL, int)
+    # A handheld's places wait behind a device that stays put at the agent's commit fraction.
+    assert proposal_places.HANDHELD_BEHIND == AgentConfig().proposal_commit_fraction == 0.6
+    assert embedding_proposer._MIN_PROPOSAL_SCORE == proposal_ranking.MIN_PROPOSAL_SCORE == 0.35
+    # What the config class holds is not written again here.
+    for key in deferred:
+        assert not any(k.endswith("." + key) for k in entries()), key
 
 
 def test_verifier_rates_are_the_oracle_verifiers() -> None:

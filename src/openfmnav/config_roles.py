@@ -139,7 +139,8 @@ class EmbeddingProposeConfig(RoleConfig):
     #: activity ("warm up my leftovers"), the lead of a patient's or accessory's storage places,
     #: and a thing's third usual place. They do so only because they sit below
     #: agent.proposal_commit_fraction (0.6), which the loader checks (openfmnav.config). Not
-    #: keys: set by hand on the dev5 tune instructions with the 0.6 in mind.
+    #: keys: set by hand on the dev5 tune instructions with the 0.6 in mind, not swept
+    #: (patient_score 7577363, patient_place_lead 86c9e11, third_place_step 9728e6c).
     DEFERRED_SCORES: ClassVar[dict[str, float]] = {
         "patient_score": 0.5,
         "patient_place_lead": 0.55,
@@ -147,12 +148,15 @@ class EmbeddingProposeConfig(RoleConfig):
     }
     chain_of_thought: bool = True
     # At most top_k objects, best first (the paper's prompt asks for a few objects; hand-set).
+    # Source: hand-set (37515fb; the paper's prompt asks for a few objects), not swept.
     top_k: int = field(default=5, metadata=bounds(1, 50))
     # Objects within proposal_margin of the best need similarity are proposed too; the
     # DiscoverVLM's judge uses the same band (hand-set on the dev instructions, not swept).
+    # Source: hand-set (37515fb, on the dev instructions), not swept.
     proposal_margin: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     # An instruction read with a confidence below this (non-English, emoji, gibberish) gets no
     # proposal rather than a confident unrelated one (hand-set on the reliability inputs).
+    # Source: hand-set (b7ce547, on the reliability inputs), not swept.
     min_confidence: float = field(default=0.3, metadata=bounds(0.0, 1.0))
 
 
@@ -165,9 +169,11 @@ class EmbeddingReasonConfig(RoleConfig):
     chain_of_thought: bool = True
     # Score of an area with no known object ("This area contains nothing."; hand-set between
     # related and unrelated areas).
+    # Source: hand-set (37515fb; between related and unrelated areas), not swept.
     unknown_area_score: float = field(default=0.4, metadata=bounds(0.0, 1.0))
     # No area scores below this: a frontier leads into unexplored space whatever the objects
     # on this side of it are (chosen on sim-val v2, one value tried; README). 0: no floor.
+    # Source: one value tried, 0.2 against 0, on sim-val v2 (a932dcf; docs/results-history.md).
     area_score_floor: float = field(default=0.2, metadata=bounds(0.0, 1.0))
 
 
@@ -234,7 +240,9 @@ class GroundedSAMConfig(RoleConfig):
     BACKEND: ClassVar[str] = "grounded_sam"
     grounding_dino_path: str = "IDEA-Research/grounding-dino-tiny"
     sam_path: str = "facebook/sam-vit-base"
+    # Source: paper/demo: Grounding DINO demo's 0.35, lowered to 0.3 by hand (37515fb).
     box_threshold: float = field(default=0.3, metadata=bounds(0.0, 1.0))
+    # Source: paper/demo: the Grounding DINO demo's 0.25 (37515fb), not swept.
     text_threshold: float = field(default=0.25, metadata=bounds(0.0, 1.0))
     device: str = "cpu"
 

@@ -26,12 +26,13 @@ from openfmnav.labels import normalize_label
 from openfmnav.mapping import VSSM
 from openfmnav.planning import ObjectGoal, Planner, PlanResult, PointGoal
 from openfmnav.sensors import FaultWatch, require_observation
+from openfmnav.tuning import tuned_int
 from openfmnav.types import Action, Observation, StepExtra, StepInfo
 from openfmnav.verification.verifier import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
 
-_SCAN_STEPS = 12  # one full turn at 30 degrees per step
+_SCAN_STEPS = tuned_int("baselines.scan_steps")  # one full turn at 30 degrees per step
 
 
 class FBEAgent:

@@ -30,6 +30,10 @@ from typing import Any
 from openfmnav.eval.devset import HALVES, KINDS, DevItem, load_dev_set
 from openfmnav.eval.summary import wilson_interval
 
+# Reading confidence below which a proposal counts as "could not read it" (an unreadable item's
+# hit) and `openfmnav propose` warns. Hand-set with the bench (46e8c90), not swept: the parser's
+# confidence is the share of readable words, so below 0.5 most words are not English. It is a
+# reporting threshold, not the proposer's (foundation.propose.min_confidence 0.3 decides that).
 LOW_CONFIDENCE: float = 0.5
 TARGET_S_PER_300: float = 30.0
 _MATERIAL_WORDS: dict[str, str] = {

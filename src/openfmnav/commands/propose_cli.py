@@ -17,9 +17,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-# Below this reading confidence the CLI warns (the text is mostly not English words).
-LOW_CONFIDENCE = 0.5
-
 
 def register(sub: Any) -> None:
     p = sub.add_parser(
@@ -85,6 +82,9 @@ def record(instruction: str, proposal: Any) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     import dataclasses
 
+    # Below this reading confidence the CLI warns (the text is mostly not English words): the
+    # bench's threshold for an unreadable item, one number for both.
+    from openfmnav.bench.propose import LOW_CONFIDENCE
     from openfmnav.config import load_config, replace_role
     from openfmnav.foundation import build_roles
     from openfmnav.foundation.errors import FoundationError

@@ -42,9 +42,13 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 DEFAULT_BUILDER = "openfmnav.factory:build_env_and_agent"
-# Share of the frame the target's pixels must cover to count as "in view" (failure analysis).
+# Failure-analysis thresholds: they sort finished episodes into failure categories and never
+# change an action, so they are not agent decisions and not in tuning/decisions.yaml.
+# Share of the frame the target's pixels must cover to count as "in view". Hand-set with the
+# failure categories (70b81e7), not swept: 0.002 is about 600 pixels of a 640x480 frame.
 VISIBLE_SHARE = 0.002
 # A target in view with a median depth of its pixels within this range (m) was detectable.
+# Hand-set with the detection split (9900416), not swept.
 DETECTABLE_RANGE_M = 3.0
 
 

@@ -14,11 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-# The sight line is sampled twice per cell of its length so that no cell it crosses is missed.
+# The sight line is sampled twice per cell of its length so that no cell it crosses is missed
+# (sampling geometry, not a tuned number: more samples give the same answer).
 SIGHT_SAMPLES_PER_CELL = 2
 # The last cell before the target is ignored (projection noise at the object's surface). One
 # cell, not more: a painting's cells lie on its wall, and from the far side of that wall the
-# line crosses it right before reaching them.
+# line crosses it right before reaching them. Geometry of the map's quantisation, not tuned.
 SIGHT_SKIP_END_CELLS = 1.0
 
 

@@ -20,7 +20,8 @@ from openfmnav.mapping.grid import Grid, sight_blocked
 Channels = Mapping[str, np.ndarray]
 ChannelBoxes = Mapping[str, Box | None]
 
-# Cells of a label tried by labels_in_sight (one line in sight is enough).
+# Cells of a label tried by labels_in_sight (one line in sight is enough). A compute budget,
+# not a tuned number: evenly spread over the label's cells, more would rarely change the answer.
 LABELS_IN_SIGHT_SAMPLES = 12
 
 

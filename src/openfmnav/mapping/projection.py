@@ -29,7 +29,7 @@ import numpy as np
 from openfmnav.mapping.grid import Grid
 from openfmnav.types import CameraIntrinsics, Pose
 
-_NO_EXTENT = -1.0
+_NO_EXTENT = -1.0  # sentinel for a ray with no free-space extent (a flag, not a number)
 
 
 @dataclass(frozen=True, eq=False)

@@ -22,7 +22,8 @@ from openfmnav.mapping.grid import Grid
 from openfmnav.mapping.projection import FrameCells, pixels_to_world
 from openfmnav.types import Detection, Observation
 
-# Pixels of one mask projected at most (a larger mask is subsampled evenly).
+# Pixels of one mask projected at most (a larger mask is subsampled evenly). A compute budget
+# (bounds the work per detection), not a tuned number.
 MAX_MASK_PIXELS = 4000
 
 
@@ -211,7 +212,8 @@ def fuse_scores(
         boxes[key] = union_box(boxes[key], box_of(det_cells, rs, cs))
 
 
-# Views remembered per label for :func:`view_direction` (the latest ones).
+# Views remembered per label for :func:`view_direction` (the latest ones). The size of a record
+# (bounds memory over a long episode), not a tuned number.
 VIEW_MEMORY = 64
 
 View = tuple[float, float, float, float]  # camera x, y; detection centre x, y (world metres)

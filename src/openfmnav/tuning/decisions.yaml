@@ -37,6 +37,104 @@ need_ranker.sentence_weight:
   source: "1 - need_ranker.phrase_weight (written as the literal 0.3, which 1 - 0.7 is not in floating point)"
   decides: "weight of an object's whole sentence (\"A <name>.\") in its need score"
 
+# --- foundation/backends/proposal_ranking.py: the offline proposer's ranking of a need -----
+proposal_ranking.min_proposal_score:
+  value: 0.35
+  origin: hand
+  source: "set by hand with the embedding proposer (67c2770); not swept (docs/results-history.md: a settle choice at 0.39 passes it)"
+  decides: "use-phrase similarity a need-ranked object needs to be proposed at all (else top-1 only)"
+proposal_ranking.score_spread:
+  value: 0.2
+  origin: hand
+  source: "set by hand with ranked proposals (b7ce547); not swept"
+  decides: "similarity gap to the best need match over which a proposal's score falls from 1 to 0"
+proposal_ranking.instrument_margin:
+  value: 0.06
+  origin: hand
+  source: "set by hand with activity instruments (86c9e11), reused as the doers' lead (7577363); not swept"
+  decides: "similarity margin by which an instrument or doer may trail a named object and still lead"
+proposal_ranking.reason_uses:
+  value: 3
+  origin: hand
+  source: "set by hand in d5b92f7 (a reason names the first three uses and the closest phrase); text only, proposals identical on the 765 dev instructions"
+  decides: "how many of a need-ranked object's uses its reason lists"
+
+# --- foundation/backends/proposal_places.py: places and appearances of a proposed thing ----
+# (patient_place_lead and the third place step are EmbeddingProposeConfig.DEFERRED_SCORES in
+# config_roles.py: the loader checks them against agent.proposal_commit_fraction.)
+proposal_places.second_place_step:
+  value: 0.75
+  origin: hand
+  source: "set by hand in 9728e6c (places step 1, 0.75, 0.55: the second still above the 0.6 commit fraction); not swept"
+  decides: "fraction of a thing's first usual place's score its second place gets"
+proposal_places.guessed_place_lead:
+  value: 0.8
+  origin: hand
+  source: "set by hand in 2b20f6d (a thing the vocabulary lacks: guessed places at 0.8 of a known thing's lead); not swept"
+  decides: "fraction of a known thing's place lead that a guessed storage place of an unknown thing gets"
+proposal_places.guess_pool:
+  value: 12
+  origin: hand
+  source: "set by hand in 2b20f6d (the storage furniture best serving 'put away the <thing>' among the 12 best-ranked); not swept"
+  decides: "how many best-ranked storage entries the guessed places of an unknown thing are drawn from"
+proposal_places.appearance_step:
+  value: 0.95
+  origin: hand
+  source: "set by hand in f2928a5 (appears_as: right behind the object, above its places); not swept"
+  decides: "fraction of an object's score that the entry it appears as (comforter -> bed) gets"
+proposal_places.holder_step:
+  value: 0.9
+  origin: hand
+  source: "set by hand in bcb85fc (container places bring their furniture); not swept"
+  decides: "fraction of a container place's score that the furniture holding it gets"
+
+# --- foundation/backends/embedding_proposer.py: what a named thing is to the activity ------
+# (patient_score is EmbeddingProposeConfig.DEFERRED_SCORES["patient_score"] in config_roles.py.)
+embedding_proposer.serves_too:
+  value: 0.9
+  origin: hand
+  source: "set by hand in 42d24e6 (situation frames: 'this yoghurt has gone off, bin it' keeps the bin); 13 of 765 dev instructions changed with it, no sweep"
+  decides: "plain-need score (best 1) at which a thing named in a situation frame serves the need, not a patient"
+
+# --- foundation/backends/embedding.py: the embedding Reasoner and judge -----------------
+embedding.settle_place_score:
+  value: 0.5
+  origin: hand
+  source: "set by hand in 5345387 (a carried thing's need settles on its likeliest place); not swept"
+  decides: "score of the place a settle step proposes for a carried thing (no use-phrase similarity)"
+embedding.object_cos_lo:
+  value: 0.5
+  origin: hand
+  source: "set by hand with the embedding Reasoner (67c2770) from the observed range of object-sentence cosines (about 0.4-0.9); not swept"
+  decides: "object-sentence cosine mapped to an area score of 0 (with embedding.object_cos_hi at 1)"
+embedding.object_cos_hi:
+  value: 0.85
+  origin: hand
+  source: "set by hand with embedding.object_cos_lo (67c2770); not swept"
+  decides: "object-sentence cosine mapped to an area score of 1"
+embedding.thought_weight:
+  value: 0.9
+  origin: hand
+  source: "set by hand with the embedding Reasoner (67c2770); not swept"
+  decides: "weight of objects named only in the Reasoner's thought against the goal's own objects"
+embedding.room_weight:
+  value: 0.7
+  origin: hand
+  source: "set by hand in 1e8d27e (room co-occurrence blended with similarity: a couch and a bed serve one need in two rooms); not swept"
+  decides: "weight of an area's room fit against object-sentence similarity in its score"
+embedding.other_instance_fraction:
+  value: 0.5
+  origin: hand
+  source: "set by hand in 824773b ('toilet that is not beige': below an unseen area, above most unrelated rooms); not swept"
+  decides: "cap, as a fraction of unknown_area_score, on an area holding a seen instance without the goal's attribute"
+
+# --- foundation/backends/openai_backend.py: a Reasoner reply that cannot be used ---------
+openai_backend.fallback_score:
+  value: 0.5
+  origin: hand
+  source: "set by hand with the recorded fallback (4b7bcb2): every area gets the same score, so the choice falls to distance; not swept"
+  decides: "score every frontier area gets when the Reasoner's reply is unusable"
+
 # --- agent/: which goal the agent pursues ------------------------------------------------
 contracts.unreachable_radius_m:
   value: 1.0
@@ -68,6 +166,11 @@ reasoning.same_frontier_m:
   origin: hand
   source: "an inline literal of the agent loop since e1522cf, named here; not swept"
   decides: "distance (m) within which the Reasoner's chosen frontier is the current goal (kept, not re-set)"
+baselines.scan_steps:
+  value: 12
+  origin: hand
+  source: "set by hand with the FBE baseline (8af8815): one full turn at robot.turn_deg 30 (does not follow an overridden turn); not swept"
+  decides: "FBE's initial scan steps; twice this many steps with no frontier and it stops"
 
 # --- verification/: evidence per candidate object ----------------------------------------
 verifier.min_expected_px:

@@ -48,28 +48,29 @@ from openfmnav.language.vocabulary import (
     normalize,
     parse_label,
 )
+from openfmnav.tuning import tuned
 from openfmnav.types import NAMED_REASON, AreaDescription, TargetObject
 
 log = logging.getLogger(__name__)
 
 # The score a settle step's place for a carried thing gets (it is no use-phrase similarity).
-_SETTLE_PLACE_SCORE = 0.5
+_SETTLE_PLACE_SCORE = tuned("embedding.settle_place_score")
 # Cosine similarities between two object sentences fall in about [0.4, 0.9]; this affine map
 # spreads that range over [0, 1] before clipping (an exact category match scores 1).
-_OBJECT_COS_LO = 0.5
-_OBJECT_COS_HI = 0.85
+_OBJECT_COS_LO = tuned("embedding.object_cos_lo")
+_OBJECT_COS_HI = tuned("embedding.object_cos_hi")
 # Objects mentioned only in the thought count a little less than the goal's own objects.
-_THOUGHT_WEIGHT = 0.9
+_THOUGHT_WEIGHT = tuned("embedding.thought_weight")
 # Weight of the room an area is (inferred from the vocabulary's "rooms" of its objects) against
 # embedding similarity. Embeddings of object sentences also reward objects with similar uses (a
 # couch and a bed both serve lying down); where an object is usually found is what tells where
 # to explore.
-_ROOM_WEIGHT = 0.7
+_ROOM_WEIGHT = tuned("embedding.room_weight")
 # An area holding an instance of the goal's category already seen not to have the goal's
 # attribute ("a toilet that is not beige") is the room where that kind of object stands, and it
 # showed its one: a language model looks elsewhere. Its score for that goal object is capped at
 # this fraction of ``unknown_area_score`` (below an unseen area, above most unrelated rooms).
-_OTHER_INSTANCE_FRACTION = 0.5
+_OTHER_INSTANCE_FRACTION = tuned("embedding.other_instance_fraction")
 
 
 def goal_objects(goal: str, vocabulary: Vocabulary) -> list[str]:

@@ -37,6 +37,7 @@ from openfmnav.language.vocabulary import (
     load_vocabulary,
     normalize,
 )
+from openfmnav.tuning import tuned
 from openfmnav.types import NAMED_REASON, TargetObject
 
 log = logging.getLogger(__name__)
@@ -58,7 +59,7 @@ _PATIENT_SCORE = EmbeddingProposeConfig.DEFERRED_SCORES["patient_score"]
 # In a situation frame a named thing that the plain need's own ranking scores at least this
 # (the best at 1) serves the need and is not read as a patient ("this yoghurt has gone off, bin
 # it": the bin).
-_SERVES_TOO = 0.9
+_SERVES_TOO = tuned("embedding_proposer.serves_too")
 
 
 class EmbeddingProposer:

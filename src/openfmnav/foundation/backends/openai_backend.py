@@ -41,6 +41,7 @@ from openfmnav.foundation.usage import add_error
 from openfmnav.language.instruction import parse_instruction
 from openfmnav.language.text import clean_instruction
 from openfmnav.language.vocabulary import load_vocabulary
+from openfmnav.tuning import tuned
 from openfmnav.types import AreaDescription, Observation
 
 log = logging.getLogger(__name__)
@@ -50,7 +51,7 @@ T = TypeVar("T")
 #: Sent as the key to servers at a custom base_url when the key variable is unset.
 NO_KEY = "sk-no-key-required"
 #: Score given to every area when the Reasoner's reply could not be used.
-FALLBACK_SCORE = 0.5
+FALLBACK_SCORE = tuned("openai_backend.fallback_score")
 
 
 def encode_png(rgb: np.ndarray) -> bytes:

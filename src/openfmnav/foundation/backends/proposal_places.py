@@ -12,10 +12,11 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from openfmnav.config import EmbeddingProposeConfig
+from openfmnav.config import AgentConfig, EmbeddingProposeConfig
 from openfmnav.foundation.backends.proposal_ranking import INSTRUMENT_KINDS
 from openfmnav.language.instruction import ParsedInstruction
 from openfmnav.language.vocabulary import VocabEntry, Vocabulary
+from openfmnav.tuning import tuned, tuned_int
 from openfmnav.types import TargetObject
 
 # The lead of a patient's (or an accessory's) storage places: below the agent's
@@ -28,23 +29,30 @@ STAYS_PUT_KINDS = INSTRUMENT_KINDS | {"decor", "plant", "structure"}
 # A thing's places (kept_in, most likely first) score these fractions of the first place's: the
 # usual place is committed to, the third ("where's the novel": coffee table, after bookshelf and
 # nightstand) only once nothing else is left to explore (below the agent's commit fraction).
-PLACE_STEPS = (1.0, 0.75, EmbeddingProposeConfig.DEFERRED_SCORES["third_place_step"])
+# The first place is the unit the others are fractions of (1.0 by definition, not tuned).
+PLACE_STEPS = (
+    1.0,
+    tuned("proposal_places.second_place_step"),
+    EmbeddingProposeConfig.DEFERRED_SCORES["third_place_step"],
+)
 # Where a thing the vocabulary does not know is kept is a guess (the furniture that best
 # serves "put away the <thing>", among the GUESS_POOL best-ranked entries of these kinds): its
 # places lead at this fraction of a known thing's.
-GUESSED_PLACE_LEAD = 0.8
-GUESS_POOL = 12
+GUESSED_PLACE_LEAD = tuned("proposal_places.guessed_place_lead")
+GUESS_POOL = tuned_int("proposal_places.guess_pool")
 STORAGE_KINDS = frozenset({"furniture", "container", "structure"})
 # A handheld device ranked for a need (not named) has its places proposed only while no thing
 # that stays put serves the need at this fraction of its score (the agent's commit fraction):
-# a phone and a computer both check the email, and the computer is seen by itself.
-HANDHELD_BEHIND = 0.6
+# a phone and a computer both check the email, and the computer is seen by itself. It is the
+# default agent.proposal_commit_fraction (c2b7d09), read from there so the number has one home;
+# a run's override of the fraction does not reach this module-level number.
+HANDHELD_BEHIND = AgentConfig().proposal_commit_fraction
 # An entry an object appears as (``appears_as``: the bed of a bedspread, the chair of a desk
 # chair) scores this fraction of the object's score: right behind it, above its places.
-APPEARANCE_STEP = 0.95
+APPEARANCE_STEP = tuned("proposal_places.appearance_step")
 # The furniture a container place is kept in ("kitchen drawer" -> counter) scores this fraction
 # of the container's score.
-HOLDER_STEP = 0.9
+HOLDER_STEP = tuned("proposal_places.holder_step")
 
 
 def with_places(

@@ -13,15 +13,16 @@ from collections.abc import Sequence
 import numpy as np
 
 from openfmnav.language.vocabulary import HANDLED_KINDS, VocabEntry, normalize
+from openfmnav.tuning import tuned, tuned_int
 
 # A need is served by an object whose use-phrase similarity is at least this (else top-1 only).
-MIN_PROPOSAL_SCORE = 0.35
+MIN_PROPOSAL_SCORE = tuned("proposal_ranking.min_proposal_score")
 # Similarity gap to the best need match over which a proposal's score falls from 1 to 0.
-SCORE_SPREAD = 0.2
+SCORE_SPREAD = tuned("proposal_ranking.score_spread")
 # Kinds of instruments/places that perform an activity, and the similarity margin an
 # instrument may be behind a named object and still lead (EmbeddingProposer._activity).
 INSTRUMENT_KINDS = frozenset({"appliance", "fixture", "furniture"})
-INSTRUMENT_MARGIN = 0.06
+INSTRUMENT_MARGIN = tuned("proposal_ranking.instrument_margin")
 # An appliance, fixture or furniture does the work itself (a dishwasher loads the dishes, a
 # wardrobe holds hung clothes, a piano plays music), where a thing handled only helps (dish soap,
 # a hanger). In a need's ranking such a doer is ranked as if its use similarity were DOER_LEAD
@@ -33,7 +34,7 @@ DOER_LEAD = INSTRUMENT_MARGIN
 DOER_KINDS = INSTRUMENT_KINDS | {"decor"}
 TOOL_KINDS = INSTRUMENT_KINDS | {"device"}
 # A need-ranked object's reason lists this many of its uses (then its phrase closest to the need).
-REASON_USES = 3
+REASON_USES = tuned_int("proposal_ranking.reason_uses")
 
 
 def _relative(best: float, s: float) -> float:
