@@ -24,6 +24,10 @@ Everything the agent does that is not the plain method (a reply that did not par
 an unreachable goal, ...) is named in :attr:`StepInfo.fallbacks` and counted in
 :meth:`OpenFMNavAgent.episode_record`.
 
+Memory across goals in one house: :meth:`OpenFMNavAgent.new_task` begins the next goal keeping
+the map and the verification evidence; :meth:`OpenFMNavAgent.save_map` and
+:meth:`OpenFMNavAgent.load_map` keep them in a file between sessions (:mod:`.memory`).
+
 Model-call economy: the Reasoner is not called when the set of frontier descriptions is the same
 as at its last call, or a part of it (a frontier was set aside); the scores of that call are
 reused (``reason_skipped`` in the record). Replies are also cached on disk by the roles.
@@ -45,6 +49,7 @@ from openfmnav.agent.contracts import (
     reset_accepts_seed,
 )
 from openfmnav.agent.core import OpenFMNavAgent
+from openfmnav.agent.memory import ContinuingAgent
 
 __all__ = [
     "ABLATIONS",
@@ -52,6 +57,7 @@ __all__ = [
     "REACHED_RADIUS_M",
     "UNREACHABLE_RADIUS_M",
     "Agent",
+    "ContinuingAgent",
     "FrontierLike",
     "MapInstanceLike",
     "MapLike",

@@ -17,6 +17,7 @@ import numpy as np
 
 from openfmnav.agent.contracts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.agent.goal_choice import GoalMixin
+from openfmnav.agent.memory import MemoryMixin
 from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig, RobotConfig
 from openfmnav.foundation.roles import Settler
@@ -31,12 +32,13 @@ from openfmnav.types import (
     StepInfo,
     TargetObject,
 )
+from openfmnav.verification.persist import carry_over
 from openfmnav.verification.verifier import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
 
 
-class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
+class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
     """OpenFMNav (Algorithm 1) with injected foundation roles and navigation parts.
 
     Parameters
@@ -136,6 +138,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         self.last_step: StepInfo | None = None
         self.frontiers: list[Any] = []  # the frontiers of the last decision (for pictures)
         self.trajectory: list[tuple[float, float, float]] = []
+        # Map labels of earlier goals of a session (new_task), asked for after the prompt.
+        self._kept_labels: list[str] = []
 
     def reset(
         self,
@@ -164,6 +168,50 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
         if not isinstance(instruction, str) or not instruction.strip():
             raise ValueError(f"instruction must be a non-empty string, got {instruction!r}")
         self._clear()
+        self._begin(instruction, seed)
+        if self.verifier is not None:
+            self.verifier.reset(self.proposal_labels())
+        self._started = True
+
+    def new_task(self, instruction: str, *, seed: int | None = None) -> None:
+        """Start the next goal in the same house, keeping what the agent knows of it.
+
+        Kept: the map (every channel, its label channels and so its instances, the explored
+        area, obstacles and the views of objects), the verification evidence (candidates,
+        their status and counts) and the map frame of the first pose: the poses go on in
+        the same world frame. Cleared as by :meth:`reset`: the goal, proposals, frontier
+        decisions and set-aside lists, the step counter, the endgame, the episode record.
+        See "Memory across goals" in ``docs/architecture.md`` for the reasons.
+
+        The labels of the kept map stay in the detector's prompt (after the new proposals,
+        discovered and prior objects), so that their channels keep being updated rather than
+        decaying where they are seen but never asked for.
+
+        Parameters
+        ----------
+        instruction : str
+            The next goal's instruction.
+        seed : int, optional
+            As for :meth:`reset`.
+
+        Raises
+        ------
+        ValueError
+            If ``instruction`` is empty or whitespace.
+        """
+        if not isinstance(instruction, str) or not instruction.strip():
+            raise ValueError(f"instruction must be a non-empty string, got {instruction!r}")
+        vssm, steps = self.vssm, self._t
+        self._clear()
+        self.vssm = vssm
+        self._kept_labels = [] if vssm is None else [normalize_label(x) for x in vssm.labels]
+        self._begin(instruction, seed)
+        if self.verifier is not None:
+            carry_over(self.verifier, steps, self.proposal_labels())
+        self._started = True
+
+    def _begin(self, instruction: str, seed: int | None) -> None:
+        """The start of a goal shared by :meth:`reset` and :meth:`new_task` (state cleared)."""
         self._instruction = instruction.strip()
         self._rng = np.random.default_rng(
             self.config.seed + self._episode if seed is None else seed
@@ -189,9 +237,6 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT]):
             self.proposals = [TargetObject(category=self._instruction.lower())]
             self.fallback_counts["propose:empty"] += 1
         self._proposed_labels = set(self.proposal_labels())
-        if self.verifier is not None:
-            self.verifier.reset(self.proposal_labels())
-        self._started = True
 
     # ------------------------------------------------------------------ helpers
     @property

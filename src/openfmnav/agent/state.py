@@ -73,6 +73,7 @@ class AgentState(Generic[MapT]):
     last_step: StepInfo | None
     frontiers: list[FrontierLike]
     trajectory: list[tuple[float, float, float]]
+    _kept_labels: list[str]
 
     def _map(self) -> MapT:
         """The episode's map (made at the first :meth:`act`)."""
@@ -88,7 +89,8 @@ class AgentState(Generic[MapT]):
 
     def prompt(self) -> list[str]:
         """The object prompt p_t: proposed, then discovered, then prior objects (no repeats);
-        when the proposal points to rooms, then the objects that tell rooms apart."""
+        when the proposal points to rooms, then the objects that tell rooms apart; then the
+        map labels kept from earlier goals of the session (:meth:`new_task`)."""
         out: dict[str, None] = {}
         mode = self.config.room_markers
         markers = ROOM_MARKERS if mode == "always" or (mode == "rooms" and self.rooms) else ()
@@ -97,6 +99,7 @@ class AgentState(Generic[MapT]):
             *self.discovered,
             *self.config.prior_objects,
             *markers,
+            *self._kept_labels,
         ]:
             key = normalize_label(label)
             if key:

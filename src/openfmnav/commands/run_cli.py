@@ -54,6 +54,12 @@ def register(sub: Any) -> None:
     p.add_argument("--no-video", action="store_true", help="skip the video")
     p.add_argument("--video", default="episode.mp4", help="video file name (.mp4 or .gif)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar or lines")
+    p.add_argument(
+        "--map",
+        metavar="FILE",
+        help="the house's map file: loaded before the episode if it exists (the episode is "
+        "then the next goal of that session), written back after it",
+    )
     p.set_defaults(func=main)
 
 
@@ -314,6 +320,9 @@ def main(args: argparse.Namespace) -> int:
     if not args.instruction.strip() and not args.episode:
         raise ValueError("the instruction is empty (give one, or --episode ID)")
     check_agent(args.agent, args.ablate)
+    map_file = Path(args.map) if getattr(args, "map", None) else None
+    if map_file is not None and args.agent != "openfmnav":
+        raise ValueError(f"--map needs the openfmnav agent, not {args.agent!r}")
     from openfmnav.envs.sim.house import check_size
 
     targets, size = parse_targets(args.targets), check_size(args.size)  # fail before loading
@@ -324,9 +333,11 @@ def main(args: argparse.Namespace) -> int:
 
     watch_config(config_to_dict(cfg))  # the key variables it names are masked in the record
     # Before any work, nothing simulated is lost: the outputs are not inputs, and --out is ours.
-    reads = [Path(p) for p in (args.config, args.episodes) if p and Path(p).is_file()]
+    reads = [Path(p) for p in (args.config, args.episodes, args.map) if p and Path(p).is_file()]
     outputs = output_files(Path(args.out), None if args.no_video else args.video)
     check_inputs_not_overwritten(outputs, reads)
+    if map_file is not None and map_file.resolve() in {o.resolve() for o in outputs}:
+        raise ValueError(f"--map {str(map_file)!r} is a file run writes in --out")
     out = prepare_out_dir(Path(args.out))
     quiet = bool(getattr(args, "no_progress", False))
     if not quiet:
@@ -353,13 +364,20 @@ def main(args: argparse.Namespace) -> int:
     if args.episode:
         episode = with_instruction(episode, args.instruction)
     args.instruction = episode.instruction
+    run_agent: Any = agent
+    if map_file is not None and map_file.exists():
+        from openfmnav.agent.memory import ContinuingAgent
+
+        # Refused (one line, the file untouched) for another house, version or grid.
+        run_agent.load_map(map_file, house_id=episode.scene_id)
+        run_agent = ContinuingAgent(agent)  # the episode is the session's next goal
     t_load = time.perf_counter() - t0
     video = None if args.no_video else EpisodeVideo(out / args.video, fps=8)
     progress = _Progress(getattr(cfg.sim, "max_steps", None), enabled=not quiet)
     rec_cb = _Recorder(video, agent, env, progress)
     t1 = time.perf_counter()
     try:
-        record = run_episode(env, agent, episode, seed=args.seed, on_step=rec_cb)
+        record = run_episode(env, run_agent, episode, seed=args.seed, on_step=rec_cb)
     finally:
         progress.close()
     t_episode = time.perf_counter() - t1
@@ -376,6 +394,9 @@ def main(args: argparse.Namespace) -> int:
         f"final distance to target {dist:.2f} m"
     )
     written = [out / "episode.json"]
+    if map_file is not None:
+        map_file.parent.mkdir(parents=True, exist_ok=True)
+        written.append(run_agent.save_map(map_file, house_id=episode.scene_id))
     t2 = time.perf_counter()
     if getattr(agent, "vssm", None) is not None:
         import imageio.v2 as imageio

@@ -440,3 +440,125 @@ class VSSM:
     def label_masks(self, threshold: float, box: Box) -> dict[str, np.ndarray]:
         """Per label, the bool mask of cells >= ``threshold`` inside ``box`` (only non-empty)."""
         return label_queries.label_masks(self._channels, self._chan_box, threshold, box)
+
+    # ------------------------------------------------------------------ persistence
+    #: Geometry and evidence arrays written by :meth:`export_state`, with their dtypes.
+    STATE_ARRAYS = {
+        "occupied": np.dtype(bool),
+        "blocked": np.dtype(bool),
+        "explored": np.dtype(bool),
+        "tall": np.dtype(bool),
+        "det_zmin": np.dtype(np.float32),
+        "det_zmax": np.dtype(np.float32),
+        "clear_votes": np.dtype(np.uint8),
+    }
+
+    def export_state(self) -> tuple[dict[str, np.ndarray], dict[str, object]]:
+        """Everything a later :meth:`import_state` needs, as arrays and JSON-able data.
+
+        Returns
+        -------
+        arrays : dict of str to np.ndarray
+            The (rows, cols) arrays of :data:`STATE_ARRAYS` and one float32 score channel per
+            label, named ``channel_000``, ``channel_001``, ... in :attr:`labels` order (the
+            map's own arrays, not copies).
+        meta : dict
+            ``labels``, ``explored_box`` and ``channel_boxes`` (``[r0, r1, c0, c1]`` or
+            None), ``steps``, ``obstacle_version`` and ``views`` (label -> list of
+            ``[camera x, camera y, detection x, detection y]``, world metres).
+        """
+        arrays: dict[str, np.ndarray] = {
+            "occupied": self.occupied,
+            "blocked": self.blocked,
+            "explored": self.explored,
+            "tall": self.tall,
+            "det_zmin": self._det_zmin,
+            "det_zmax": self._det_zmax,
+            "clear_votes": self._clear_votes,
+        }
+        for i, ch in enumerate(self._channels.values()):
+            arrays[f"channel_{i:03d}"] = ch
+
+        def box(b: Box | None) -> list[int] | None:
+            return None if b is None else [int(v) for v in b]
+
+        meta: dict[str, object] = {
+            "labels": list(self._channels),
+            "explored_box": box(self._explored_box),
+            "channel_boxes": [box(self._chan_box[k]) for k in self._channels],
+            "steps": int(self.steps),
+            "obstacle_version": int(self.obstacle_version),
+            "views": {k: [list(v) for v in views] for k, views in self._views.items()},
+        }
+        return arrays, meta
+
+    def import_state(self, arrays: dict[str, np.ndarray], meta: dict[str, object]) -> None:
+        """Replace the map's contents by an :meth:`export_state` of a map of this grid.
+
+        Everything is checked before anything is changed: on an error the map is as it was.
+
+        Raises
+        ------
+        ValueError
+            An array missing or of the wrong shape or dtype, a label or box that does not
+            parse (naming it).
+        """
+        shape = self.grid.shape
+        labels_raw = meta.get("labels")
+        if not isinstance(labels_raw, list):
+            raise ValueError("map state lacks its list of labels")
+        labels = [_normalise_label(lb) for lb in labels_raw]
+        if len(set(labels)) != len(labels):
+            raise ValueError(f"map state repeats a label: {labels}")
+        want = dict(self.STATE_ARRAYS)
+        for i in range(len(labels)):
+            want[f"channel_{i:03d}"] = np.dtype(np.float32)
+        got: dict[str, np.ndarray] = {}
+        for name, dtype in want.items():
+            if name not in arrays:
+                raise ValueError(f"map state lacks the array {name!r}")
+            a = np.asarray(arrays[name])
+            if a.shape != shape or a.dtype != dtype:
+                raise ValueError(
+                    f"map array {name!r} is {a.dtype} {a.shape}, expected {dtype} {shape}"
+                )
+            got[name] = np.array(a, copy=True)
+
+        def box(v: object, what: str) -> Box | None:
+            if v is None:
+                return None
+            if not (isinstance(v, list) and len(v) == 4 and all(isinstance(x, int) for x in v)):
+                raise ValueError(f"map state {what} must be [r0, r1, c0, c1] or null, got {v!r}")
+            return (v[0], v[1], v[2], v[3])
+
+        cboxes = meta.get("channel_boxes")
+        if not isinstance(cboxes, list) or len(cboxes) != len(labels):
+            raise ValueError("map state needs one channel box per label")
+        chan_box = {k: box(b, f"box of {k!r}") for k, b in zip(labels, cboxes, strict=True)}
+        explored_box = box(meta.get("explored_box"), "explored_box")
+        views_raw = meta.get("views", {})
+        if not isinstance(views_raw, dict):
+            raise ValueError("map state views must be an object of label -> views")
+        views: dict[str, list[View]] = {}
+        for k, vs in views_raw.items():
+            if not isinstance(vs, list) or not all(isinstance(v, list) and len(v) == 4 for v in vs):
+                raise ValueError(f"map state views of {k!r} must be lists of 4 numbers")
+            views[_normalise_label(k)] = [
+                (float(a), float(b), float(c), float(d)) for a, b, c, d in vs
+            ]
+        steps, version = meta.get("steps", 0), meta.get("obstacle_version", 0)
+        if not (isinstance(steps, int) and isinstance(version, int)):
+            raise ValueError("map state steps and obstacle_version must be integers")
+        # All checked: now change the map.
+        self.occupied, self.blocked = got["occupied"], got["blocked"]
+        self.explored, self.tall = got["explored"], got["tall"]
+        self._det_zmin, self._det_zmax = got["det_zmin"], got["det_zmax"]
+        self._clear_votes = got["clear_votes"]
+        self._channels = {k: got[f"channel_{i:03d}"] for i, k in enumerate(labels)}
+        self._chan_box = chan_box
+        self._explored_box = explored_box
+        self._views = views
+        self.steps = steps
+        self.obstacle_version = version
+        self.last_frame = None
+        self.last_detections = {}
