@@ -67,7 +67,7 @@ PINNED = {
 @pytest.fixture(scope="module")
 def raw() -> dict:
     text = (
-        resources.files("openfmnav.foundation")
+        resources.files("openfmnav.language")
         .joinpath("data", "vocabulary.json")
         .read_text(encoding="utf-8")
     )
