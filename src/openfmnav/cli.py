@@ -1,5 +1,5 @@
-"""The ``openfmnav`` command line: ``scene | run | eval | compare | report | propose | bench |
-catalog``.
+"""The ``openfmnav`` command line: ``scene | run | session | eval | compare | report | propose |
+bench | catalog``.
 
 Each command lives in ``openfmnav.commands.<name>_cli`` and provides ``register(subparsers)``, which
 adds its parser and sets ``func(args) -> int`` as the parser default. Commands import their heavy
@@ -35,6 +35,7 @@ COMMANDS: tuple[str, ...] = (
     "propose",
     "bench",
     "catalog",
+    "session",
 )
 
 
