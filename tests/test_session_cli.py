@@ -127,3 +127,14 @@ def test_an_unrelated_nonempty_out_dir_is_refused(tmp_path: Path, capsys) -> Non
     assert main(["session", "bed", "--out", str(tmp_path)]) == 2
     assert "holds no earlier session (notes.txt)" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+def test_a_session_json_that_is_not_an_openfmnav_session_is_not_overwritten(
+    tmp_path: Path, capsys
+) -> None:
+    foreign = tmp_path / "session.json"
+    foreign.write_text('{"user": "somebody else\'s file"}', encoding="utf-8")
+    assert main(["session", "bed", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "holds session.json, which is not an openfmnav session record" in err
+    assert foreign.read_text(encoding="utf-8") == '{"user": "somebody else\'s file"}'

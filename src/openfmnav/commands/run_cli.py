@@ -16,6 +16,7 @@ import json
 import logging
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -241,12 +242,18 @@ def check_inputs_not_overwritten(outputs: list[Path], reads: list[Path]) -> None
         check_output_path(f, reads=reads, guard_parent=False)
 
 
-def prepare_out_dir(out: Path) -> Path:
+def prepare_out_dir(
+    out: Path,
+    marker: str | None = None,
+    is_ours: Callable[[Any], bool] | None = None,
+    what: str = "run",
+) -> Path:
     """Create ``out`` (or reuse an earlier run's directory) and check that it is writable.
 
-    A non-empty directory is reused only when its ``episode.json`` is an openfmnav run record
-    (:func:`openfmnav.eval.records.is_episode_record`): a Habitat episode file of that name is
-    not overwritten.
+    A non-empty directory is reused only when its ``marker`` file (default ``episode.json``) is
+    one of openfmnav's (``is_ours`` on its JSON, default
+    :func:`openfmnav.eval.records.is_episode_record`): a Habitat episode file of that name is
+    not overwritten. ``what`` names the output in messages ("run", "session").
 
     Raises
     ------
@@ -257,25 +264,27 @@ def prepare_out_dir(out: Path) -> Path:
     """
     from openfmnav.eval.records import EPISODE_FILE, RunDirError, is_episode_record, read_json
 
+    marker = marker or EPISODE_FILE
+    is_ours = is_ours or is_episode_record
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"--out {str(out)!r} exists and is not a directory")
     if out.is_dir():
         entries = sorted(p.name for p in out.iterdir())
-        if entries and EPISODE_FILE not in entries:
+        if entries and marker not in entries:
             shown = ", ".join(entries[:3]) + (", ..." if len(entries) > 3 else "")
             raise FileExistsError(
-                f"--out {str(out)!r} is not empty and holds no earlier run ({shown}); "
+                f"--out {str(out)!r} is not empty and holds no earlier {what} ({shown}); "
                 "choose another directory"
             )
         if entries:
-            record = out / EPISODE_FILE
+            record = out / marker
             try:
-                ours = is_episode_record(read_json(record))
+                ours = is_ours(read_json(record))
             except RunDirError:  # not JSON, not readable, a directory: not ours either
                 ours = False
             if not ours:
                 raise FileExistsError(
-                    f"--out {str(out)!r} holds an {EPISODE_FILE} that is not an openfmnav run "
+                    f"--out {str(out)!r} holds {marker}, which is not an openfmnav {what} "
                     f"record ({record}); choose another directory"
                 )
     try:

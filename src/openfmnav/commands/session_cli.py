@@ -145,25 +145,22 @@ def free_sequence(instructions: Sequence[str], seed: int, size: str, env: Any, a
 
 
 def prepare_session_dir(out: Path) -> Path:
-    """Create ``out``; a non-empty one is reused only when it holds an earlier session.
+    """Create ``out``; a non-empty one is reused only when its ``session.json`` is an earlier
+    openfmnav session's (its ``format`` marker), never on the file name alone.
 
     Raises
     ------
     FileExistsError
-        ``out`` is a file, or a non-empty directory without ``session.json``.
+        ``out`` is a file, or a non-empty directory that holds no openfmnav session.
+    PermissionError
+        ``out`` cannot be written.
     """
-    if out.exists() and not out.is_dir():
-        raise FileExistsError(f"--out {str(out)!r} exists and is not a directory")
-    if out.is_dir():
-        entries = sorted(p.name for p in out.iterdir())
-        if entries and SESSION_FILE not in entries:
-            shown = ", ".join(entries[:3]) + (", ..." if len(entries) > 3 else "")
-            raise FileExistsError(
-                f"--out {str(out)!r} is not empty and holds no earlier session ({shown}); "
-                "choose another directory"
-            )
-    out.mkdir(parents=True, exist_ok=True)
-    return out
+    from openfmnav.commands.run_cli import prepare_out_dir
+
+    def is_session(doc: Any) -> bool:
+        return isinstance(doc, dict) and doc.get("format") == SESSION_FORMAT
+
+    return prepare_out_dir(out, SESSION_FILE, is_session, "session")
 
 
 class _GoalVideo:
