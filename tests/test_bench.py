@@ -31,3 +31,15 @@ def test_bench_sim_runs_in_the_largest_split_house(capsys):
     assert r["house_size"] == "large"
     for res in r["resolutions"].values():
         assert res["steps_per_s"] > 0 and res["geoms"] > 0
+
+
+def test_bench_step_whole_house_times_steps_on_the_explored_house(capsys):
+    small = ("--steps", "5", "--width", "160", "--height", "120", "--no-naive")
+    plain = _bench(capsys, "step", *small)
+    r = _bench(capsys, "step", *small, "--whole-house")
+    assert plain["warmup_steps"] == 0
+    assert 12 < r["warmup_steps"] <= 1500
+    # The timed steps start on the map of the explored house, with its objects on it.
+    assert r["explored_m2"] > 3 * plain["explored_m2"]
+    assert len(r["labels_on_map"]) >= 5
+    assert r["parts"]["step"]["median_ms"] > 0

@@ -17,6 +17,11 @@ ids (untimed, as a model's time is not the navigation core's). Each step times
 
 and reports median and p90 of each and of the whole step, plus the ratios naive / ours.
 OpenCV is limited to one thread so the numbers are one-core numbers.
+
+``--whole-house`` first explores the house untimed, in the same closed loop, until no frontier
+is left (or ``--warmup-steps``), and times the next ``--steps`` on the map of the whole house
+with every object on it: what a step costs to a robot that remembers the house across goals
+(``agent.new_task``), where the map and the verification candidates only grow.
 """
 
 from __future__ import annotations
@@ -51,6 +56,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=20,
         help="steps between frontier goal updates, as the agent's reason interval (20)",
+    )
+    parser.add_argument(
+        "--whole-house",
+        action="store_true",
+        help="explore the whole house untimed first, then time --steps on its full map",
+    )
+    parser.add_argument(
+        "--warmup-steps",
+        type=int,
+        default=1500,
+        help="most untimed steps of --whole-house exploration (1500)",
     )
 
 
@@ -129,6 +145,56 @@ def _stats(values: list[float]) -> dict[str, float]:
     }
 
 
+def _explore_untimed(
+    env: BoxWorldEnv,
+    vssm: VSSM,
+    planner: Planner,
+    verifier: Any,
+    labels: list[str],
+    cfg: Config,
+    obs: Observation,
+    args: argparse.Namespace,
+) -> tuple[int, Observation]:
+    """Explore the house in the bench's loop, untimed, until no frontier is left.
+
+    Returns the number of steps taken (at most ``--warmup-steps``) and the last observation;
+    the map, the verifier and the environment are left where the exploration ended.
+    """
+    limit = int(args.warmup_steps)
+    if limit < 1:
+        raise ValueError(f"--warmup-steps must be >= 1, got {limit}")
+    goal: PointGoal | None = None
+    skip: list[tuple[float, float]] = []
+    goal_t = -(10**9)
+    idle = 0
+    t = 0
+    while t < limit:
+        dets = _detections(obs)
+        vssm.update(obs, dets, labels=labels)
+        if verifier is not None:
+            verifier.update(obs, dets, t)
+        frontiers = find_frontiers(vssm, obs.pose, cfg.exploration)
+        if goal is None or t - goal_t >= args.goal_interval:
+            goal = _nearest(frontiers, skip)
+            goal_t = t
+        res = planner.act(vssm, obs, goal)
+        if (res.reached or res.unreachable) and goal is not None:
+            skip.append(goal.xy)
+            goal = _nearest(frontiers, skip)
+            goal_t = t
+            res = planner.act(vssm, obs, goal)
+        # Done when no frontier is worth going to for a full turn's worth of steps.
+        idle = idle + 1 if goal is None and t >= 12 else 0
+        t += 1
+        if idle >= 12:
+            break
+        action = Action.TURN_LEFT if t <= 12 or goal is None else res.action
+        if action is Action.STOP:
+            action = Action.TURN_LEFT
+        obs, _, _, _, _ = env.step(action)
+    return t, obs
+
+
 def run(args: argparse.Namespace) -> dict[str, Any]:
     steps = int(args.steps)
     if steps < 1:
@@ -165,7 +231,24 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     goal_t = -(10**9)
     replans = 0
     scan = 12
-    for t in range(steps):
+    warmup = 0
+    if getattr(args, "whole_house", False):
+        warmup, obs = _explore_untimed(env, vssm, planner, verifier, labels, cfg, obs, args)
+    # With the house explored there is no frontier left: drive from object to object, as a
+    # session of goals in a remembered house does.
+    objects = [
+        PointGoal((float(inst.center_xy[0]), float(inst.center_xy[1])))
+        for lb in labels
+        for inst in vssm.instances(lb)
+    ]
+
+    def next_object(current: PointGoal | None) -> PointGoal | None:
+        if not warmup or not objects:
+            return None
+        i = objects.index(current) + 1 if current in objects else 0
+        return objects[i % len(objects)]
+
+    for t in range(warmup, warmup + steps):
         dets = _detections(obs)
         t0 = time.perf_counter()
         vssm.update(obs, dets, labels=labels)
@@ -177,12 +260,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         frontiers = find_frontiers(vssm, obs.pose, cfg.exploration)
         t2 = time.perf_counter()
         if goal is None or t - goal_t >= args.goal_interval:
-            goal = _nearest(frontiers, skip)
+            goal = _nearest(frontiers, skip) or next_object(goal)
             goal_t = t
         res = planner.act(vssm, obs, goal)
         if (res.reached or res.unreachable) and goal is not None:
             skip.append(goal.xy)  # as an agent does: never the same spent goal again
-            goal = _nearest(frontiers, skip)
+            goal = _nearest(frontiers, skip) or next_object(goal)
             goal_t = t
             res = planner.act(vssm, obs, goal)
         t3 = time.perf_counter()
@@ -196,13 +279,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             t4 = time.perf_counter()
             _naive_plan(vssm, obs.pose, gxy, cfg.planner.agent_radius_m)
             times["naive_planning"].append((time.perf_counter() - t4) * 1e3)
-        action = Action.TURN_LEFT if t < scan else res.action
+        action = Action.TURN_LEFT if t < scan or (warmup and t - warmup < scan) else res.action
         if action is Action.STOP:
             action = Action.TURN_LEFT
         obs, _, _, _, _ = env.step(action)
     explored_m2 = float(vssm.explored.sum()) * vssm.grid.cell_m**2
     result: dict[str, Any] = {
         "steps": steps,
+        "warmup_steps": warmup,
         "image": f"{k.width_px}x{k.height_px}",
         "cell_m": cfg.map.cell_m,
         "map_cells": list(vssm.grid.shape),
@@ -240,8 +324,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def format(result: dict[str, Any]) -> str:  # noqa: A001 - the bench module contract
+    warm = result.get("warmup_steps") or 0
     lines = [
-        f"bench step: {result['steps']} steps, depth {result['image']}, "
+        (f"whole house explored first ({warm} untimed steps); " if warm else "")
+        + f"bench step: {result['steps']} steps, depth {result['image']}, "
         f"{result['cell_m'] * 100:.0f} cm cells, map {result['map_cells'][0]}x"
         f"{result['map_cells'][1]}, local window {result['local_window_cells'][0]}x"
         f"{result['local_window_cells'][1]}, one thread",
