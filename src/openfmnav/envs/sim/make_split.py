@@ -198,6 +198,12 @@ def _episode(
     )
 
 
+#: Public names of the start picker and the episode builder, so that other generators
+#: (:mod:`openfmnav.envs.sim.make_dev_episodes`) reuse them rather than copy them.
+sample_start = _sample_start
+episode_with_start = _episode
+
+
 def house_episodes(
     seed: int,
     n: int,
