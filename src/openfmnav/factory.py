@@ -9,7 +9,8 @@ embedded simulator out.
 
 Ablations (the paper's Table 2): ``discovery`` (no DiscoverVLM), ``scoring`` (no frontier
 rating: nearest frontier), ``cot`` (no chain-of-thought in any role); also ``verification`` (no
-target verification before STOP).
+target verification before STOP) and ``memory`` (runs of goal sequences only: the runner resets
+the agent at every goal; the agent itself is built as without it).
 """
 
 from __future__ import annotations
@@ -18,7 +19,15 @@ import dataclasses
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from openfmnav.agent import ABLATIONS, Agent, FrontierLike, NavParts, OpenFMNavAgent, RolesLike
+from openfmnav.agent import (
+    ABLATIONS,
+    RUN_ABLATIONS,
+    Agent,
+    FrontierLike,
+    NavParts,
+    OpenFMNavAgent,
+    RolesLike,
+)
 from openfmnav.config import Config, FoundationConfig, config_from_dict
 
 if TYPE_CHECKING:
@@ -31,8 +40,15 @@ if TYPE_CHECKING:
 AGENTS: tuple[str, ...] = ("openfmnav", "fbe", "random")
 
 
-def check_agent(name: str, ablations: Sequence[str] = ()) -> None:
-    """Raise ValueError for an unknown agent or ablation, or ablations of a baseline."""
+def check_agent(
+    name: str, ablations: Sequence[str] = (), *, sequences: bool | None = False
+) -> None:
+    """Raise ValueError for an unknown agent or ablation, or ablations of a baseline.
+
+    ``sequences``: whether the run is of goal sequences; ``memory`` is refused when it is not
+    (False, the default: ``run`` runs one episode). None leaves that to the runner
+    (:func:`openfmnav.eval.sequence_run.check_units`, once the episodes are loaded).
+    """
     if name not in AGENTS:
         raise ValueError(f"unknown agent {name!r} (allowed: {', '.join(AGENTS)})")
     for a in ablations:
@@ -40,6 +56,11 @@ def check_agent(name: str, ablations: Sequence[str] = ()) -> None:
             raise ValueError(f"unknown ablation {a!r} (allowed: {', '.join(ABLATIONS)})")
     if ablations and name != "openfmnav":
         raise ValueError(f"ablations apply to the openfmnav agent only, not {name!r}")
+    if sequences is False and "memory" in ablations:
+        raise ValueError(
+            "--ablate memory (reset the map at every goal) needs a run of goal sequences "
+            "(eval --episodes sim-seq, or a sequence file), not a single episode"
+        )
 
 
 def foundation_config(config: Config, ablations: Sequence[str] = ()) -> FoundationConfig:
@@ -146,7 +167,9 @@ def make_agent(
         Unknown agent or ablation name.
     """
     config = config or Config()
-    check_agent(name, ablations)
+    check_agent(name, ablations, sequences=None)
+    # ``memory`` is the runner's (it resets the agent at every goal), not the agent's.
+    ablations = tuple(a for a in ablations if a not in RUN_ABLATIONS)
     if name == "openfmnav":
         roles = roles if roles is not None else make_roles(config, ablations)
         return OpenFMNavAgent(

@@ -34,7 +34,9 @@ reused (``reason_skipped`` in the record). Replies are also cached on disk by th
 """
 
 from openfmnav.agent.contracts import (
-    ABLATIONS,
+    ABLATIONS as AGENT_ABLATIONS,
+)
+from openfmnav.agent.contracts import (
     OBJECT_RETRY_STEPS,
     REACHED_RADIUS_M,
     UNREACHABLE_RADIUS_M,
@@ -51,8 +53,17 @@ from openfmnav.agent.contracts import (
 from openfmnav.agent.core import OpenFMNavAgent
 from openfmnav.agent.memory import ContinuingAgent
 
+#: Ablations a run may name. The agent's own (:data:`AGENT_ABLATIONS`) and ``memory``, which
+#: the runner applies, not the agent: at every goal of a sequence the agent is reset (empty
+#: map) instead of continuing with :meth:`OpenFMNavAgent.new_task`
+#: (:mod:`openfmnav.eval.sequence_run`; sequence runs only).
+RUN_ABLATIONS: tuple[str, ...] = ("memory",)
+ABLATIONS: tuple[str, ...] = (*AGENT_ABLATIONS, *RUN_ABLATIONS)
+
 __all__ = [
     "ABLATIONS",
+    "AGENT_ABLATIONS",
+    "RUN_ABLATIONS",
     "OBJECT_RETRY_STEPS",
     "REACHED_RADIUS_M",
     "UNREACHABLE_RADIUS_M",

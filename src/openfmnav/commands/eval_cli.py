@@ -11,6 +11,17 @@ The sim-val table (Table 1/2 shape) comes from::
 
 FBE is given the episodes' target categories; OpenFMNav only the instruction.
 
+Goal sequences (issue #28; ``--episodes sim-seq`` or a sequence file, ``--limit`` counts
+sequences): each sequence is one unit of work, its goals run in order in one house, each from
+where the goal before stopped, the agent keeping its map (``--ablate memory``: reset at every
+goal). One record per goal; ``summary.json`` adds ``sequence.goals.success``,
+``sequence.goals.spl``, ``sequence.later_goals.spl``, ``sequence.seen_before.path_ratio``, ...
+(:mod:`openfmnav.eval.sequence_summary`)::
+
+    openfmnav eval --episodes sim-seq --limit 10 --workers 2 --out runs/seq
+    openfmnav eval --episodes sim-seq --limit 10 --workers 2 --ablate memory --out runs/seq_nomem
+    openfmnav compare runs/seq runs/seq_nomem
+
 Writes ``OUT/run.json`` (what was run), ``OUT/episodes.jsonl`` (one record per finished
 episode, appended durably; a killed run loses only the episodes in flight) and
 ``OUT/summary.json``. ``--resume`` continues a killed run and runs errored episodes again (refused
@@ -42,8 +53,12 @@ def register(sub: Any) -> None:
         help="evaluate an agent on many episodes (parallel, resumable) and print a table",
         description=__doc__.split("\n\n")[0] if __doc__ else None,
     )
-    p.add_argument("--episodes", default="sim-val", help="split name or episode JSON file")
-    p.add_argument("--limit", type=int, help="only the first N episodes")
+    p.add_argument(
+        "--episodes",
+        default="sim-val",
+        help="split name or episode JSON file; or a sequence split (sim-seq) or file",
+    )
+    p.add_argument("--limit", type=int, help="only the first N episodes (or sequences)")
     add_agent_arguments(p)
     p.add_argument("--workers", type=int, help="parallel workers (default eval.workers)")
     p.add_argument("--out", required=True, help="output directory")
@@ -64,8 +79,52 @@ def register(sub: Any) -> None:
     p.set_defaults(func=main)
 
 
+def _file_format(source: str) -> Any:
+    """The ``format`` of a JSON file (None if it is not a JSON object or cannot be read)."""
+    import json
+    from pathlib import Path
+
+    try:
+        data = json.loads(Path(source).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data.get("format") if isinstance(data, dict) else None
+
+
+def load_sequence_list(source: str, limit: int | None) -> list[Any]:
+    """Goal sequences of a sequence split or file, the first ``limit`` of them, each goal
+    checked against its house (from the sequence's start).
+
+    Raises
+    ------
+    ValueError
+        If the file does not parse, holds no sequence, or a goal contradicts its house.
+    """
+    from openfmnav.envs.sim.episodes import check_against_houses
+    from openfmnav.envs.sim.sequences import load_sequences
+
+    try:
+        seqs = load_sequences(source)
+    except ValueError as exc:
+        raise ValueError(f"cannot load sequences from {source!r}: {exc}") from exc
+    if not seqs:
+        raise ValueError(f"no sequences in {source!r}")
+    seqs = seqs[:limit] if limit else seqs
+    goals = [
+        s.goal_episode(i, (s.start_position[0], s.start_position[1], s.start_yaw_rad))
+        for s in seqs
+        for i in range(len(s.goals))
+    ]
+    try:
+        check_against_houses(goals)
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
+    return seqs
+
+
 def load_episode_list(source: str, limit: int | None) -> list[Any]:
-    """Episodes of a split or file, the first ``limit`` of them.
+    """Episodes of a split or file, the first ``limit`` of them; or the goal sequences of a
+    sequence split (``sim-seq``) or file (:func:`load_sequence_list`).
 
     Raises
     ------
@@ -73,9 +132,12 @@ def load_episode_list(source: str, limit: int | None) -> list[Any]:
         If the file does not parse, holds no episode, or ``limit`` is below 1.
     """
     from openfmnav.envs.sim.episodes import check_against_houses, load_episodes
+    from openfmnav.envs.sim.sequences import SEQUENCE_SPLITS, SEQUENCES_FORMAT
 
     if limit is not None and limit < 1:
         raise ValueError(f"--limit must be at least 1, got {limit}")
+    if source in SEQUENCE_SPLITS:
+        return load_sequence_list(source, limit)
     t0 = time.perf_counter()
     # A large file takes seconds to check: say so after one, so a silent wait is never long.
     notice = threading.Timer(
@@ -94,6 +156,8 @@ def load_episode_list(source: str, limit: int | None) -> list[Any]:
         except FileNotFoundError:
             raise
         except ValueError as exc:
+            if _file_format(source) == SEQUENCES_FORMAT:  # parsed again only on this path
+                return load_sequence_list(source, limit)
             raise ValueError(f"cannot load episodes from {source!r}: {exc}") from exc
         if not episodes:
             raise ValueError(f"no episodes in {source!r}")
@@ -120,7 +184,7 @@ def main(args: argparse.Namespace) -> int:
     from openfmnav.eval.summary import format_table, run_name
     from openfmnav.factory import check_agent
 
-    check_agent(args.agent, args.ablate)
+    check_agent(args.agent, args.ablate, sequences=None)  # memory: checked once loaded
     cfg = load_cli_config(args.config, args.set)
     workers = args.workers if args.workers is not None else cfg.eval.workers
     if workers < 1:
@@ -155,8 +219,9 @@ def main(args: argparse.Namespace) -> int:
     s = res.summary
     print(format_table([(run_name(s), s)]))
     t = s.get("timing", {})
+    unit = "sequences" if "sequence" in s else "episodes"
     print(
-        f"{res.ran} episodes run, {res.skipped} already done; "
+        f"{res.ran} {unit} run, {res.skipped} already done; "
         f"wall time {t.get('this_run_wall_s', 0):.0f} s with {workers} worker(s). "
         f"Records: {res.out_dir}/episodes.jsonl, summary: {res.out_dir}/summary.json"
     )
@@ -165,13 +230,15 @@ def main(args: argparse.Namespace) -> int:
 
         print(f"Report: {write_report([res.out_dir])}")
     n_errors = int(s.get("n_errors") or 0)
+    n_records = int(s.get("n") or 0) + int(s.get("n_missing") or 0)
+    what = "goals" if "sequence" in s else "episodes"
     if n_errors:
         print(
-            f"{n_errors} of {len(episodes)} episodes errored (see 'error' in their records); "
+            f"{n_errors} of {n_records} {what} errored (see 'error' in their records); "
             f"'openfmnav eval ... --out {res.out_dir} --resume' runs them again"
         )
         return EXIT_EPISODE_ERRORS
-    print(f"all {len(episodes)} episodes have a result")
+    print(f"all {n_records} {what} have a result")
     return 0
 
 

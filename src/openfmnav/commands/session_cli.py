@@ -2,7 +2,8 @@
 
 One agent, one house: the first goal begins with :meth:`reset` (or, with ``--map FILE`` that
 exists, with the map of FILE), every later one with :meth:`new_task`, so the map is kept, and
-each goal starts where the agent stopped for the one before. ``--sequence sim-seq:N`` runs
+each goal starts where the agent stopped for the one before (``--ablate memory``: every goal
+begins with :meth:`reset`, an empty map, as ``eval`` does). ``--sequence sim-seq:N`` runs
 sequence N (0-based) of a sequence split instead of free instructions.
 
 Writes ``DIR/goal_NN/episode.json`` (the ``run`` record of goal NN, from 01) and
@@ -194,7 +195,8 @@ def main(args: argparse.Namespace) -> int:
 
     if bool(args.sequence) == bool(args.instructions):
         raise ValueError("give either instructions or --sequence SPLIT:N (one of them)")
-    check_agent(args.agent, args.ablate)
+    check_agent(args.agent, args.ablate, sequences=True)
+    memory = "memory" not in args.ablate  # --ablate memory: an empty map at every goal
     if args.agent != "openfmnav":
         raise ValueError(f"session needs the openfmnav agent (it keeps a map), not {args.agent!r}")
     size = check_size(args.size)
@@ -231,7 +233,8 @@ def main(args: argparse.Namespace) -> int:
             None if video is None else _GoalVideo(video, label), agent, env, progress
         )
         # The first goal of a fresh session is an episode; every other one the session's next.
-        run_agent = agent if i == 0 and not loaded else ContinuingAgent(agent)
+        fresh = (i == 0 and not loaded) or not memory
+        run_agent = agent if fresh else ContinuingAgent(agent)
         try:
             record = run_episode(env, run_agent, episode, seed=args.seed + i, on_step=rec_cb)
         finally:

@@ -17,7 +17,8 @@ import logging
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from openfmnav.eval.worker import RunSpec, episode_id, episode_seed, error_record, run_one
+from openfmnav.eval.sequence_run import unit_error
+from openfmnav.eval.worker import RunSpec, episode_id, run_one
 
 log = logging.getLogger(__name__)
 
@@ -31,19 +32,20 @@ def import_ray() -> Any:
     return ray
 
 
-def _task(spec: RunSpec, episode: Any) -> dict[str, Any]:
+def _task(spec: RunSpec, episode: Any) -> dict[str, Any] | list[dict[str, Any]]:
     return run_one(spec, episode)
 
 
 def run_ray(
     spec: RunSpec,
     todo: Sequence[Any],
-    finish: Callable[[dict[str, Any]], None],
+    finish: Callable[[Any], None],
     *,
     workers: int = 1,
     address: str | None = None,
 ) -> None:
-    """Run ``todo`` as Ray tasks, at most ``workers`` in flight, calling ``finish`` per record.
+    """Run ``todo`` as Ray tasks, at most ``workers`` in flight, calling ``finish`` per result
+    (a record, or a sequence's list of records).
 
     Parameters
     ----------
@@ -75,9 +77,9 @@ def run_ray(
                 try:
                     finish(ray.get(ref))
                 except Exception as exc:  # noqa: BLE001 - recorded, the run continues
-                    seed = episode_seed(spec.seed, episode_id(ep))
                     log.warning("ray task for %s failed: %s", episode_id(ep), exc)
-                    finish(error_record(ep, seed, f"ray task failed: {type(exc).__name__}: {exc}"))
+                    text = f"ray task failed: {type(exc).__name__}: {exc}"
+                    finish(unit_error(spec.seed, ep, text))
     except BaseException:
         # Interrupted (SIGINT/SIGTERM/SIGHUP raise in the driver, see runner.stop_on_signals):
         # cancel the tasks in flight so a shared cluster does not run them for no one.

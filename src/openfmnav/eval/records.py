@@ -6,6 +6,8 @@ Layout of ``DIR``::
                      of every episode, seed); checked on --resume so a run is never continued
                      with another agent, config or edited episode file
     episodes.jsonl   one JSON object per finished episode, appended, flushed and fsync'ed
+                     (per goal of a goal sequence, a sequence's goals in one write:
+                     openfmnav.eval.sequence_run)
     errors.jsonl     records of errored episodes that a resume took out to run again (history)
     summary.json     aggregate metrics (rewritten at the end of each run)
 
@@ -478,6 +480,17 @@ class RunDir:
         """
         data = (dumps(dict(record)) + "\n").encode("utf-8")
         hint = "the records before this one are intact; --resume continues the run"
+        with writing(self.records_file, hint):
+            if self._fd is None:
+                flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
+                self._fd = os.open(self.records_file, flags, 0o666)
+            _append_undoable(self._fd, data)
+
+    def append_many(self, records: Iterable[Mapping[str, Any]]) -> None:
+        """Append several records in one durable write (a goal sequence's, together); on a
+        failed write none of them stays (as :meth:`append`)."""
+        data = "".join(dumps(dict(r)) + "\n" for r in records).encode("utf-8")
+        hint = "the records before these are intact; --resume continues the run"
         with writing(self.records_file, hint):
             if self._fd is None:
                 flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT

@@ -2,7 +2,8 @@
 :class:`RunSpec`, in this process, a spawn process pool or Ray tasks.
 
 One episode is :func:`openfmnav.eval.worker.run_episode` (re-exported here with the rest of the
-worker's API, for compatibility).
+worker's API, for compatibility). A unit of work may also be a goal sequence, which writes one
+record per goal and is resumed whole (:mod:`openfmnav.eval.sequence_run`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,13 @@ from typing import Any
 
 from openfmnav.eval.lock import RunLock, RunLockedError
 from openfmnav.eval.records import RECORDS_FILE, RunDir, dumps, write_json
+from openfmnav.eval.sequence_run import (
+    as_records,
+    check_units,
+    take_out_partial,
+    unit_error,
+    unit_ids,
+)
 from openfmnav.eval.summary import format_table, run_name, summarize
 from openfmnav.eval.worker import (
     DEFAULT_BUILDER,
@@ -111,7 +119,8 @@ def evaluate(
     ----------
     spec : RunSpec
     episodes : sequence
-        Episode objects (picklable).
+        Episode objects (picklable), or goal sequences (each one unit of work, one record per
+        goal: :mod:`openfmnav.eval.sequence_run`).
     out_dir : path
         Output directory; must be empty or absent unless ``resume``.
     episodes_source : str
@@ -139,7 +148,8 @@ def evaluate(
     Raises
     ------
     ValueError
-        Unknown executor, ``workers < 1``, an empty episode list or duplicate episode ids.
+        Unknown executor, ``workers < 1``, an empty episode list, duplicate episode ids,
+        sequences mixed with episodes, or the ``memory`` ablation in a run of episodes.
     RunDirError
         A non-empty ``out_dir`` without ``resume``, or another run's records with it.
     RunLockedError
@@ -154,6 +164,7 @@ def evaluate(
     if not episodes:
         raise ValueError("no episodes to run")
     t_prep = time.perf_counter()
+    check_units(episodes, spec.ablations)
     ids = [episode_id(e) for e in episodes]
     check_unique_ids(ids)
     run_dir = RunDir(out_dir)
@@ -199,9 +210,12 @@ def _run_locked(
 ) -> EvalResult:
     """The body of :func:`evaluate` once its arguments are checked (the caller drops ``lock``)."""
     done = _open_locked(run_dir, lock, identity, resume=resume, retry_errors=retry_errors)
-    id_set = set(ids)
+    done = take_out_partial(run_dir, done, episodes)  # a sequence is rerun whole or not at all
+    # Records are per episode, or per goal of a sequence (one unit of work writes them all).
+    record_ids = [i for e in episodes for i in unit_ids(e)]
+    id_set = set(record_ids)
     done_ids = {str(r["episode_id"]) for r in done}
-    todo = [e for e in episodes if episode_id(e) not in done_ids]
+    todo = [e for e in episodes if not all(i in done_ids for i in unit_ids(e))]
     skipped = len(episodes) - len(todo)
     if skipped:
         log.info("resuming: %d of %d episodes already done", skipped, len(episodes))
@@ -211,18 +225,24 @@ def _run_locked(
     bar = _progress(len(episodes), skipped, progress)
     t0 = time.perf_counter()
     ran = 0
-    successes = sum(
-        1 for r in done if r.get("episode_id") in id_set and (r.get("metrics") or {}).get("success")
-    )
+    counted = [r for r in done if r.get("episode_id") in id_set]
+    successes = sum(1 for r in counted if (r.get("metrics") or {}).get("success"))
+    n_recorded = len(counted)
 
-    def finish(rec: dict[str, Any]) -> None:
-        nonlocal ran, successes
-        run_dir.append(rec)
+    def finish(result: dict[str, Any] | list[dict[str, Any]]) -> None:
+        nonlocal ran, successes, n_recorded
+        recs = as_records(result)
+        if isinstance(result, dict):
+            run_dir.append(result)
+        else:  # a sequence's goals, in one durable write
+            run_dir.append_many(recs)
         ran += 1
-        successes += bool((rec.get("metrics") or {}).get("success"))
+        successes += sum(bool((r.get("metrics") or {}).get("success")) for r in recs)
+        n_recorded += len(recs)
         if bar is not None:
             bar.update(1)
-            bar.set_postfix(SR=f"{successes / (skipped + ran):.2f}", last=rec.get("failure"))
+            sr = successes / max(1, n_recorded)
+            bar.set_postfix(SR=f"{sr:.2f}", last=recs[-1].get("failure"))
 
     try:
         with stop_on_signals():
@@ -252,7 +272,7 @@ def _run_locked(
         "seed": spec.seed,
     }
     records = run_dir.records()
-    summary = summarize(records, episode_ids=ids, run=run_info)
+    summary = summarize(records, episode_ids=record_ids, run=run_info)
     wall = [float(r.get("wall_s", 0.0)) for r in records if r.get("status") == "ok"]
     summary["timing"] = {
         "this_run_wall_s": round(time.perf_counter() - t0, 2),
@@ -393,7 +413,7 @@ def stop_on_signals() -> Iterator[None]:
 
 
 def _run_pool(
-    spec: RunSpec, todo: Sequence[Any], finish: Callable[[dict[str, Any]], None], workers: int
+    spec: RunSpec, todo: Sequence[Any], finish: Callable[[Any], None], workers: int
 ) -> None:
     """Spawn-process pool with at most ``workers`` episodes in flight.
 
@@ -413,7 +433,7 @@ def _run_pool(
             initargs=(spec, os.getpid()),  # workers end when this process ends
         )
         broken = False
-        in_flight: dict[cf.Future[dict[str, Any]], Any] = {}
+        in_flight: dict[cf.Future[Any], Any] = {}
         try:
             while (queue or in_flight) and not broken:
                 while queue and len(in_flight) < workers:
@@ -436,14 +456,13 @@ def _run_pool(
                 done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
                 for fut in done:
                     ep = in_flight.pop(fut)
-                    seed = episode_seed(spec.seed, episode_id(ep))
                     try:
                         finish(fut.result())
                     except cf.process.BrokenProcessPool:
                         broken = True
                         in_flight[fut] = ep  # handled below with the others in flight
                     except Exception as exc:  # noqa: BLE001 - e.g. the builder raised
-                        finish(error_record(ep, seed, exc, traceback.format_exc()))
+                        finish(unit_error(spec.seed, ep, exc, traceback.format_exc()))
             if broken:
                 # Episodes that finished before the pool broke keep their results.
                 for fut in list(in_flight):
@@ -452,9 +471,8 @@ def _run_pool(
                         del in_flight[fut]
                 suspects = list(in_flight.values())
                 if len(suspects) == 1:
-                    ep = suspects[0]
-                    seed = episode_seed(spec.seed, episode_id(ep))
-                    finish(error_record(ep, seed, "worker process died during the episode"))
+                    died = "worker process died during the episode"
+                    finish(unit_error(spec.seed, suspects[0], died))
                 else:
                     solo.update(episode_id(e) for e in suspects)
                     queue[:0] = suspects

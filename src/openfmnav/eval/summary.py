@@ -13,6 +13,9 @@ Conventions:
 * ``detection_split`` counts the ``detection`` failures by kind
   (:func:`openfmnav.eval.failures.detection_kind`: look-alike, random false positive, target
   missed in view, other).
+* A run of goal sequences (records with ``sequence_id``) gets a ``sequence`` section: per-goal
+  success and SPL, goals 2 and later, seen-before vs never-seen goals, per position
+  (:mod:`openfmnav.eval.sequence_summary`); every other figure counts goals as episodes.
 * The summary depends only on the records (in episode-id order), not on timing, so a killed and
   resumed run has the same summary as an uninterrupted one; wall-clock figures sit apart under
   ``timing``.
@@ -137,6 +140,10 @@ def summarize(
         }
         for k, v in sorted(kinds.items())
     }
+    from openfmnav.eval.sequence_summary import is_sequence_run, sequence_summary
+
+    if is_sequence_run(recs):
+        out["sequence"] = sequence_summary(recs)
     return out
 
 
@@ -284,7 +291,8 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     success and SPL per episode kind and the failure categories.
 
     Every interval is written ``mean [low, high]`` (Wilson for rates, Student-t for means,
-    clipped to the metric's range, so not always symmetric).
+    clipped to the metric's range, so not always symmetric). Runs of goal sequences add the
+    sequence tables (:func:`openfmnav.eval.sequence_summary.sequence_tables`).
 
     Parameters
     ----------
@@ -330,8 +338,11 @@ def format_table(rows: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
             d = s.get("detection_split") or {}
             row += [str(d.get(k, 0)) if d else "-" for k in DETECTION_NAMES]
         lines2.append(row)
+    from openfmnav.eval.sequence_summary import sequence_tables
+
     return "\n".join(
         _grid(lines)
         + ["", "Per episode kind (episodes, SR %, SPL), then failures (episodes per category):"]
         + _grid(lines2)
+        + sequence_tables(rows, _grid)
     )

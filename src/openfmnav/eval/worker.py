@@ -157,8 +157,11 @@ def _flat(value: Any) -> bool:
 
 
 def episode_id(ep: Any) -> str:
+    """Id of a unit of work: an episode's ``episode_id``, a goal sequence's ``sequence_id``."""
     return str(
-        getattr(ep, "episode_id", None) or (ep.get("episode_id") if isinstance(ep, dict) else ep)
+        getattr(ep, "episode_id", None)
+        or getattr(ep, "sequence_id", None)
+        or (ep.get("episode_id") if isinstance(ep, dict) else ep)
     )
 
 
@@ -449,12 +452,25 @@ def _redact_worker_logs() -> None:
             handler.addFilter(RedactingFilter())
 
 
-def worker_run(episode: Any) -> dict[str, Any]:
+def worker_run(episode: Any) -> dict[str, Any] | list[dict[str, Any]]:
+    """Run one unit of work: an episode (its record) or a goal sequence (one record per goal,
+    :func:`openfmnav.eval.sequence_run.run_sequence`)."""
+    from openfmnav.eval.sequence_run import MEMORY_ABLATION, is_sequence, run_sequence
+
     spec: RunSpec = _WORKER["spec"]
     seed = episode_seed(spec.seed, episode_id(episode))
     watch = "parent_pid" in _WORKER
     if watch:
         _exit_if_orphaned()
+    if is_sequence(episode):  # catches each goal's errors itself
+        return run_sequence(
+            _WORKER["env"],
+            _WORKER["agent"],
+            episode,
+            run_seed=spec.seed,
+            memory=MEMORY_ABLATION not in spec.ablations,
+            on_step=_exit_if_orphaned if watch else None,
+        )
     try:
         return run_episode(
             _WORKER["env"],
@@ -468,8 +484,9 @@ def worker_run(episode: Any) -> dict[str, Any]:
         return error_record(episode, seed, exc, traceback.format_exc())
 
 
-def run_one(spec: RunSpec, episode: Any) -> dict[str, Any]:
-    """Run one episode in this process, building (and caching) the env and agent for ``spec``."""
+def run_one(spec: RunSpec, episode: Any) -> dict[str, Any] | list[dict[str, Any]]:
+    """Run one episode (or sequence) in this process, building (and caching) the env and agent
+    for ``spec``."""
     if _WORKER.get("spec") != spec:
         worker_init(spec)
     return worker_run(episode)

@@ -11,7 +11,10 @@ writes one ``report.html`` that needs no network when viewed: no scripts, one in
   :mod:`openfmnav.viz.report_plan`; a click opens a larger, labelled map in a CSS-only
   lightbox), or, outside the simulator, over a 1 m grid; instruction, proposals, frontier
   decisions, result, and a link to the episode's video when ``DIR/videos/<episode_id>.mp4``
-  (or ``.gif``) exists (``eval`` writes none; put one there and the report links it).
+  (or ``.gif``) exists (``eval`` writes none; put one there and the report links it);
+* for a run of goal sequences, the sequence tables (per goal, goals 2 and later, seen before
+  vs never seen, per position: :mod:`openfmnav.eval.sequence_summary`), and the goals grouped
+  per sequence in their order, each row saying whether its target was seen before.
 """
 
 from __future__ import annotations
@@ -211,8 +214,42 @@ def _summary_tables(runs: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
     failures = f'<table id="failures"><tr><th>run</th>{fh}</tr>{"".join(frows)}</table>'
     return (
         "<h2>Summary</h2>" + main + "<h2>Per episode kind</h2>" + per_kind
-        + "<h2>Failure categories (episodes)</h2>" + failures
+        + "<h2>Failure categories (episodes)</h2>" + failures + _sequence_tables(runs)
     )  # fmt: skip
+
+
+def _html_table(table_id: str, lines: Sequence[Sequence[str]]) -> str:
+    head = "".join(f"<th>{_e(c)}</th>" for c in lines[0])
+    body = "".join(
+        f"<tr><td>{_e(row[0])}</td>" + "".join(f'<td class="num">{_e(c)}</td>' for c in row[1:])
+        + "</tr>"
+        for row in lines[1:]
+    )  # fmt: skip
+    return f'<table id="{table_id}"><tr>{head}</tr>{body}</table>'
+
+
+def _sequence_tables(runs: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
+    """The sequence tables (none unless a run is of goal sequences)."""
+    from openfmnav.eval.sequence_summary import (
+        SEQUENCE_HEADER,
+        position_cells,
+        position_header,
+        sequence_rows,
+    )
+
+    if not any(isinstance(s.get("sequence"), Mapping) for _, s in runs):
+        return ""
+    main = [list(SEQUENCE_HEADER)] + [[n, *sequence_rows(s)] for n, s in runs]
+    head = position_header(runs)
+    pos = [head] + [[n, *position_cells(s, len(head) - 1)] for n, s in runs]
+    return (
+        "<h2>Goal sequences (per goal)</h2><p>SPL from where the goal before ended; seen "
+        "before: a target of the goal was in view within 3 m during an earlier goal of its "
+        "sequence (simulator truth); path / shortest over the successful goals.</p>"
+        + _html_table("sequences", main)
+        + "<h2>Per position in the sequence (SR % / SPL (goals))</h2>"
+        + _html_table("by-position", pos)
+    )
 
 
 def _decisions_text(agent: Mapping[str, Any], limit: int = 4) -> str:
@@ -293,36 +330,84 @@ def _episode_rows(
     run_no: int,
 ) -> str:
     order = sorted(records, key=lambda r: (not _failed(r), str(r.get("episode_id"))))
+    rows = [_episode_row(run_dir, r, out_dir=out_dir, houses=houses, run_no=run_no) for r in order]
+    return f'<table class="episodes">{EPISODE_HEAD}{"".join(rows)}</table>'
+
+
+def _sequence_text(r: Mapping[str, Any]) -> str:
+    """``goal 2 of 7; target seen before; map kept`` for a sequence goal, else ""."""
+    if r.get("sequence_id") is None:
+        return ""
+    seen_before = r.get("seen_before")
+    seen = "not run" if seen_before is None else "target seen before"
+    if seen_before is False:
+        seen = "target never seen before"
+    kept = "map kept" if r.get("memory") else "empty map"
+    return f"goal {int(r.get('goal_index') or 0) + 1} of {r.get('n_goals')}; {seen}; {kept}"
+
+
+def _sequence_rows(
+    run_dir: Path,
+    records: Sequence[Mapping[str, Any]],
+    *,
+    out_dir: Path,
+    houses: HouseCache,
+    run_no: int,
+) -> str:
+    """The goals of a sequence run, grouped per sequence (in id order), goals in their order."""
+    groups: dict[str, list[Mapping[str, Any]]] = {}
+    for r in records:
+        groups.setdefault(str(r.get("sequence_id")), []).append(r)
     rows = []
-    for r in order:
-        eid = str(r.get("episode_id"))
-        slug = re.sub(r"[^A-Za-z0-9_-]", "_", eid)
-        row_id, anchor = f"ep-{run_no}-{slug}", f"map-{run_no}-{slug}"
-        agent = r.get("agent") or {}
-        props = ", ".join(str(p.get("text", p)) for p in agent.get("proposals") or []) or "-"
-        m = r.get("metrics") or {}
-        video = _video_href(run_dir, eid, out_dir)
-        link = f'<a href="{_e(video)}">video</a>' if video else "no video"
-        cell, stop_text = _thumbnail_cell(r, houses, anchor, row_id)
-        dist = m.get("distance_to_goal_m")
+    for sid in sorted(groups):
+        goals = sorted(groups[sid], key=lambda r: int(r.get("goal_index") or 0))
+        ok = sum(1 for r in goals if not _failed(r))
+        spl = sum(float((r.get("metrics") or {}).get("spl") or 0) for r in goals) / len(goals)
         rows.append(
-            f'<tr class="{"fail" if _failed(r) else "ok"}" id="{row_id}">{cell}'
-            f"<td>{_e(eid)}<br>{_e(r.get('kind', ''))}</td>"
-            f"<td class=small>{_e(r.get('instruction', ''))}</td>"
-            f"<td class=small>{_e(props)}</td>"
-            f"<td class=small>{_e(_decisions_text(agent))}</td>"
-            f"<td class=small>{_e(_result_text(r))}<br>{int(r.get('steps') or 0)} steps, SPL "
-            f"{float(m.get('spl') or 0):.3f}"
-            + (f", distance to target {float(dist):.2f} m" if dist is not None else "")
-            + (f"<br>{_e(stop_text)}" if stop_text else "")
-            + f"</td><td>{link}</td></tr>"
+            f'<tr class="seq"><th colspan="7">sequence {_e(sid)} in '
+            f"{_e(goals[0].get('scene_id'))}: {ok} of {len(goals)} goals succeeded, mean SPL "
+            f"{spl:.3f}</th></tr>"
         )
-    head = (
-        "<tr><th>trajectory (click: larger map)</th><th>episode</th><th>instruction</th>"
-        "<th>proposals</th><th>frontier decisions (chosen area, score, of how many)</th>"
-        "<th>result</th><th>video</th></tr>"
+        rows += [
+            _episode_row(run_dir, r, out_dir=out_dir, houses=houses, run_no=run_no) for r in goals
+        ]
+    return f'<table class="episodes">{EPISODE_HEAD}{"".join(rows)}</table>'
+
+
+EPISODE_HEAD = (
+    "<tr><th>trajectory (click: larger map)</th><th>episode</th><th>instruction</th>"
+    "<th>proposals</th><th>frontier decisions (chosen area, score, of how many)</th>"
+    "<th>result</th><th>video</th></tr>"
+)
+
+
+def _episode_row(
+    run_dir: Path, r: Mapping[str, Any], *, out_dir: Path, houses: HouseCache, run_no: int
+) -> str:
+    """One episode's (or sequence goal's) row of the episode table."""
+    eid = str(r.get("episode_id"))
+    slug = re.sub(r"[^A-Za-z0-9_-]", "_", eid)
+    row_id, anchor = f"ep-{run_no}-{slug}", f"map-{run_no}-{slug}"
+    agent = r.get("agent") or {}
+    props = ", ".join(str(p.get("text", p)) for p in agent.get("proposals") or []) or "-"
+    m = r.get("metrics") or {}
+    video = _video_href(run_dir, eid, out_dir)
+    link = f'<a href="{_e(video)}">video</a>' if video else "no video"
+    cell, stop_text = _thumbnail_cell(r, houses, anchor, row_id)
+    dist = m.get("distance_to_goal_m")
+    seq = _sequence_text(r)
+    return (
+        f'<tr class="{"fail" if _failed(r) else "ok"}" id="{row_id}">{cell}'
+        f"<td>{_e(eid)}<br>{_e(r.get('kind', ''))}" + (f"<br>{_e(seq)}" if seq else "") + "</td>"
+        f"<td class=small>{_e(r.get('instruction', ''))}</td>"
+        f"<td class=small>{_e(props)}</td>"
+        f"<td class=small>{_e(_decisions_text(agent))}</td>"
+        f"<td class=small>{_e(_result_text(r))}<br>{int(r.get('steps') or 0)} steps, SPL "
+        f"{float(m.get('spl') or 0):.3f}"
+        + (f", distance to target {float(dist):.2f} m" if dist is not None else "")
+        + (f"<br>{_e(stop_text)}" if stop_text else "")
+        + f"</td><td>{link}</td></tr>"
     )
-    return f'<table class="episodes">{head}{"".join(rows)}</table>'
 
 
 def write_report(dirs: Sequence[str | Path], out: str | Path | None = None) -> Path:
@@ -358,12 +443,13 @@ def write_report(dirs: Sequence[str | Path], out: str | Path | None = None) -> P
         recs_file = d / "episodes.jsonl"
         recs = read_records(recs_file) if recs_file.exists() else []
         latest: dict[str, Mapping[str, Any]] = {str(r["episode_id"]): r for r in recs}
+        grouped = "sequence" in s
+        rows = _sequence_rows if grouped else _episode_rows
+        how = "goals grouped per sequence, in order" if grouped else "failed first"
         sections.append(
-            f"<h2>Episodes of {_e(name)}: {len(latest)} (failed first)</h2>"
+            f"<h2>Episodes of {_e(name)}: {len(latest)} ({how})</h2>"
             + legend_html()
-            + _episode_rows(
-                d, list(latest.values()), out_dir=out_path.parent, houses=houses, run_no=run_no
-            )
+            + rows(d, list(latest.values()), out_dir=out_path.parent, houses=houses, run_no=run_no)
         )
     body = (
         "<h1>openfmnav evaluation report</h1>"
