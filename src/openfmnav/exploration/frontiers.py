@@ -19,6 +19,7 @@ import cv2
 import numpy as np
 
 from openfmnav.config import DETECTION_THRESHOLD, ExplorationConfig, PlannerConfig
+from openfmnav.mapping.search import frontier_explored
 from openfmnav.mapping.vssm import VSSM
 from openfmnav.planning.fmm import block_reduce_any, geodesic_distance, inflate
 from openfmnav.types import AreaDescription, Pose
@@ -122,10 +123,10 @@ def frontier_mask(
     """(r, c) bool frontier cells of ``vssm`` inside ``box`` = (r0, r1, c0, c1).
 
     Unexplored pockets of at most ``max_pocket_cells`` (:func:`enclosed_pockets`) count as
-    explored here.
+    explored here. With ``vssm.search_from`` set, only cells seen since that map step count
+    as explored (:mod:`openfmnav.mapping.search`).
     """
-    r0, r1, c0, c1 = box
-    explored = vssm.explored[r0:r1, c0:c1]
+    explored = frontier_explored(vssm, box)  # the explored area, or what this goal searched
     obstacles = vssm.obstacles_in(box)
     if max_pocket_cells > 0:
         explored = explored | enclosed_pockets(explored, obstacles, max_pocket_cells)

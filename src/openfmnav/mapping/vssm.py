@@ -33,7 +33,7 @@ import numpy as np
 
 from openfmnav.config import DETECTION_THRESHOLD, MapConfig
 from openfmnav.labels import normalize_label
-from openfmnav.mapping import geometry_update, label_queries, score_fusion
+from openfmnav.mapping import geometry_update, label_queries, score_fusion, search
 from openfmnav.mapping.crops import Box, box_of, local_window, union_box
 from openfmnav.mapping.grid import Grid
 from openfmnav.mapping.label_queries import LABELS_IN_SIGHT_SAMPLES, MapInstance
@@ -116,6 +116,10 @@ class VSSM:
         self._det_zmin = np.full(shape, np.nan, np.float32)
         self._det_zmax = np.full(shape, np.nan, np.float32)
         self._clear_votes = np.zeros(shape, np.uint8)
+        # The map step each cell was last seen at, and the step from which frontiers count
+        # cells as searched (None: all explored cells): :mod:`openfmnav.mapping.search`.
+        self.last_seen = np.zeros(shape, np.int32)
+        self.search_from: int | None = None
         self._channels: dict[str, np.ndarray] = {}
         self._chan_box: dict[str, Box | None] = {}
         self._explored_box: Box | None = None
@@ -285,6 +289,7 @@ class VSSM:
             obstacle_clear_views=cfg.obstacle_clear_views,
         )
         self._explored_box = union_box(self._explored_box, free_box)
+        search.note_seen(self.last_seen, fc, footprint, self.steps)
         if changed:
             self.obstacle_version += 1
         self._fuse_detections(observation, keyed, asked, fc)
@@ -451,6 +456,7 @@ class VSSM:
         "det_zmin": np.dtype(np.float32),
         "det_zmax": np.dtype(np.float32),
         "clear_votes": np.dtype(np.uint8),
+        "last_seen": np.dtype(np.int32),
     }
 
     def export_state(self) -> tuple[dict[str, np.ndarray], dict[str, object]]:
@@ -475,6 +481,7 @@ class VSSM:
             "det_zmin": self._det_zmin,
             "det_zmax": self._det_zmax,
             "clear_votes": self._clear_votes,
+            "last_seen": self.last_seen,
         }
         for i, ch in enumerate(self._channels.values()):
             arrays[f"channel_{i:03d}"] = ch
@@ -514,6 +521,8 @@ class VSSM:
         for i in range(len(labels)):
             want[f"channel_{i:03d}"] = np.dtype(np.float32)
         got: dict[str, np.ndarray] = {}
+        if "last_seen" not in arrays:  # a file written before cells were stamped
+            arrays = {**arrays, "last_seen": np.zeros(shape, np.int32)}
         for name, dtype in want.items():
             if name not in arrays:
                 raise ValueError(f"map state lacks the array {name!r}")
@@ -554,6 +563,7 @@ class VSSM:
         self.explored, self.tall = got["explored"], got["tall"]
         self._det_zmin, self._det_zmax = got["det_zmin"], got["det_zmax"]
         self._clear_votes = got["clear_votes"]
+        self.last_seen = got["last_seen"]
         self._channels = {k: got[f"channel_{i:03d}"] for i, k in enumerate(labels)}
         self._chan_box = chan_box
         self._explored_box = explored_box
