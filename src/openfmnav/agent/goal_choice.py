@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from openfmnav.agent.constraints import Verdict
 from openfmnav.agent.contracts import (
     OBJECT_RETRY_STEPS,
     REACHED_RADIUS_M,
@@ -37,21 +38,32 @@ class GoalMixin(ReasoningMixin[MapT]):
         after all others. When the proposal points to rooms, an instance whose surroundings
         fit them less than ``room_off_fit`` (:meth:`_room_fit`) is passed over for the first
         ``room_patience_steps`` while frontiers remain, then comes after the others of its
-        group. The choice is kept in
-        ``self.chosen`` (label, rank, score, reason) for the record.
+        group. The instruction's constraints (:mod:`openfmnav.agent.constraints`) pass over
+        an instance seen in a ruled-out colour and a label that is never a goal (an anchor, a
+        context object); an instance of a relation's target with no anchor mapped near it
+        waits while the agent is patient and, when settling, comes after the anchored ones.
+        What they set aside is kept in the constraint log for the record. The choice is kept
+        in ``self.chosen`` (label, rank, score, reason) for the record.
         """
         thr = self.config.detection_threshold
         cfg = self.config
         rank = self._proposal_rank()
         cut = self._commit_cut(rank)
         patient = self._no_frontier_steps == 0 and not self._settling()
-        best: tuple[int, int, int, float, float, str, Any, float | None] | None = None
+        log = self._constraints()
+        # None for an instruction without constraints: the choice below is then unchanged.
+        view = log.view(self._map(), thr, self.proposal_labels())
+        best: tuple[int, int, int, int, float, float, str, Any, float | None] | None = None
+        best_verdict: Verdict | None = None
         for label in self.proposal_labels():
             tier = (
                 0 if label in self._proposed_labels else 2 if label in self._settled_labels else 1
             )
             _r, score, _why = rank.get(label, (len(rank), 1.0, ""))
             if tier == 0 and score < cut:
+                continue
+            if view is not None and (never := view.never(label)) is not None:
+                log.note(self._t, label, None, never)
                 continue
             for inst in self._map().instances(label, thr):
                 cx, cy = (float(v) for v in inst.center_xy)
@@ -64,6 +76,14 @@ class GoalMixin(ReasoningMixin[MapT]):
                     continue
                 if self.verifier is not None and self.verifier.is_rejected(label, (cx, cy)):
                     continue  # verification rejected it (a false or look-alike detection)
+                verdict = None if view is None else view.judge(label, inst)
+                if verdict is not None and (
+                    verdict.kind == "excluded" or (verdict.kind == "wait" and patient)
+                ):
+                    log.note(self._t, label, (cx, cy), verdict)
+                    continue
+                # No anchor near it: only when settling, and after the anchored ones.
+                late = int(verdict is not None and verdict.kind == "wait")
                 if patient and self.verifier is not None and self.verifier.weak(label, (cx, cy)):
                     continue  # seen once: wait for a second view while frontiers remain
                 # A confirmed object before an unconfirmed one (a candidate nearer by is not
@@ -78,14 +98,19 @@ class GoalMixin(ReasoningMixin[MapT]):
                     continue
                 d = math.hypot(cx - pose.x_m, cy - pose.y_m)
                 value = -(score - cfg.proposal_distance_weight * d)
-                key = (tier, off, doubt, value, d)
-                if best is None or key < best[:5]:
-                    best = (tier, off, doubt, value, d, label, inst, fit)
+                key = (tier, late, off, doubt, value, d)
+                if best is None or key < best[:6]:
+                    best = (tier, late, off, doubt, value, d, label, inst, fit)
+                    best_verdict = verdict
         if best is None:
             return None
-        label, inst, fit = best[5], best[6], best[7]
+        label, inst, fit = best[6], best[7], best[8]
         r, score, why = rank.get(label, (len(rank), 1.0, "seen, and it can serve the instruction"))
         self.chosen = {"label": label, "rank": r, "score": round(score, 3), "reason": why}
+        if best_verdict is not None:
+            self.chosen["constraint"] = best_verdict.reason
+            if best_verdict.kind == "wait":
+                self.chosen["constraint"] += "; taken while settling"
         if self.rooms.get(label):
             self.chosen["rooms"] = list(self.rooms[label])
             self.chosen["room_fit"] = None if fit is None else round(fit, 3)
@@ -127,7 +152,18 @@ class GoalMixin(ReasoningMixin[MapT]):
                 rejected = self.verifier is not None and self.verifier.is_rejected(
                     self.goal.label or "", self.goal.xy
                 )
-                self._pending_reason = "object_rejected" if rejected else "object_lost"
+                aside = self._constraints().set_aside_at(
+                    self.goal.label or "", self.goal.xy, self._t
+                )
+                # A constraint that now sets the goal aside: "object_excluded" (seen in a
+                # ruled-out colour) or "object_wait" (no anchor near it).
+                self._pending_reason = (
+                    "object_rejected"
+                    if rejected
+                    else f"object_{aside}"
+                    if aside is not None
+                    else "object_lost"
+                )
                 self._set_goal(None, extra)
 
             if (

@@ -74,5 +74,8 @@ class RecordMixin(AgentState[MapT]):
             "fallbacks": dict(sorted(self.fallback_counts.items())),
             "fallback_details": list(self.fallback_details),
             "verification": self.verifier.record() if self.verifier is not None else None,
+            # The instruction's goal constraints and the candidates they set aside, with why
+            # (agent/constraints.py); None for an instruction without any.
+            "constraints": self._constraints().record(),
             "sensor_faults": self.sensors.record(),
         }

@@ -7,6 +7,7 @@ from typing import Any, Generic
 
 import numpy as np
 
+from openfmnav.agent.constraints import ConstraintLog, constraints_for
 from openfmnav.agent.contracts import FrontierLike, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
@@ -74,6 +75,19 @@ class AgentState(Generic[MapT]):
     frontiers: list[FrontierLike]
     trajectory: list[tuple[float, float, float]]
     _kept_labels: list[str]
+    # The instruction's goal constraints (agent/constraints.py), made on first use per goal:
+    # keyed by the episode count and instruction, so reset and new_task start a fresh one.
+    _constraint_log: ConstraintLog | None = None
+
+    def _constraints(self) -> ConstraintLog:
+        """The constraints of the current goal's instruction and the record of what they set
+        aside (:class:`~openfmnav.agent.constraints.ConstraintLog`)."""
+        key = (self._episode, self._instruction)
+        log = self._constraint_log
+        if log is None or log.key != key:
+            log = ConstraintLog(constraints_for(self._instruction), key, MAX_FALLBACK_DETAILS)
+            self._constraint_log = log
+        return log
 
     def _map(self) -> MapT:
         """The episode's map (made at the first :meth:`act`)."""
@@ -90,7 +104,9 @@ class AgentState(Generic[MapT]):
     def prompt(self) -> list[str]:
         """The object prompt p_t: proposed, then discovered, then prior objects (no repeats);
         when the proposal points to rooms, then the objects that tell rooms apart; then the
-        map labels kept from earlier goals of the session (:meth:`new_task`)."""
+        map labels kept from earlier goals of the session (:meth:`new_task`); last the labels
+        the instruction's constraints need seen (a ruled-out colour phrase such as ``"white
+        towel"``, a relation's anchor; none for most instructions)."""
         out: dict[str, None] = {}
         mode = self.config.room_markers
         markers = ROOM_MARKERS if mode == "always" or (mode == "rooms" and self.rooms) else ()
@@ -100,6 +116,7 @@ class AgentState(Generic[MapT]):
             *self.config.prior_objects,
             *markers,
             *self._kept_labels,
+            *self._constraints().constraints.prompt_labels(),
         ]:
             key = normalize_label(label)
             if key:
