@@ -141,6 +141,9 @@ class EmbeddingProposeConfig(RoleConfig):
     #: agent.proposal_commit_fraction (0.6), which the loader checks (openfmnav.config). Not
     #: keys: set by hand on the dev5 tune instructions with the 0.6 in mind, not swept
     #: (patient_score 7577363, patient_place_lead 86c9e11, third_place_step 9728e6c).
+    #: They are the proposer's internal scores. With the fitted acceptance model on (not the
+    #: default yet: docs/calibration.md) the score a proposal carries is its P(accept), which
+    #: reads them as a feature with the role flags.
     DEFERRED_SCORES: ClassVar[dict[str, float]] = {
         "patient_score": 0.5,
         "patient_place_lead": 0.55,

@@ -13,6 +13,7 @@ import json
 import math
 import re
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 from openfmnav.language.rooms import canonical_room
@@ -232,19 +233,65 @@ def _rooms(raw: Any) -> tuple[str, ...]:
 
 def parse_targets(items: Any, vocabulary: Vocabulary | None = None) -> tuple[TargetObject, ...]:
     """Target objects from a JSON list of names or ``{"category", "attributes", "reason"}``."""
+    return tuple(t for t, _p, _item in _targets_with_probability(items, vocabulary))
+
+
+def _targets_with_probability(
+    items: Any, vocabulary: Vocabulary | None = None
+) -> list[tuple[TargetObject, float | None, Any]]:
+    """(object, its ``probability`` or None when missing or invalid, the reply's item), the
+    first of duplicates kept."""
     vocab = vocabulary or load_vocabulary()
     if not isinstance(items, list):
         raise ReplyError("the objects are not a list")
-    out: dict[tuple[str, tuple[tuple[str, str], ...]], TargetObject] = {}
+    out: dict[tuple[str, tuple[tuple[str, str], ...]], tuple[TargetObject, float | None, Any]] = {}
     for item in items:
         t = _target(item, vocab)
         if t is not None:
-            out.setdefault((t.category, tuple(sorted(t.attributes.items()))), t)
-    return tuple(out.values())
+            key = (t.category, tuple(sorted(t.attributes.items())))
+            out.setdefault(key, (t, _probability(item), item))
+    return list(out.values())
+
+
+# Reply keys of the probability that the person accepts the object, most specific first.
+_PROBABILITY_KEYS = ("probability", "p_accept", "acceptance_probability", "p")
+
+
+def _probability(item: Any) -> float | None:
+    """An object's probability in [0, 1] (a number or a percentage string); None when it is
+    missing or invalid (not a number, or outside [0, 1]: unlike a score it is not clipped)."""
+    if not isinstance(item, Mapping):
+        return None
+    for key in _PROBABILITY_KEYS:
+        if key in item:
+            f = _as_float(item[key])
+            return f if f is not None and 0.0 <= f <= 1.0 else None
+    return None
 
 
 def parse_proposal(reply: str | None) -> tuple[tuple[TargetObject, ...], str]:
-    """(objects, thought) from a ProposeLLM reply.
+    """(objects, thought) from a ProposeLLM reply (each object's score is its ``score``, or 1).
+
+    Raises
+    ------
+    ReplyError
+        If no object can be read.
+    """
+    objects, thought, _missing = parse_proposal_probabilities(reply, keep_scores=True)
+    return objects, thought
+
+
+def parse_proposal_probabilities(
+    reply: str | None, *, keep_scores: bool = False
+) -> tuple[tuple[TargetObject, ...], str, tuple[str, ...]]:
+    """(objects, thought, missing) from a ProposeLLM reply that gives each object a
+    ``probability`` (that the person accepts it): each object's score is that probability.
+
+    An object without a valid probability (missing, not a number, outside [0, 1]) is scored its
+    ``score`` if the reply gives one (clipped), else the lowest valid probability of the reply
+    (it stays behind the objects rated), else 1 (none rated: the reply's order decides). It is
+    named in ``missing`` unless the reply gives no object a probability key at all: that is the
+    format before probabilities were asked for, read as it was, not a faulty probability.
 
     Raises
     ------
@@ -260,13 +307,32 @@ def parse_proposal(reply: str | None) -> tuple[tuple[TargetObject, ...], str]:
         )
         if items is None and ("category" in data or "name" in data):
             items = [data]
-    objects = parse_targets(items) if items is not None else ()
-    if not objects:
+    found = _targets_with_probability(items) if items is not None else []
+    pairs = [(t, p) for t, p, _item in found]
+    kept = [item for _t, _p, item in found]
+    if not pairs:
         raise ReplyError("the reply proposed no object")
+    valid = [p for _t, p in pairs if p is not None]
+    asked = any(isinstance(i, Mapping) and any(k in i for k in _PROBABILITY_KEYS) for i in kept)
+    floor = min(valid, default=1.0)
+    objects: list[TargetObject] = []
+    missing: list[str] = []
+    for (t, p), item in zip(pairs, kept, strict=True):
+        if keep_scores:
+            objects.append(t)
+        elif p is not None:
+            objects.append(replace(t, score=round(p, 4)))
+        else:
+            if asked:
+                missing.append(t.text)
+            scored = isinstance(item, Mapping) and any(
+                _as_float(item.get(k)) is not None for k in ("score", "confidence")
+            )
+            objects.append(t if scored else replace(t, score=floor))
     thought = extract_thought(reply)
     if not thought and isinstance(data, Mapping) and isinstance(data.get("thought"), str):
         thought = data["thought"]
-    return objects, thought
+    return tuple(objects), thought, tuple(missing)
 
 
 def parse_settle(reply: str | None, seen: Sequence[str]) -> tuple[tuple[TargetObject, ...], str]:

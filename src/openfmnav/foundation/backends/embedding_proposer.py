@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from openfmnav.config import EmbeddingProposeConfig
+from openfmnav.foundation.acceptance import AcceptanceModel, load_model
+from openfmnav.foundation.acceptance import candidate_features as _features
 from openfmnav.foundation.backends import proposal_places, proposal_ranking
 from openfmnav.foundation.backends.encoder import TextEncoder, shared_encoder
 from openfmnav.foundation.backends.need_ranker import NeedRanker
@@ -78,6 +80,11 @@ class EmbeddingProposer:
         Longer instructions are truncated.
     cache_dir : Path, optional
         Folder where the use-phrase embeddings are kept between processes (None: not kept).
+    acceptance : AcceptanceModel, str or None
+        The model that turns the candidates' features into P(accept): ``"packaged"``
+        (``tuning/acceptance.json``), a model file's path or a model. None (default for now)
+        keeps the internal scores: with the model on, the places of a small thing fall below
+        the agent's commit fraction (docs/calibration.md, "Not on by default").
     """
 
     def __init__(
@@ -89,6 +96,7 @@ class EmbeddingProposer:
         vocabulary: Vocabulary | None = None,
         max_instruction_chars: int = 2000,
         cache_dir: Path | None = None,
+        acceptance: AcceptanceModel | None | str = None,
     ) -> None:
         self.config = config or EmbeddingProposeConfig()
         self.usage = usage if usage is not None else Usage()
@@ -97,8 +105,15 @@ class EmbeddingProposer:
         self._ranker: NeedRanker | None = None
         self._names: dict[str, int] | None = None
         self._doer_mask: np.ndarray | None = None
+        self._raw_memo: dict[tuple[str, str], np.ndarray] = {}
         self.max_instruction_chars = max_instruction_chars
         self.cache_dir = cache_dir
+        # Read once here (a few numbers): a missing or bad file fails when the proposer is built.
+        self.acceptance: AcceptanceModel | None = (
+            load_model(None if acceptance == "packaged" else acceptance)
+            if isinstance(acceptance, str)
+            else acceptance
+        )
 
     @property
     def ranker(self) -> NeedRanker:
@@ -118,6 +133,10 @@ class EmbeddingProposer:
     def propose(self, instruction: str) -> Proposal:
         """Ranked objects that satisfy ``instruction``; see the class docstring.
 
+        Each object's ``score`` is the acceptance model's P(a person accepts it)
+        (:mod:`openfmnav.foundation.acceptance`), the objects sorted by it (ties keep the
+        internal order) when the proposer has a model; without one the internal scores.
+
         Raises
         ------
         ValueError
@@ -126,7 +145,6 @@ class EmbeddingProposer:
         text = clean_instruction(instruction, self.max_instruction_chars)
         self.usage.calls += 1
         parsed = parse_instruction(text, self.vocab)
-        k = self.config.top_k
         if parsed.confidence < self.config.min_confidence:
             thought = (
                 f"The instruction could not be read (confidence {parsed.confidence:.2f}: "
@@ -137,14 +155,89 @@ class EmbeddingProposer:
                 thought=thought if self.config.chain_of_thought else "",
                 confidence=parsed.confidence,
             )
+        pool, patients = self._candidates(text, parsed)
+        if self.acceptance is not None and pool:
+            x = self.candidate_features(text, parsed, pool, patients)
+            p = self.acceptance.probabilities(x)
+            order = sorted(range(len(pool)), key=lambda i: -p[i])  # stable: ties keep order
+            pool = [replace(pool[i], score=round(float(p[i]), 3)) for i in order]
+        cap = max(self.config.top_k, len(parsed.targets))
+        objects = tuple(pool[:cap])
+        thought = self._thought(text, parsed, objects)
+        named = [m.category for m in parsed.targets]
+        sought = parsed.where_kept or parsed.wanted
+        rooms, said = instruction_rooms(
+            text,
+            self.vocab,
+            sought=sought,
+            need=bool(parsed.need),
+            named=named,
+            proposals=[o.category for o in objects],
+        )
+        if rooms:
+            objects = tuple(
+                replace(
+                    o,
+                    rooms=object_rooms(rooms, said, o.category, named, self.vocab, sought=sought),
+                )
+                for o in objects
+            )
+            thought += f" Most likely in the {' or '.join(rooms)}."
+        if not self.config.chain_of_thought:
+            thought = ""
+        return Proposal(
+            objects=objects,
+            thought=thought,
+            confidence=parsed.confidence,
+            context=parsed.context,
+        )
+
+    def candidates(
+        self, instruction: str
+    ) -> tuple[ParsedInstruction, list[TargetObject], set[str]]:
+        """(parsed, candidates, patients): the objects the proposer considers for
+        ``instruction`` with their internal scores, in its internal order, before the
+        acceptance model and the ``top_k`` cut (what ``fit_acceptance`` is fitted on)."""
+        text = clean_instruction(instruction, self.max_instruction_chars)
+        parsed = parse_instruction(text, self.vocab)
+        pool, patients = self._candidates(text, parsed)
+        return parsed, pool, patients
+
+    def candidate_features(
+        self,
+        text: str,
+        parsed: ParsedInstruction,
+        pool: Sequence[TargetObject],
+        patients: set[str] | frozenset[str] = frozenset(),
+    ) -> np.ndarray:
+        """(len(pool), len(acceptance.FEATURES)) features of the candidates of ``text``.
+
+        The need similarity and lexical coverage are those of the need (and request) the parser
+        read, or of the whole text when it read none ("find the red chair")."""
+        need = parsed.need or normalize(text)
+        raw = self._raw(need, parsed.request)
+        cover = self.ranker.lexical.coverage(with_room_names(need, self.vocab))
+        index = self._index()
+        known = [index.get(self.vocab.canonical(o.category)) for o in pool]
+        unknown = [o.category for o, i in zip(pool, known, strict=True) if i is None]
+        guessed = iter(self.ranker.candidate_scores(need, unknown) if unknown else ())
+        sims = [float(raw[i]) if i is not None else float(next(guessed)) for i in known]
+        lexical = [float(cover[i]) if i is not None else 0.0 for i in known]
+        return _features(pool, parsed, self.vocab, sims, lexical, patients)
+
+    def _candidates(
+        self, text: str, parsed: ParsedInstruction
+    ) -> tuple[list[TargetObject], set[str]]:
+        """The internal ranking of ``text`` (excluded objects left out) and its patients."""
+        k = self.config.top_k
         ranked: list[TargetObject] = []
+        patients: set[str] = set()
         if parsed.targets:
             for m in parsed.targets:
                 reason = NAMED_REASON
                 if m.negated:
                     reason += "; not " + " ".join(m.negated.values())
                 ranked.append(TargetObject(m.category, dict(m.attributes), reason, 1.0))
-            patients: set[str] = set()
             if parsed.need and parsed.problem and _names_more_than_targets(parsed):
                 # A problem with a named thing ("the toilet is clogged"): what fixes it first
                 # (plunger), then the thing. In a situation frame ("ketchup on my white
@@ -181,11 +274,6 @@ class EmbeddingProposer:
                 ranked, patients = self._activity(ranked, parsed, k)
             ranked = self._with_places(ranked, parsed.where_kept or parsed.plural, parsed, patients)
             ranked = self._with_appearance(ranked)
-            listed = ", ".join(o.text for o in ranked)
-            if parsed.problem:
-                thought = f"The instruction states a problem ({parsed.need!r}): {listed}."
-            else:
-                thought = f"The instruction names what to find: {listed}."
         else:
             need = parsed.need or normalize(text)
             for name, s, _raw in self._need_ranking(
@@ -193,40 +281,26 @@ class EmbeddingProposer:
             ):
                 ranked.append(TargetObject(name, {}, self._reason(name, need, parsed.request), s))
             ranked = self._with_places(ranked, False, parsed)
-            listed = "; ".join(f"{o.category}: {o.reason}" for o in ranked)
-            thought = f"No object is named, so find what serves the need {need!r}. {listed}."
-        cap = max(k, len(parsed.targets))
         ruled_out = set(parsed.excluded)
-        objects = tuple(o for o in ranked if o.category not in ruled_out)[:cap]
-        if ruled_out:
+        return [o for o in ranked if o.category not in ruled_out], patients
+
+    def _thought(
+        self, text: str, parsed: ParsedInstruction, objects: Sequence[TargetObject]
+    ) -> str:
+        """The chain of thought of a proposal of ``objects`` (before the rooms)."""
+        if parsed.targets:
+            listed = ", ".join(o.text for o in objects)
+            if parsed.problem:
+                thought = f"The instruction states a problem ({parsed.need!r}): {listed}."
+            else:
+                thought = f"The instruction names what to find: {listed}."
+        else:
+            need = parsed.need or normalize(text)
+            listed = "; ".join(f"{o.category}: {o.reason}" for o in objects)
+            thought = f"No object is named, so find what serves the need {need!r}. {listed}."
+        if parsed.excluded:
             thought += f" Ruled out: {', '.join(parsed.excluded)}."
-        named = [m.category for m in parsed.targets]
-        sought = parsed.where_kept or parsed.wanted
-        rooms, said = instruction_rooms(
-            text,
-            self.vocab,
-            sought=sought,
-            need=bool(parsed.need),
-            named=named,
-            proposals=[o.category for o in objects],
-        )
-        if rooms:
-            objects = tuple(
-                replace(
-                    o,
-                    rooms=object_rooms(rooms, said, o.category, named, self.vocab, sought=sought),
-                )
-                for o in objects
-            )
-            thought += f" Most likely in the {' or '.join(rooms)}."
-        if not self.config.chain_of_thought:
-            thought = ""
-        return Proposal(
-            objects=objects,
-            thought=thought,
-            confidence=parsed.confidence,
-            context=parsed.context,
-        )
+        return thought
 
     def rank_scored(self, need: str, k: int) -> list[tuple[str, float]]:
         """The ``k`` vocabulary objects that best serve ``need``, each with a score in [0, 1].
@@ -373,11 +447,22 @@ class EmbeddingProposer:
         return [*named, *rest]
 
     def _raw(self, need: str, request: str = "") -> np.ndarray:
+        """(len(vocabulary),) use similarities to ``need`` (and ``request``), the last few
+        kept: one proposal asks for the same need's scores several times (the ranking, the
+        activity, the acceptance features), and each costs a pass over ~11,000 phrases."""
+        key = (need, request)
+        if key in self._raw_memo:
+            return self._raw_memo[key]
         need = with_room_names(need, self.vocab)
         request = with_room_names(request, self.vocab) if request else ""
         if request and request != need:
-            return np.asarray(self.ranker.vocabulary_scores_many([need, request]).mean(axis=0))
-        return np.asarray(self.ranker.vocabulary_scores(need))
+            out = np.asarray(self.ranker.vocabulary_scores_many([need, request]).mean(axis=0))
+        else:
+            out = np.asarray(self.ranker.vocabulary_scores(need))
+        if len(self._raw_memo) >= 8:
+            self._raw_memo.pop(next(iter(self._raw_memo)))
+        self._raw_memo[key] = out
+        return out
 
     def _index(self) -> dict[str, int]:
         if self._names is None:

@@ -30,7 +30,7 @@ from openfmnav.foundation.errors import FoundationError
 from openfmnav.foundation.parsing import (
     ReplyError,
     parse_discovery,
-    parse_proposal,
+    parse_proposal_probabilities,
     parse_scores,
     parse_settle,
     parse_verdict,
@@ -291,6 +291,14 @@ class _OpenAIRole:
 class OpenAIProposer(_OpenAIRole):
     """ProposeLLM on an OpenAI-compatible server.
 
+    The prompt asks for a ``probability`` per object (that the person accepts it); it becomes
+    the object's ``score``, which ranks the proposals and which the agent compares with
+    ``agent.proposal_commit_fraction`` of the best (the offline proposer's scores are the
+    fitted acceptance model's, so both backends give the agent the same quantity). An object
+    without a valid probability is scored by
+    :func:`~openfmnav.foundation.parsing.parse_proposal_probabilities` and counted as a
+    ``"probability"`` error in the role's usage.
+
     Fallback, when the reply cannot be used after one repair: the objects the instruction names
     itself, read from the household vocabulary (possibly none), with ``fallback`` set.
     """
@@ -300,11 +308,22 @@ class OpenAIProposer(_OpenAIRole):
     def propose(self, instruction: str) -> Proposal:
         text = clean_instruction(instruction, self.max_instruction_chars)
         prompt = render("propose", self.config.chain_of_thought, instruction=quote(text))
-        parsed, error = _ask(self.client, prompt, parse_proposal)
+        parsed, error = _ask(self.client, prompt, parse_proposal_probabilities)
         reading = parse_instruction(text, load_vocabulary())
         if parsed is not None:
-            objects, thought = parsed
-            # Ranked best first: a reply without scores keeps its order with equal scores.
+            objects, thought, missing = parsed
+            if missing:
+                # Usable, but not rated: counted as a "probability" error in the role's usage
+                # (run results), the objects scored as parse_proposal_probabilities says.
+                add_error(self.usage, "probability")
+                log.warning(
+                    "ProposeLLM gave no valid probability for %d of %d objects (%s); "
+                    "they keep the reply's score or the lowest probability given",
+                    len(missing),
+                    len(objects),
+                    ", ".join(missing),
+                )
+            # Ranked best first by P(accept): equal ones keep the reply's order.
             objects = tuple(sorted(objects[: self.config.top_k], key=lambda o: -o.score))
             return Proposal(
                 objects,
