@@ -34,7 +34,9 @@ with the regular expressions it uses, each returning a typed result:
 1. :func:`~.surface.read_surface` (:class:`~.surface.Surface`): sentences, question or command,
    confidence, typo repair, idioms;
 2. :func:`~.mentions.read_mentions` (:class:`~.mentions.MentionsRead`): the vocabulary things
-   named, their attributes and negations, relations to landmarks and rooms, things ruled out;
+   named, their attributes and negations, relations to landmarks and rooms, things ruled out
+   (the constraint phrases, several negated colours and what a relation phrase's object is, in
+   :mod:`~.constraint_phrases`);
 3. :func:`~.open_set.guess_thing` (a :class:`~.parsed.Mention` or None): a thing the
    vocabulary lacks, when nothing else is named;
 4. :func:`~.intent.read_intent` (:class:`~.intent.Intent`): where-kept, wanted, problem,

@@ -3,22 +3,30 @@
 Each vocabulary name in the text becomes a :class:`~.parsed.Mention` with the attributes written
 before or after it and the negated ones, a landmark behind a relation word ("next to the sofa")
 becomes a :class:`~.parsed.Relation` (context, never a target), and a thing behind a negation
-("not on the couch") is excluded. Rooms after a relation word are context too.
+("not on the couch") is excluded. Rooms after a relation word are context too. The phrases
+that decide these (negated attributes, relation words, destinations, places) are in
+:mod:`~.constraint_phrases`.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from openfmnav.language.attribute_phrases import (
     _ATTR_KIND,
     _ATTR_RE,
-    _NEGATION,
     _ORPHAN,
     _attr,
     _post_attributes,
+)
+from openfmnav.language.constraint_phrases import (
+    ADJACENT_RELATIONS,
+    PART_RELATIONS,
+    negated_attributes,
+    read_relation,
+    relation_pattern,
 )
 from openfmnav.language.parsed import Mention, Relation
 from openfmnav.language.vocabulary import Vocabulary, attributes_before, normalize
@@ -51,10 +59,12 @@ _RELATIONS = (
     "in",
     "at",
 )
-_RELATION_RE = re.compile(
-    r"(?:^|\s)(" + "|".join(re.escape(r) for r in _RELATIONS) + r")\s+(?:the\s+|a\s+|an\s+|my\s+"
-    r"|our\s+|your\s+|some\s+)*$"
-)
+# Every relation read before a thing: also the part phrases ("at the end of") and the words
+# that are a relation only right after a thing ("over", "facing"; constraint_phrases.py).
+# Rooms take the part phrases too ("the bench at the end of the hall"), never "over" ("mud all
+# over the kitchen").
+_ROOM_RELATIONS = (*PART_RELATIONS, *_RELATIONS)
+_RELATION_RE = relation_pattern((*_ROOM_RELATIONS, *ADJACENT_RELATIONS))
 
 
 _DETERMINERS = {"the", "a", "an", "my", "our", "your", "some", "any", "this", "that", "those"}
@@ -127,9 +137,7 @@ class MentionsRead:
 
 def read_mentions(norm: str, vocabulary: Vocabulary, rooms: tuple[str, ...]) -> MentionsRead:
     """Pass 2: the things ``norm`` names, their attributes, relations and negations."""
-    negated_spans: list[tuple[int, int, str]] = []
-    for m in _NEGATION.finditer(norm):
-        negated_spans.append((m.start(1), m.end(1), m.group(1)))
+    negated_spans = negated_attributes(norm)
 
     def in_negation(s: int) -> bool:
         return any(a <= s < b for a, b, _ in negated_spans)
@@ -137,7 +145,8 @@ def read_mentions(norm: str, vocabulary: Vocabulary, rooms: tuple[str, ...]) -> 
     raw_mentions = [m for m in vocabulary.mentions(norm) if not _OTHER_SENSE.match(norm[m[0] :])]
     mentions: list[Mention] = []
     relations: list[Relation] = []
-    anchors: list[tuple[int, str, str]] = []  # (position, relation, anchor category)
+    # (position, relation, anchor category, landmark of an unnamed place: "a spot beside the bed")
+    anchors: list[tuple[int, str, str, bool]] = []
     prev_end = 0
     excluded: list[str] = []
     excluded_words: list[str] = []
@@ -159,7 +168,9 @@ def read_mentions(norm: str, vocabulary: Vocabulary, rooms: tuple[str, ...]) -> 
             # second is; the attributes before both are the second's.
             head_start = start if head_start is None else head_start
             continue
-        rel = _RELATION_RE.search(before)
+        rel = read_relation(before, _RELATION_RE, after_thing=index > 0)
+        if rel is not None and rel.role == "destination":
+            rel = None  # "go and stand by the fridge": the fridge is where to go
         first = start if head_start is None else head_start
         head_start = None
         attrs = {
@@ -178,38 +189,37 @@ def read_mentions(norm: str, vocabulary: Vocabulary, rooms: tuple[str, ...]) -> 
         post = _post_attributes(after)
         for k, v in post.items():
             attrs.setdefault(k, v)
-        neg: dict[str, str] = {}
-        for a, _b, w in negated_spans:
-            if a >= prev_end:
-                kind, value = _attr(w)
-                neg.setdefault(kind, value)
+        neg = _negated_values(negated_spans, prev_end)
         for kind in list(attrs):
-            if neg.get(kind) == attrs[kind]:
+            if attrs[kind] in neg.get(kind, ()):
                 del attrs[kind]
         mention = Mention(
             name,
             attrs,
-            neg,
+            {k: v[0] for k, v in neg.items()},
             _is_plural(norm, start, end, vocabulary, name),
             True,
             (first, end),
+            neg,
         )
-        if rel is not None and (mentions or len(raw_mentions) > 1):
-            anchors.append((start, rel.group(1), name))
+        place = rel is not None and rel.role == "place"
+        if rel is not None and (mentions or len(raw_mentions) > 1 or place):
+            anchors.append((start, rel.relation, name, place))
         else:
             mentions.append(mention)
         prev_end = end
-    if not mentions and anchors:
-        # Everything sat behind a relation word ("on the bed"): the first is the target.
-        pos, _r, name = anchors.pop(0)
+    if not mentions and any(not place for *_x, place in anchors):
+        # Everything sat behind a relation word ("on the bed"): the first is the target (not
+        # the landmark of an unnamed place, "a spot beside the bed").
+        pos, _r, name, _p = anchors.pop(next(i for i, a in enumerate(anchors) if not a[3]))
         span = next((s, e) for s, e, n in raw_mentions if s == pos and n == name)
         mentions.append(Mention(name, {}, {}, False, True, span))
-    for _pos, relation, anchor in anchors:
-        relations.append(Relation(mentions[0].category, relation, anchor))
+    for pos, relation, anchor, _place in anchors:
+        relations.append(Relation(_related_target(mentions, pos), relation, anchor))
     # Rooms named after a relation are context too ("the towel in the bathroom").
     for room in rooms:
         for hit in re.finditer(
-            rf"\b({'|'.join(map(re.escape, _RELATIONS))})\s+(?:the\s+|my\s+|a\s+)?"
+            rf"\b({'|'.join(map(re.escape, _ROOM_RELATIONS))})\s+(?:the\s+|my\s+|a\s+)?"
             rf"{re.escape(room)}\b",
             norm,
         ):
@@ -231,15 +241,17 @@ def read_mentions(norm: str, vocabulary: Vocabulary, rooms: tuple[str, ...]) -> 
         t = mentions[0]
         merged = dict(t.attributes)
         for k, v in orphan.items():
-            if t.negated.get(k) != v:
+            if v not in t.negations(k):
                 merged.setdefault(k, v)
-        mentions[0] = Mention(t.category, merged, t.negated, t.plural, t.known, t.span)
+        mentions[0] = replace(t, attributes=merged)
     # A negation with no noun of its own ("find the chair, not the red one").
     if negated_spans and mentions and not mentions[0].negated:
-        neg = dict(_attr(w) for _a, _b, w in negated_spans)
+        neg = _negated_values(negated_spans, 0)
         t = mentions[0]
-        attrs = {k: v for k, v in t.attributes.items() if neg.get(k) != v}
-        mentions[0] = Mention(t.category, attrs, neg, t.plural, t.known, t.span)
+        attrs = {k: v for k, v in t.attributes.items() if v not in neg.get(k, ())}
+        mentions[0] = replace(
+            t, attributes=attrs, negated={k: v[0] for k, v in neg.items()}, not_values=neg
+        )
     return MentionsRead(
         tuple(mentions),
         tuple(relations),
@@ -247,6 +259,30 @@ def read_mentions(norm: str, vocabulary: Vocabulary, rooms: tuple[str, ...]) -> 
         tuple(excluded_words),
         tuple(raw_mentions),
     )
+
+
+def _negated_values(
+    negated_spans: list[tuple[int, int, str]], lo: int
+) -> dict[str, tuple[str, ...]]:
+    """Attribute kind -> the values negated at or after ``lo``, in text order."""
+    out: dict[str, tuple[str, ...]] = {}
+    for a, _b, w in negated_spans:
+        if a >= lo:
+            kind, value = _attr(w)
+            if value not in out.get(kind, ()):
+                out[kind] = (*out.get(kind, ()), value)
+    return out
+
+
+def _related_target(mentions: list[Mention], pos: int) -> str:
+    """The thing a relation phrase at ``pos`` places: the last thing named before it ("my
+    slippers are gone, check the shoe rack by the door": the shoe rack), else the first named
+    after it ("next to the sofa there's a lamp"); "" when nothing is named ("a spot beside the
+    bed")."""
+    before = [m for m in mentions if m.span[0] < pos]
+    if before:
+        return before[-1].category
+    return mentions[0].category if mentions else ""
 
 
 def _is_plural(norm: str, start: int, end: int, vocabulary: Vocabulary, name: str) -> bool:

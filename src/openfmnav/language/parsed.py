@@ -26,6 +26,10 @@ class Mention:
         The vocabulary knows the category.
     span : tuple of int
         Character span in :attr:`ParsedInstruction.normalized`.
+    not_values : Mapping[str, tuple of str]
+        Attribute kind → every value it must not have, in text order (``"not green or
+        orange"``: ``{"color": ("green", "orange")}``); :attr:`negated` holds the first of each.
+        Use :meth:`negations`, which also reads a mention made with ``negated`` only.
     """
 
     category: str
@@ -34,6 +38,15 @@ class Mention:
     plural: bool = False
     known: bool = True
     span: tuple[int, int] = (0, 0)
+    not_values: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def negations(self, kind: str) -> tuple[str, ...]:
+        """Every value of attribute ``kind`` ruled out (``"color"`` → ``("green", "orange")``)."""
+        values = self.not_values.get(kind)
+        if values:
+            return tuple(values)
+        one = self.negated.get(kind)
+        return (one,) if one else ()
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ import re
 from dataclasses import dataclass
 
 from openfmnav.language.attribute_phrases import _ATTR_RE
+from openfmnav.language.constraint_phrases import drop_address
 from openfmnav.language.lexicon import _correct_typos, literal, readability
 from openfmnav.language.vocabulary import Vocabulary, normalize
 from openfmnav.tuning import tuned
@@ -77,11 +78,19 @@ def read_surface(text: str, vocabulary: Vocabulary, lex: frozenset[str]) -> Surf
     imperative = any(_IMPERATIVE.match(normalize(p)) for p in pieces)
     # Sentences are read as one text (spans index it); the need keeps them apart.
     confidence = readability(raw, vocabulary, lex)
-    norm = " ".join(normalize(p) for p in pieces)
+    # "take me to the shelf, honey": a term of address is no thing (commas are gone after
+    # normalize, so it is dropped from each sentence first).
+    norm = " ".join(normalize(drop_address(p, vocabulary)) for p in pieces)
     typos: tuple[tuple[str, str], ...] = ()
     if confidence >= READABLE_CONFIDENCE:
         # Text mostly in other words ("je cherche une chaise") is not "corrected" into English.
-        norm, typos = _correct_typos(norm, vocabulary, lex)
+        fixed, typos = _correct_typos(norm, vocabulary, lex)
+        # A word is no typo of a household word with two or more letters cut off its end
+        # ("agen" is "again", not "agenda"; "scoot" is no "scooter"): keep it as written.
+        cut = frozenset(w for w, fix in typos if fix.startswith(w) and len(fix) - len(w) >= 2)
+        if cut:
+            fixed, typos = _correct_typos(norm, vocabulary, lex | cut)
+        norm = fixed
         # "nature calls" -> "i need the toilet": idioms are read by their meaning.
         norm = literal(norm)
     # "dark green" -> "green"; "red colored chair" -> "red chair"; "blue and big bed" -> "blue
