@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from openfmnav.labels import normalize_label
+from openfmnav.language.constraint_phrases import PART_RELATIONS
 from openfmnav.language.instruction import parse_instruction
 from openfmnav.language.lexicon import _rooms
 from openfmnav.language.parsed import ParsedInstruction
@@ -78,6 +79,8 @@ NEAR_RELATIONS = frozenset(
         "below",
         "beneath",
         "at",
+        # "the bench at the end of the bed": a part of the anchor, so near it
+        *PART_RELATIONS,
     }
 )
 
@@ -164,11 +167,11 @@ def read_constraints(parsed: ParsedInstruction, vocabulary: Vocabulary) -> GoalC
     context_only: dict[str, str] = {}
     asked: set[str] = set()
     for m in parsed.targets:
-        color = m.negated.get("color")
-        if color and color != m.attributes.get("color"):
-            values = not_colors.setdefault(m.category, [])
-            if color not in values:
-                values.append(color)
+        for color in m.negations("color"):  # every colour ruled out ("not green or orange")
+            if color != m.attributes.get("color"):
+                values = not_colors.setdefault(m.category, [])
+                if color not in values:
+                    values.append(color)
         if parsed.asks_unnamed:
             context_only[m.category] = "named, but something unnamed is asked for"
         elif _time_context(parsed, m.span):
