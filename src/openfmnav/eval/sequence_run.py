@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from openfmnav.eval.worker import (
+from openfmnav.eval.episode_run import (
     DETECTABLE_RANGE_M,
     VISIBLE_SHARE,
     StepCallback,
@@ -138,7 +138,7 @@ def near_instances(
 ) -> set[int]:
     """Instances of ``candidates`` in view and near enough to be detectable in ``obs``.
 
-    The test of :func:`openfmnav.eval.worker._target_near`, per instance: its pixels cover at
+    The test of :func:`openfmnav.eval.episode_run._target_near`, per instance: its pixels cover at
     least :data:`~openfmnav.eval.worker.VISIBLE_SHARE` of the frame and their median depth is
     at most ``range_m`` (m). Ground truth (the semantic frame), never shown to the agent.
     """

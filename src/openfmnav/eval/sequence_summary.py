@@ -85,7 +85,7 @@ def path_ratio(rec: Mapping[str, Any]) -> float | None:
 
 def group_stats(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """``n``, ``success``, ``spl``, ``path_ratio`` (each mean and ci95) and ``n_path_ratio``."""
-    from openfmnav.eval.summary import _stat, mean_interval, wilson_interval
+    from openfmnav.eval.stats import _stat, mean_interval, wilson_interval
 
     n = len(recs)
     k = sum(1 for r in recs if _value(r, "success") > 0.5)
@@ -137,7 +137,7 @@ def sequence_summary(records: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 
 def _cell(stat: Mapping[str, Any] | None, rate: bool, digits: int = 3) -> str:
-    from openfmnav.eval.summary import _fmt_mean, _fmt_rate
+    from openfmnav.eval.stats import _fmt_mean, _fmt_rate
 
     if not stat:
         return "-"
