@@ -126,7 +126,8 @@ def frontier_mask(
     explored here. With ``vssm.search_from`` set, only cells seen since that map step count
     as explored (:mod:`openfmnav.mapping.search`).
     """
-    explored = frontier_explored(vssm, box)  # the explored area, or what this goal searched
+    # The explored area, or what this goal has searched (a map kept across goals).
+    explored = frontier_explored(vssm.explored, vssm.last_seen, vssm.search_from, box)
     obstacles = vssm.obstacles_in(box)
     if max_pocket_cells > 0:
         explored = explored | enclosed_pockets(explored, obstacles, max_pocket_cells)

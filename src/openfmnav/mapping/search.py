@@ -13,14 +13,9 @@ episode) is the plain explored area.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from openfmnav.mapping.projection import FrameCells
-
-if TYPE_CHECKING:
-    from openfmnav.mapping.vssm import VSSM
 
 Box = tuple[int, int, int, int]
 
@@ -34,11 +29,14 @@ def note_seen(last_seen: np.ndarray, fc: FrameCells, footprint: Box | None, step
         last_seen[r0:r1, c0:c1] = step
 
 
-def frontier_explored(vssm: VSSM, box: Box) -> np.ndarray:
-    """(r, c) bool of ``box``: the explored cells that count as searched for frontiers."""
+def frontier_explored(
+    explored: np.ndarray, last_seen: np.ndarray, since: int | None, box: Box
+) -> np.ndarray:
+    """(r, c) bool of ``box``: the explored cells that count as searched for frontiers.
+
+    ``explored`` and ``last_seen`` are a VSSM's arrays, ``since`` its ``search_from``.
+    """
     r0, r1, c0, c1 = box
-    explored = vssm.explored[r0:r1, c0:c1]
-    since = vssm.search_from
     if since is None:
-        return explored
-    return explored & (vssm.last_seen[r0:r1, c0:c1] >= since)
+        return explored[r0:r1, c0:c1]
+    return explored[r0:r1, c0:c1] & (last_seen[r0:r1, c0:c1] >= since)
