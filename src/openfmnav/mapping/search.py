@@ -13,6 +13,8 @@ episode) is the plain explored area.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+
 import numpy as np
 
 from openfmnav.mapping.projection import FrameCells
@@ -40,3 +42,32 @@ def frontier_explored(
     if since is None:
         return explored[r0:r1, c0:c1]
     return explored[r0:r1, c0:c1] & (last_seen[r0:r1, c0:c1] >= since)
+
+
+def searched_since(since: Mapping[str, int], labels: Sequence[str], steps: int) -> int | None:
+    """The first map step at which every one of ``labels`` was in the prompt.
+
+    ``since`` maps a label to the step its channel was made (the step it was first asked for);
+    a label without one has not been asked for yet, so the search starts with the next step
+    (``steps + 1``). None when every label was asked for from the first step (or no label):
+    the whole explored area counts as searched.
+    """
+    first = max((since.get(lb, steps + 1) for lb in labels), default=1)
+    return None if first <= 1 else int(first)
+
+
+def channel_since(raw: object, n: int) -> list[int]:
+    """The ``channel_since`` list of a map file (one step per label), checked.
+
+    A file written before the list was kept has none: every label counts as asked for from the
+    first step, as that file's maps were used.
+    """
+    if raw is None:
+        return [1] * n
+    if not (
+        isinstance(raw, list)
+        and len(raw) == n
+        and all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in raw)
+    ):
+        raise ValueError(f"map state channel_since must be {n} steps >= 1, got {raw!r}")
+    return [int(v) for v in raw]

@@ -122,6 +122,7 @@ class VSSM:
         self.search_from: int | None = None
         self._channels: dict[str, np.ndarray] = {}
         self._chan_box: dict[str, Box | None] = {}
+        self._chan_since: dict[str, int] = {}  # the first map step each label was asked for
         self._explored_box: Box | None = None
         self.steps = 0
         #: Incremented whenever :attr:`occupied` or :attr:`blocked` changes.
@@ -146,8 +147,14 @@ class VSSM:
         if key not in self._channels:
             self._channels[key] = np.zeros(self.grid.shape, np.float32)
             self._chan_box[key] = None
+            self._chan_since[key] = self.steps + 1
             log.debug("VSSM channel %r added at step %d", key, self.steps)
         return self._channels[key]
+
+    def searched_since(self, labels: Sequence[str]) -> int | None:
+        """The map step from which every one of ``labels`` was asked for (None: from the
+        first), to set :attr:`search_from` for a goal that looks for them."""
+        return search.searched_since(self._chan_since, labels, self.steps)
 
     def has_channel(self, label: str) -> bool:
         return _normalise_label(label) in self._channels
@@ -493,6 +500,7 @@ class VSSM:
             "labels": list(self._channels),
             "explored_box": box(self._explored_box),
             "channel_boxes": [box(self._chan_box[k]) for k in self._channels],
+            "channel_since": [int(self._chan_since.get(k, 1)) for k in self._channels],
             "steps": int(self.steps),
             "obstacle_version": int(self.obstacle_version),
             "views": {k: [list(v) for v in views] for k, views in self._views.items()},
@@ -544,6 +552,7 @@ class VSSM:
         if not isinstance(cboxes, list) or len(cboxes) != len(labels):
             raise ValueError("map state needs one channel box per label")
         chan_box = {k: box(b, f"box of {k!r}") for k, b in zip(labels, cboxes, strict=True)}
+        since = search.channel_since(meta.get("channel_since"), len(labels))
         explored_box = box(meta.get("explored_box"), "explored_box")
         views_raw = meta.get("views", {})
         if not isinstance(views_raw, dict):
@@ -566,6 +575,7 @@ class VSSM:
         self.last_seen = got["last_seen"]
         self._channels = {k: got[f"channel_{i:03d}"] for i, k in enumerate(labels)}
         self._chan_box = chan_box
+        self._chan_since = dict(zip(labels, since, strict=True))
         self._explored_box = explored_box
         self._views = views
         self.steps = steps
