@@ -18,12 +18,20 @@ from openfmnav.labels import normalize_label
 from openfmnav.mapping.projection import pixels_to_world
 from openfmnav.tuning import tuned
 from openfmnav.types import Detection, Observation
+from openfmnav.verification.state import Candidate
 
 #: Mask pixels projected per detection to place it (subsampled beyond this).
 MAX_POINTS = 400
 #: Bounds (m) of a placed detection's radius (80th percentile of its points' spread).
 MIN_RADIUS_M = tuned("geometry.min_radius_m")
 MAX_RADIUS_M = tuned("geometry.max_radius_m")
+#: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
+MIN_EXPECTED_PX = tuned("geometry.min_expected_px")
+#: In view: inside the image but for these shares of its width and height at each edge, and
+#: with no surface this much (m, or the candidate's radius) in front of it.
+FRAME_MARGIN_X = tuned("geometry.frame_margin_x_share")
+FRAME_MARGIN_Y = tuned("geometry.frame_margin_y_share")
+OCCLUSION_M = tuned("geometry.occlusion_tolerance_m")
 
 
 @dataclass(frozen=True)
@@ -96,6 +104,33 @@ def world_to_pixel(
     return k.cx + k.fx * xc / zc, k.cy + k.fy * yc / zc, zc
 
 
+def in_view(cand: Candidate, obs: Observation, view_m: float) -> bool:
+    """Would the detector have seen ``cand`` in this frame: within ``view_m`` (m), large
+    enough (:data:`MIN_EXPECTED_PX` expected mask pixels), in the picture (but for the frame
+    margins) and not hidden behind a nearer surface (depth at its projected centre)?"""
+    dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
+    if dist > view_m:
+        return False
+    if cand.size_px_m2 / max(dist, 0.3) ** 2 < MIN_EXPECTED_PX:
+        return False
+    pix = world_to_pixel(cand.xy[0], cand.xy[1], cand.z_m, obs)
+    if pix is None:
+        return False
+    u, v, zc = pix
+    k = obs.intrinsics
+    if not (FRAME_MARGIN_X * k.width_px <= u <= (1.0 - FRAME_MARGIN_X) * k.width_px):
+        return False
+    if not (FRAME_MARGIN_Y * k.height_px <= v <= (1.0 - FRAME_MARGIN_Y) * k.height_px):
+        return False
+    r, c = int(v), int(u)
+    patch = obs.depth_m[max(0, r - 3) : r + 4, max(0, c - 3) : c + 4]
+    with np.errstate(invalid="ignore"):
+        valid = patch[np.isfinite(patch) & (patch > 0)]
+    if valid.size == 0:
+        return False  # no reading: cannot tell
+    return float(np.median(valid)) >= zc - max(OCCLUSION_M, cand.radius_m)
+
+
 def box_iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
     """Intersection over union of two ``(x0, y0, x1, y1)`` boxes (pixels); 0 when disjoint."""
     iw = min(a[2], b[2]) - max(a[0], b[0])
@@ -107,4 +142,15 @@ def box_iou(a: tuple[float, float, float, float], b: tuple[float, float, float, 
     return inter / union if union > 0 else 0.0
 
 
-__all__ = ["MAX_POINTS", "Placed", "box_iou", "place_detection", "world_to_pixel"]
+__all__ = [
+    "FRAME_MARGIN_X",
+    "FRAME_MARGIN_Y",
+    "MAX_POINTS",
+    "MIN_EXPECTED_PX",
+    "OCCLUSION_M",
+    "Placed",
+    "box_iou",
+    "in_view",
+    "place_detection",
+    "world_to_pixel",
+]

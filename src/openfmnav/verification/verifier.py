@@ -43,6 +43,14 @@ rejects.
 :meth:`TargetVerifier.weak` tells the agent not to drive to an object seen in fewer than
 ``verify_go_hits`` views (a random false positive is seldom repeated at one place).
 
+With ``agent.verify_model: fitted`` the evidence is instead that of the detector model fitted
+on dev houses (:mod:`openfmnav.verification.belief`, :mod:`openfmnav.verification.fitted`): a
+candidate's ``llr`` is the log-odds of its belief P(its object is of its label), from a prior
+at its first detection and one likelihood ratio per view by distance, mask size and look-alike
+history; it is confirmed at ``P >= verify_accept_p`` and rejected at ``P <= verify_reject_p``,
+and the rival, dominance and distance-weight rules above are off. Every candidate record and
+status change carries ``p_label``.
+
 The verifier reads only the observation (depth, pose, intrinsics) and the detections; it never
 looks at ``observation.semantic``.
 """
@@ -53,17 +61,26 @@ import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-
 from openfmnav.config import AgentConfig
-from openfmnav.labels import normalize_label
 from openfmnav.tuning import tuned
 from openfmnav.types import Detection, Observation
-from openfmnav.verification.geometry import Placed, box_iou, place_detection, world_to_pixel
+from openfmnav.verification.belief import DetectorModel, belief, load_detector_model, logit
+from openfmnav.verification.fitted import set_evidence, update_fitted
+from openfmnav.verification.geometry import (  # noqa: F401 (constants re-exported)
+    FRAME_MARGIN_X,
+    FRAME_MARGIN_Y,
+    MIN_EXPECTED_PX,
+    OCCLUSION_M,
+    Placed,
+    box_iou,
+    in_view,
+    place_detection,
+    world_to_pixel,
+)
+from openfmnav.verification.queries import CandidateQueries
 from openfmnav.verification.state import Candidate, StopVerdict
+from openfmnav.verification.stop import check_stop
 
-#: A candidate is "large enough to be seen" where its expected mask covers this many pixels.
-MIN_EXPECTED_PX = tuned("verifier.min_expected_px")
 #: Extra association distance (m) beyond the candidate's and the detection's radii.
 ASSOCIATE_M = tuned("verifier.associate_m")
 #: A look-alike detection is at a candidate's place when its centre is this near (m), plus a share
@@ -75,11 +92,6 @@ LOOKALIKE_SAME_RADIUS_SHARE = tuned("verifier.lookalike_same_radius_share")
 GOAL_REACH_M = tuned("verifier.goal_reach_m")
 #: Box IoU above which a look-alike detection is on the same object as a goal detection.
 SAME_BOX_IOU = tuned("verifier.same_box_iou")
-#: In view: inside the image but for these shares of its width and height at each edge, and
-#: with no surface this much (m, or the candidate's radius) in front of it.
-FRAME_MARGIN_X = tuned("verifier.frame_margin_x_share")
-FRAME_MARGIN_Y = tuned("verifier.frame_margin_y_share")
-OCCLUSION_M = tuned("verifier.occlusion_tolerance_m")
 #: Share by which a new view moves a candidate towards its detection.
 POSITION_BLEND = tuned("verifier.position_blend")
 #: Evidence is clamped this far below the reject bound and above accept + look-alike weight;
@@ -97,7 +109,7 @@ VLM_YES = math.log((1.0 - _VLM_TARGET_NO) / _VLM_LOOKALIKE_YES)
 VLM_NO = math.log(_VLM_TARGET_NO / (1.0 - _VLM_LOOKALIKE_YES))
 
 
-class TargetVerifier:
+class TargetVerifier(CandidateQueries):
     """Per-candidate evidence over views for the goal labels (see the module docstring).
 
     Parameters
@@ -106,11 +118,32 @@ class TargetVerifier:
         The ``verify_*`` fields.
     lookalikes : callable
         ``lookalikes(label) -> list[str]`` of categories that may be mistaken for ``label``.
+    model : DetectorModel, optional
+        With ``verify_model: fitted``: the detector model (default: the packaged fit).
     """
 
-    def __init__(self, config: AgentConfig, lookalikes: Any) -> None:
+    # The module's tuned numbers that the helper modules (fitted.py, stop.py) read through
+    # the instance, so that they need not import this module (no import cycle).
+    associate_m = ASSOCIATE_M
+    goal_reach_m = GOAL_REACH_M
+    status_order = STATUS_ORDER
+    position_blend = POSITION_BLEND
+    same_box_iou = SAME_BOX_IOU
+    recheck_stop_share = RECHECK_STOP_SHARE
+    vlm_yes = VLM_YES
+    vlm_no = VLM_NO
+
+    def __init__(
+        self, config: AgentConfig, lookalikes: Any, model: DetectorModel | None = None
+    ) -> None:
         self.config = config
         self._lookalikes_fn = lookalikes
+        #: The fitted detector model (``agent.verify_model: fitted``; None: the hand-set test).
+        self.model: DetectorModel | None = None
+        if config.verify_model == "fitted":
+            self._init_fitted(model if model is not None else load_detector_model())
+            self.reset([])
+            return
         pt, pl = config.verify_target_rate, config.verify_lookalike_rate
         if pt <= pl:
             raise ValueError(
@@ -124,7 +157,22 @@ class TargetVerifier:
         # Above, room for the evidence of many views: a target confirmed over 20 views is not
         # thrown away after three close misses (close masks are cut by the image edge).
         self._hi = config.verify_accept_llr + config.verify_lookalike_weight + LLR_CEILING_HEADROOM
+        self._accept = config.verify_accept_llr
         self.reset([])
+
+    def _init_fitted(self, model: DetectorModel) -> None:
+        """Bounds of the belief test in log-odds (:mod:`openfmnav.verification.fitted`)."""
+        cfg = self.config
+        if cfg.verify_reject_p >= cfg.verify_accept_p:
+            raise ValueError(
+                f"agent.verify_reject_p {cfg.verify_reject_p} must be below "
+                f"agent.verify_accept_p {cfg.verify_accept_p}"
+            )
+        self.model = model
+        self._accept = logit(cfg.verify_accept_p)
+        self._reject = logit(cfg.verify_reject_p)
+        self._lo = self._reject - LLR_FLOOR_MARGIN
+        self._hi = self._accept + LLR_CEILING_HEADROOM
 
     # ------------------------------------------------------------------ episode
     def reset(self, goal_labels: Sequence[str]) -> None:
@@ -180,12 +228,15 @@ class TargetVerifier:
         cfg = self.config
         against = cand.missed_w + cand.lookalike_only
         return (
-            not self.rivalled(cand)
+            self.model is None
+            and not self.rivalled(cand)
             and cand.goal_only >= cfg.verify_confirm_hits
             and cand.goal_only >= cfg.verify_dominance * against
         )
 
     def _add(self, cand: Candidate, delta: float, step: int, why: str) -> dict[str, Any] | None:
+        if self.model is not None:
+            return set_evidence(self, cand, delta, step, why)
         cand.llr = min(self._hi, max(self._lo, cand.llr + delta))
         cfg = self.config
         old = cand.status
@@ -211,6 +262,7 @@ class TargetVerifier:
             "to": cand.status,
             "why": why,
             "llr": round(cand.llr, 3),
+            "p_label": round(belief(cand.llr), 3),
             "hits": cand.hits,
             "misses": cand.misses,
             "lookalike_views": cand.lookalike_views,
@@ -224,7 +276,7 @@ class TargetVerifier:
         than the goal label (a true couch taken for an armchair now and then is still mostly
         seen as a couch; an armchair taken for a couch is mostly seen as an armchair)."""
         extra = self.config.verify_lookalike_weight if self.rivalled(cand) else 0.0
-        return self.config.verify_accept_llr + extra
+        return self._accept + extra
 
     @staticmethod
     def top_alike(cand: Candidate) -> int:
@@ -245,6 +297,8 @@ class TargetVerifier:
     def rivalled(self, cand: Candidate, views: int | None = None) -> bool:
         """Whether a look-alike label seen ``views`` times (default: the most seen one) at
         ``cand``'s place rivals the goal label: ``verify_rival_ratio`` times its views or more."""
+        if self.model is not None:
+            return False  # the fitted model weighs look-alike views itself
         n = self.top_alike(cand) if views is None else views
         return n > 0 and n >= self.config.verify_rival_ratio * cand.hits
 
@@ -260,29 +314,8 @@ class TargetVerifier:
         return d <= LOOKALIKE_SAME_M + LOOKALIKE_SAME_RADIUS_SHARE * min(cand.radius_m, p.radius_m)
 
     def _in_view(self, cand: Candidate, obs: Observation) -> bool:
-        """Would the detector have seen ``cand`` in this frame (in the picture, near enough,
-        large enough, not hidden behind a nearer surface)?"""
-        dist = math.hypot(cand.xy[0] - obs.pose.x_m, cand.xy[1] - obs.pose.y_m)
-        if dist > self.config.verify_view_m:
-            return False
-        if cand.size_px_m2 / max(dist, 0.3) ** 2 < MIN_EXPECTED_PX:
-            return False
-        pix = world_to_pixel(cand.xy[0], cand.xy[1], cand.z_m, obs)
-        if pix is None:
-            return False
-        u, v, zc = pix
-        k = obs.intrinsics
-        if not (FRAME_MARGIN_X * k.width_px <= u <= (1.0 - FRAME_MARGIN_X) * k.width_px):
-            return False
-        if not (FRAME_MARGIN_Y * k.height_px <= v <= (1.0 - FRAME_MARGIN_Y) * k.height_px):
-            return False
-        r, c = int(v), int(u)
-        patch = obs.depth_m[max(0, r - 3) : r + 4, max(0, c - 3) : c + 4]
-        with np.errstate(invalid="ignore"):
-            valid = patch[np.isfinite(patch) & (patch > 0)]
-        if valid.size == 0:
-            return False  # no reading: cannot tell
-        return float(np.median(valid)) >= zc - max(OCCLUSION_M, cand.radius_m)
+        """Would the detector have seen ``cand`` in this frame (:func:`in_view`)?"""
+        return in_view(cand, obs, self.config.verify_view_m)
 
     def update(
         self, obs: Observation, detections: Sequence[Detection], step: int
@@ -294,6 +327,8 @@ class TargetVerifier:
         list of dict
             Status changes of candidates at this step (confirmed, rejected, revived).
         """
+        if self.model is not None:
+            return update_fitted(self, obs, detections, step)
         goals = set(self.goal_labels)
         look_of = {g: self._alike.get(g, set()) for g in goals}
         placed = [p for p in (place_detection(d, obs) for d in detections) if p is not None]
@@ -422,57 +457,6 @@ class TargetVerifier:
         return events
 
     # ------------------------------------------------------------------ queries
-    def candidate_at(
-        self, label: str, xy: tuple[float, float], radius_m: float = 0.0
-    ) -> Candidate | None:
-        """The candidate of ``label`` that covers ``xy``, or None: a confirmed one first, then
-        an open one, then a rejected one, the nearest within each (one large object seen from
-        several sides may hold several candidates; a rejected fragment must not hide a
-        confirmed one from the agent)."""
-        key = normalize_label(label)
-        best: Candidate | None = None
-        best_key = (math.inf, math.inf)
-        for cand in self.candidates:
-            if cand.label != key:
-                continue
-            d = math.hypot(cand.xy[0] - xy[0], cand.xy[1] - xy[1])
-            if d > ASSOCIATE_M + max(cand.radius_m, radius_m):
-                continue
-            rank = (float(STATUS_ORDER.index(cand.status)), d)
-            if rank < best_key:
-                best, best_key = cand, rank
-        return best
-
-    def is_rejected(self, label: str, xy: tuple[float, float]) -> bool:
-        """Whether the object of ``label`` at ``xy`` was rejected (the agent should not go):
-        the candidate speaking for it (:meth:`goal_candidate`, the one the STOP re-check asks)
-        is rejected. A map instance of a large rejected object centred a little off its
-        detections is rejected too (sim-val-v2-0006 at ``realistic``: a painting taken for a TV,
-        rejected, kept drawing the agent back through an instance 0.8 m from its candidate)."""
-        cand = self.goal_candidate(label, xy)
-        return cand is not None and cand.status == "rejected"
-
-    def goal_candidate(self, label: str, xy: tuple[float, float]) -> Candidate | None:
-        """The candidate speaking for a map object of ``label`` centred at ``xy``: one covering
-        ``xy``, else one within :data:`GOAL_REACH_M` (the map's instance of a large object is
-        centred where its cells are, not where its detections' median points were)."""
-        return self.candidate_at(label, xy) or self.candidate_at(label, xy, GOAL_REACH_M)
-
-    def is_confirmed(self, label: str, xy: tuple[float, float]) -> bool:
-        """Whether the candidate speaking for the object of ``label`` at ``xy`` is confirmed."""
-        cand = self.goal_candidate(label, xy)
-        return cand is not None and cand.status == "confirmed"
-
-    def weak(self, label: str, xy: tuple[float, float]) -> bool:
-        """Whether the object of ``label`` at ``xy`` has too little evidence to drive to yet:
-        no candidate speaks for it, or its candidate was detected in fewer than
-        ``verify_go_hits`` views and is not confirmed (a random false positive is seldom
-        repeated at the same place)."""
-        cand = self.goal_candidate(label, xy)
-        return cand is None or (
-            cand.status != "confirmed" and cand.hits < self.config.verify_go_hits
-        )
-
     def check_stop(
         self,
         label: str,
@@ -489,75 +473,7 @@ class TargetVerifier:
         ``ask`` (optional VerifyVLM): ``ask(box_xyxy) -> Verdict`` on this view's crop of a
         confirmed candidate; its answer is one more piece of evidence (see :data:`VLM_YES`).
         """
-        cand = self.goal_candidate(label, xy)
-        if cand is None:
-            # No view ever placed a detection there: nothing to look again at. A rejected
-            # stand-in keeps the agent from coming back (views of a real object revive it).
-            key = normalize_label(label)
-            ghost = Candidate(len(self.candidates), key, xy, 0.5, 0.3, 0.0, step, llr=self._lo)
-            ghost.status = "rejected"
-            self.candidates.append(ghost)
-            self.events.append(
-                {
-                    "step": step,
-                    "candidate": ghost.id,
-                    "label": key,
-                    "to": "rejected",
-                    "why": "no_candidate",
-                }
-            )
-            return StopVerdict("reject", "no_candidate", ghost.id, ghost.llr)
-        # Detected in this view or the one before (a close-range detector misses now and
-        # then; one step ago the agent stood about where it stands now).
-        seen_now = cand.last_hit_step >= step - 1
-        if cand.status == "rejected":
-            return StopVerdict("reject", "rejected", cand.id, cand.llr)
-        if cand.status == "confirmed" and seen_now and ask is not None and cand.last_box:
-            answer = ask(cand.last_box)
-            conf = float(answer.confidence)
-            delta = conf * (VLM_YES if answer.is_target else VLM_NO)
-            cand.vlm.append(
-                {"step": step, "yes": bool(answer.is_target), "confidence": round(conf, 3)}
-            )
-            self._add(cand, delta, step, f"vlm:{'yes' if answer.is_target else 'no'}")
-            if cand.status == "rejected":
-                return StopVerdict("reject", "vlm_no", cand.id, cand.llr)
-            if cand.llr < self.config.verify_accept_llr:
-                cand.status = "candidate"  # needs more views before the next STOP
-                cand.rechecks += 1
-                return StopVerdict("look", "vlm_no", cand.id, cand.llr)
-        if cand.status == "confirmed" and seen_now:
-            return StopVerdict("stop", "confirmed_close", cand.id, cand.llr)
-        if cand.rechecks >= self.config.verify_max_rechecks:
-            # Close looks at a true target nearly always confirm it: still short of the bar
-            # after all of them, only evidence halfway there (and not outnumbered by look-alike
-            # views) is enough to stop.
-            half = RECHECK_STOP_SHARE * self.config.verify_accept_llr
-            if cand.llr >= half and not self.rivalled(cand):
-                return StopVerdict("stop", "rechecks_done_positive", cand.id, cand.llr)
-            if cand.llr >= half and self.rival_margin(cand) >= self.config.verify_rival_margin:
-                # Rivalled, but seen as the goal in clearly more views than as the look-alike.
-                return StopVerdict("stop", "rechecks_done_margin", cand.id, cand.llr)
-            cand.status = "rejected"
-            self.events.append(
-                {
-                    "step": step,
-                    "candidate": cand.id,
-                    "label": cand.label,
-                    "xy": [round(cand.xy[0], 3), round(cand.xy[1], 3)],
-                    "from": "candidate",
-                    "to": "rejected",
-                    "why": "rechecks_done_undecided",
-                    "llr": round(cand.llr, 3),
-                    "hits": cand.hits,
-                    "misses": cand.misses,
-                    "lookalike_views": cand.lookalike_views,
-                }
-            )
-            return StopVerdict("reject", "rechecks_done_undecided", cand.id, cand.llr)
-        cand.rechecks += 1
-        why = "not_detected_now" if not seen_now else "not_confirmed_yet"
-        return StopVerdict("look", why, cand.id, cand.llr)
+        return check_stop(self, label, xy, step, ask)
 
     def record(self) -> dict[str, Any]:
         """JSON-able account: candidates and every status change with its reason."""
