@@ -31,9 +31,12 @@ class Roles:
     """The instruction is the object; every area scores 0.5; the detector is the oracle."""
 
     def __init__(self):
-        from openfmnav.foundation import build_roles
+        from openfmnav.config import OraclePerceptConfig
+        from openfmnav.foundation.backends.oracle import OraclePerceiver
+        from openfmnav.foundation.usage import UsageBook
 
-        self.perceiver = build_roles().perceiver
+        # The oracle detector alone: the text roles are these fixed answers.
+        self.perceiver = OraclePerceiver(OraclePerceptConfig(), UsageBook()["percept"])
         self.proposer = self.reasoner = self.discoverer = self
         self.verifier = None
         self.seeds = []

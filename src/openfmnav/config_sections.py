@@ -427,6 +427,21 @@ class AgentConfig:
     # None: on for openfmnav, off for fbe; true/false force it for either.
     # Source: hand-set (c3fed88): on for openfmnav, off for fbe (the paper's agents).
     verification: bool | None = None
+    # Which evidence model: "fitted" reads the detector model fitted on dev houses
+    # (openfmnav/tuning/detector.json, python -m openfmnav.tuning.fit_detector) and keeps a
+    # belief P(candidate is its label) with thresholds verify_accept_p / verify_reject_p;
+    # "hand" is the hand-set sequential test below (verify_target_rate ... verify_rival_margin).
+    # Source: issue #27; "fitted" beat "hand" on the dev set tuning/detector_dev.json (SR 15
+    # vs 12 of 24) and on the first 30 of sim-val-v2 (24 vs 22), both at the realistic
+    # profile; "hand" stays the default until the lead flips it (every headline number moves).
+    verify_model: str = field(default="hand", metadata=choices("hand", "fitted"))
+    # "fitted": confirm (and stop at) a candidate believed to be its label with at least
+    # this probability; reject it at verify_reject_p or below.
+    # Source: swept 0.8, 0.9, 0.97 on the dev set tuning/detector_dev.json (24 episodes in
+    # dev houses 1100-1119, realistic profile): SR 15, 14, 13 of 24, SPL 0.319, 0.280, 0.217.
+    verify_accept_p: float = field(default=0.8, metadata=bounds(0.5, 0.9999))
+    # Source: hand-set with the belief test (the mirror of 0.9), not swept.
+    verify_reject_p: float = field(default=0.1, metadata=bounds(0.0001, 0.5))
     # Sequential test per candidate: a view in which a true target is in sight is a detection
     # with probability verify_target_rate, one of a look-alike with verify_lookalike_rate; the
     # log-likelihood ratio of the views accepts at verify_accept_llr, rejects at
@@ -492,6 +507,14 @@ class AgentConfig:
     # At most this many extra looks at a STOP before deciding on the evidence so far.
     # Source: hand-set (c3fed88), not swept.
     verify_max_rechecks: int = field(default=4, metadata=bounds(0, 100))
+    # Memory across goals (new_task): the verification evidence (LLR) of an object not
+    # detected since an earlier goal counts 0.5 ** (steps since it was last detected /
+    # memory_half_life_steps), steps counted across goals; a confirmed object whose evidence
+    # falls below the accept bound waits for a fresh view (openfmnav.verification.remembered).
+    # Never used within one episode. 0 = no decay.
+    # Source: hand-set: two full goals (2 x 500 steps) halve a belief (furniture seldom moves
+    # within a session, small things do); not swept (no sequence metric yet).
+    memory_half_life_steps: int = field(default=1000, metadata=bounds(0, 10**9))
 
 
 @dataclass(frozen=True)

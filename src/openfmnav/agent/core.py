@@ -33,6 +33,7 @@ from openfmnav.types import (
     TargetObject,
 )
 from openfmnav.verification.persist import carry_over
+from openfmnav.verification.remembered import forget_unseen
 from openfmnav.verification.verifier import TargetVerifier, make_verifier, verification_enabled
 
 log = logging.getLogger(__name__)
@@ -187,6 +188,11 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         discovered and prior objects), so that their channels keep being updated rather than
         decaying where they are seen but never asked for.
 
+        What is remembered is believed less with time and forgotten when it is not where it
+        was (:mod:`openfmnav.verification.remembered`): the verification evidence of an object
+        fades with the steps since it was last detected (``agent.memory_half_life_steps``),
+        and an object not detected in a few views of its place is dropped.
+
         Parameters
         ----------
         instruction : str
@@ -206,9 +212,22 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         self.vssm = vssm
         self._kept_labels = [] if vssm is None else [normalize_label(x) for x in vssm.labels]
         self._begin(instruction, seed)
+        searched_since = getattr(vssm, "searched_since", None)  # a VSSM; not a test's stand-in
+        if vssm is not None and searched_since is not None:
+            # Frontiers count only what was seen while this goal's objects were asked for: a
+            # room crossed for an earlier goal says nothing of a thing first asked for now.
+            vssm.search_from = searched_since(self._goal_labels())  # type: ignore[attr-defined]
         if self.verifier is not None:
             carry_over(self.verifier, steps, self.proposal_labels())
         self._started = True
+
+    def _goal_labels(self) -> list[str]:
+        """The proposals this goal would go to: score at least ``proposal_commit_fraction``
+        of the best one's (the objects a kept map must have been searched for)."""
+        top = max((float(p.score) for p in self.proposals), default=0.0)
+        cut = self.config.proposal_commit_fraction * top
+        labels = (normalize_label(_label_text(p)) for p in self.proposals if p.score >= cut)
+        return [lb for lb in labels if lb]
 
     def _begin(self, instruction: str, seed: int | None) -> None:
         """The start of a goal shared by :meth:`reset` and :meth:`new_task` (state cleared)."""
@@ -318,6 +337,12 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
             detections = [d for d in detections if normalize_label(d.label) not in extras]
         vssm.update(observation, detections)
         extra.detections = sorted({d.label for d in detections})
+        if self.verifier is not None and hasattr(vssm, "last_detections"):
+            # Objects remembered from an earlier goal, looked at and not seen: forgotten (a
+            # VSSM; a stand-in map of a test without detection cells has nothing to forget).
+            dropped = forget_unseen(self.verifier, vssm, observation, self._t)  # type: ignore[arg-type]
+            if dropped:
+                extra.verification = [*(extra.verification or []), *dropped]
 
         # 3. Goal: a proposed object on the map, else a frontier (settling for the best object
         # on the map after a long search that found nothing proposed, or near the budget's end).

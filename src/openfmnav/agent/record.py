@@ -77,5 +77,8 @@ class RecordMixin(AgentState[MapT]):
             # The instruction's goal constraints and the candidates they set aside, with why
             # (agent/constraints.py); None for an instruction without any.
             "constraints": self._constraints().record(),
+            # A map kept from earlier goals: the map step from which frontiers count what was
+            # seen (mapping/search.py); None: all of it, as in a fresh episode.
+            "search_from": getattr(self.vssm, "search_from", None),
             "sensor_faults": self.sensors.record(),
         }

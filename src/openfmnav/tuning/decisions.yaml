@@ -47,7 +47,7 @@ proposal_ranking.score_spread:
   value: 0.2
   origin: hand
   source: "set by hand with ranked proposals (b7ce547); not swept"
-  decides: "similarity gap to the best need match over which a proposal's score falls from 1 to 0"
+  decides: "similarity gap to the best need match over which a proposal's internal score falls from 1 to 0 (a feature of the fitted acceptance model, tuning/acceptance.json)"
 proposal_ranking.instrument_margin:
   value: 0.06
   origin: hand
@@ -66,12 +66,12 @@ proposal_places.second_place_step:
   value: 0.75
   origin: hand
   source: "set by hand in 9728e6c (places step 1, 0.75, 0.55: the second still above the 0.6 commit fraction); not swept"
-  decides: "fraction of a thing's first usual place's score its second place gets"
+  decides: "fraction of a thing's first usual place's internal score its second place gets (a feature of the fitted acceptance model)"
 proposal_places.guessed_place_lead:
   value: 0.8
   origin: hand
   source: "set by hand in 2b20f6d (a thing the vocabulary lacks: guessed places at 0.8 of a known thing's lead); not swept"
-  decides: "fraction of a known thing's place lead that a guessed storage place of an unknown thing gets"
+  decides: "fraction of a known thing's place lead that a guessed storage place of an unknown thing gets (internal score: a feature of the fitted acceptance model)"
 proposal_places.guess_pool:
   value: 12
   origin: hand
@@ -81,12 +81,12 @@ proposal_places.appearance_step:
   value: 0.95
   origin: hand
   source: "set by hand in f2928a5 (appears_as: right behind the object, above its places); not swept"
-  decides: "fraction of an object's score that the entry it appears as (comforter -> bed) gets"
+  decides: "fraction of an object's internal score that the entry it appears as (comforter -> bed) gets (a feature of the fitted acceptance model)"
 proposal_places.holder_step:
   value: 0.9
   origin: hand
   source: "set by hand in bcb85fc (container places bring their furniture); not swept"
-  decides: "fraction of a container place's score that the furniture holding it gets"
+  decides: "fraction of a container place's internal score that the furniture holding it gets (a feature of the fitted acceptance model)"
 
 # --- foundation/backends/embedding_proposer.py: what a named thing is to the activity ------
 # (patient_score is EmbeddingProposeConfig.DEFERRED_SCORES["patient_score"] in config_roles.py.)
@@ -173,7 +173,7 @@ baselines.scan_steps:
   decides: "FBE's initial scan steps; twice this many steps with no frontier and it stops"
 
 # --- verification/: evidence per candidate object ----------------------------------------
-verifier.min_expected_px:
+geometry.min_expected_px:
   value: 150.0
   origin: hand
   source: "set by hand with the verifier (c3fed88); not swept"
@@ -223,17 +223,17 @@ verifier.llr_ceiling_headroom:
   origin: hand
   source: "set by hand in 028ea4c (a target confirmed over many views survives a few close misses); not swept"
   decides: "how far (log-likelihood, beyond accept + look-alike weight) evidence may rise"
-verifier.frame_margin_x_share:
+geometry.frame_margin_x_share:
   value: 0.1
   origin: hand
   source: "set by hand with the verifier (c3fed88); not swept"
   decides: "share of the image width at each side where a candidate counts as out of view"
-verifier.frame_margin_y_share:
+geometry.frame_margin_y_share:
   value: 0.05
   origin: hand
   source: "set by hand with the verifier (c3fed88); not swept"
   decides: "share of the image height at top and bottom where a candidate counts as out of view"
-verifier.occlusion_tolerance_m:
+geometry.occlusion_tolerance_m:
   value: 0.3
   origin: hand
   source: "set by hand with the verifier (c3fed88); not swept"
@@ -258,6 +258,26 @@ geometry.max_radius_m:
   origin: hand
   source: "set by hand with the verifier (c3fed88); not swept"
   decides: "largest radius (m) of a placed detection"
+belief.p_eps:
+  value: 0.001
+  origin: hand
+  source: "set by judgement with the fitted detector model (issue #27): one view moves a log-odds by at most log(1/0.001) = 6.9, so no single view decides; not swept"
+  decides: "how far the fitted model's probabilities are kept from 0 and 1"
+belief.min_distance_m:
+  value: 0.3
+  origin: derived
+  source: "the fit's data (tuning/fit_detector.py): agent poses 0.6-4.5 m from an object, masks' median depths from about 0.3 m"
+  decides: "nearest distance (m) the fitted model is evaluated at (nearer is clipped)"
+belief.max_distance_m:
+  value: 6.0
+  origin: derived
+  source: "the fit's data (tuning/fit_detector.py): beyond the depth sensor's range an instance counts as at 6 m"
+  decides: "farthest distance (m) the fitted model is evaluated at (farther is clipped)"
+fitted.split_bound:
+  value: 30.0
+  origin: hand
+  source: "numeric guard set with the fitted model (issue #27): far beyond any decision (P 1e-13), only keeps the log-odds finite; not swept"
+  decides: "bound of a candidate's log-odds of look-alike against random false positive"
 
 # --- planning/: the shared planner (openfmnav and FBE) -----------------------------------
 collision.known_half_width_radii:
@@ -372,3 +392,22 @@ surface.readable_confidence:
   origin: hand
   source: "set by hand with the readability confidence (15777b7): text mostly in other words is not corrected into English; not swept"
   decides: "readability at which typo repair, idioms and situation frames apply"
+
+# --- agent/constraints.py: relations of an instruction checked on the map -----------------
+constraints.relation_near_m:
+  value: 1.5
+  origin: hand
+  source: "set by judgement with the constraint checks (issue #27): adjacent or touching household objects (a lamp by the bed, a chair at the desk) leave gaps well under 0.5 m; 1.5 m allows for footprints mapped from one side only (a bed seen from its foot) and a cell or two of projection error; not swept"
+  decides: "largest gap (m) between the mapped footprints of a candidate and its relation's anchor for \"the X next to the Y\""
+
+# --- verification/remembered.py: remembered objects across goals (memory) ------------------
+remembered.drop_after_views:
+  value: 3
+  origin: hand
+  source: "set by hand with the memory rules (issue 28): more than the two views a detector may miss a present object in (verify_target_rate 0.7: 0.3^3 < 3%), few enough to forget while approaching; not swept"
+  decides: "views of a remembered object's place without a detection after which it is forgotten"
+constraints.same_object_m:
+  value: 0.5
+  origin: derived
+  source: "the same distance as goal_choice.same_instance_m (an instance this near is the same one), for instances of two labels (\"towel\", \"white towel\") on a map without cells"
+  decides: "distance (m) within which two labels' map instances are one object for the constraint checks and their record"

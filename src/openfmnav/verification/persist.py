@@ -7,6 +7,8 @@ map file. Steps in a candidate are those of the goal's own step counter, which s
 again for every goal: :func:`carry_over` moves them back by the length of the goal that ended,
 so a hit at the last step of goal 1 is step -1 of goal 2, and "seen in this view or the one
 before" (:meth:`~openfmnav.verification.verifier.TargetVerifier.check_stop`) keeps its meaning.
+The evidence of candidates not detected during the goal fades at the same time
+(:func:`openfmnav.verification.remembered.decay_evidence`).
 """
 
 from __future__ import annotations
@@ -18,11 +20,14 @@ from typing import Any
 
 import numpy as np
 
+from openfmnav.verification.remembered import decay_evidence
 from openfmnav.verification.state import Candidate
 from openfmnav.verification.verifier import TargetVerifier
 
 #: Candidate fields that hold a step of the goal's step counter (-1: never).
 STEP_FIELDS = ("first_step", "last_hit_step", "last_close_hit_step")
+#: Candidate fields a map file written before they existed may lack (read as their default).
+OPTIONAL_FIELDS = ("memory_misses",)
 
 
 def carry_over(verifier: TargetVerifier, steps_done: int, goal_labels: Sequence[str]) -> None:
@@ -44,9 +49,11 @@ def carry_over(verifier: TargetVerifier, steps_done: int, goal_labels: Sequence[
     count (a budget of looks at STOP for one approach, like the endgame budget of a goal).
     Kept: every candidate with its position, status, LLR and view counts, and the look-alike
     tables of the goal labels seen so far (so the detector prompt is the one an uninterrupted
-    session would build).
+    session would build). Faded: the LLR of each candidate by the steps it went undetected
+    (:func:`~openfmnav.verification.remembered.decay_evidence`, ``agent.memory_half_life_steps``).
     """
     _rebase(verifier.candidates, steps_done)
+    decay_evidence(verifier, verifier.candidates, steps_done)
     verifier.events = []
     verifier.set_goal_labels(goal_labels)
 
@@ -80,6 +87,10 @@ def _candidate_json(cand: Candidate) -> dict[str, Any]:
 
 def _candidate_from_json(data: Mapping[str, Any]) -> Candidate:
     names = {f.name for f in dataclasses.fields(Candidate)}
+    defaults = {
+        f.name: f.default for f in dataclasses.fields(Candidate) if f.name in OPTIONAL_FIELDS
+    }
+    data = {**defaults, **data}
     missing = sorted(names - set(data))
     if missing:
         raise ValueError(f"verification candidate lacks {', '.join(missing)}")
@@ -113,6 +124,7 @@ def _candidate_from_json(data: Mapping[str, Any]) -> Candidate:
         shared_llr=float(data["shared_llr"]),
         last_box=_box(box),
         vlm=[dict(v) for v in data["vlm"]],
+        memory_misses=int(data["memory_misses"]),
     )
 
 
@@ -132,8 +144,8 @@ def verifier_state(verifier: TargetVerifier, *, steps_done: int = 0) -> dict[str
         Not changed.
     steps_done : int
         Steps of the current goal: the candidates' steps are written moved back by this many
-        and without re-check counts, as :func:`carry_over` would leave them, so that a file
-        written at the end of a goal describes the start of the next one.
+        and without re-check counts, their evidence faded, as :func:`carry_over` would leave
+        them, so that a file written at the end of a goal describes the start of the next one.
     """
     cands = [
         dataclasses.replace(
@@ -145,6 +157,7 @@ def verifier_state(verifier: TargetVerifier, *, steps_done: int = 0) -> dict[str
         for cand in verifier.candidates
     ]
     _rebase(cands, steps_done)
+    decay_evidence(verifier, cands, steps_done)
     return {
         "goal_labels": list(verifier.goal_labels),
         "look": {k: list(v) for k, v in verifier._look.items()},
@@ -188,6 +201,7 @@ def restore_verifier(verifier: TargetVerifier, parsed: Mapping[str, Any]) -> Non
 
 
 __all__ = [
+    "OPTIONAL_FIELDS",
     "STEP_FIELDS",
     "carry_over",
     "parse_verifier_state",

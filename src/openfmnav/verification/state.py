@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from openfmnav.verification.belief import belief
+
 
 @dataclass
 class Candidate:
@@ -51,10 +53,15 @@ class Candidate:
     # of them less often than it is seen as a bed).
     alike_views: dict[str, int] = field(default_factory=dict)
     # LLR credited for goal detections in views that also saw a look-alike there (taken back
-    # while a look-alike is a rival: its first views came before the rivalry showed).
+    # while a look-alike is a rival: its first views came before the rivalry showed). With
+    # agent.verify_model "fitted": the log-odds that a false candidate is a look-alike rather
+    # than a random false positive (openfmnav.verification.fitted).
     shared_llr: float = 0.0
     last_box: tuple[float, float, float, float] | None = None  # in the last view that hit
     vlm: list[dict[str, Any]] = field(default_factory=list)  # VerifyVLM answers
+    # Views since an earlier goal in which the object was in view and not detected
+    # (openfmnav.verification.remembered drops it after a few).
+    memory_misses: int = 0
 
     def record(self) -> dict[str, Any]:
         """JSON-able summary."""
@@ -64,6 +71,10 @@ class Candidate:
             "xy": [round(self.xy[0], 3), round(self.xy[1], 3)],
             "status": self.status,
             "llr": round(self.llr, 3),
+            # Belief that the object is of its label: with agent.verify_model "fitted" the
+            # posterior (llr is its log-odds); with "hand" that of the hand-set test's LLR
+            # from even odds.
+            "p_label": round(belief(self.llr), 3),
             "hits": self.hits,
             "misses": self.misses,
             "lookalike_views": self.lookalike_views,
@@ -91,6 +102,7 @@ class StopVerdict:
             "reason": self.reason,
             "candidate": self.candidate,
             "llr": round(self.llr, 3),
+            "p_label": round(belief(self.llr), 3),
         }
 
 

@@ -1,0 +1,85 @@
+"""A kept map is searched again for an object the earlier goals never asked for.
+
+Goal 1 looks for a plant the 10 m room does not hold, so the agent explores the whole room and runs
+out of frontiers. Goal 2 asks for a lamp that stood in view all along but was never in the
+detector's prompt: the kept map says nothing of it, so the frontiers of goal 2 are those of
+what it has seen itself (``VSSM.search_from``), and the agent finds the lamp instead of
+stopping on a map with no frontier.
+"""
+
+from __future__ import annotations
+
+from openfmnav.config import Config
+from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
+from openfmnav.mapping.vssm import VSSM
+from openfmnav.types import Action, CameraIntrinsics, Pose
+from tests.test_memory import drive, new_agent
+
+
+def _room():
+    world = BoxWorld(
+        0,
+        10,
+        0,
+        4,
+        boxes=[
+            Box(4.6, 5.6, 0.4, 1.4, 0, 0.6, label="bed"),
+            Box(9.2, 9.6, 3.2, 3.6, 0, 1.4, label="lamp"),
+        ],
+    )
+    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.0), CameraIntrinsics(160, 120, 79.0))
+    obs, _ = env.reset()
+    return env, obs
+
+
+def _session(monkeypatch=None):
+    env, obs = _room()
+    agent = new_agent()
+    assert "lamp" not in agent.config.prior_objects and "plant" in agent.config.prior_objects
+    agent.reset("plant")
+    obs, infos1 = drive(agent, env, obs, steps=400)
+    if monkeypatch is not None:  # the map as it was before: every explored cell searched
+        monkeypatch.setattr(VSSM, "searched_since", lambda self, labels: None)
+    steps_before = agent.vssm.steps
+    # Goal 2 starts at the far end of the room from the lamp (beyond the depth range), as
+    # after a goal that ended there.
+    env.pose, env.tilt = Pose(0.8, 0.8, 3.14159), 0.0
+    obs = env._obs()
+    agent.new_task("lamp")
+    obs, infos2 = drive(agent, env, obs, steps=200)
+    return agent, env, infos1, infos2, steps_before
+
+
+def test_an_object_never_asked_for_is_searched_for_on_the_kept_map():
+    agent, env, infos1, infos2, steps_before = _session()
+    # Goal 1 found no plant: it explored the room and stopped with no frontier left.
+    assert infos1[-1].action == Action.STOP
+    assert "no_frontier_stop" in agent_fallbacks(infos1)
+    # Goal 2: frontiers count only cells seen from its own first step on ...
+    assert agent.vssm.search_from == steps_before + 1
+    assert agent.episode_record()["search_from"] == steps_before + 1
+    # ... so it looks again and stops at the lamp.
+    assert infos2[-1].action == Action.STOP and infos2[-1].goal_label == "lamp"
+    assert env.distance_to_box(1) < 1.0
+
+
+def test_without_it_the_kept_map_has_no_frontier_and_the_lamp_is_never_found(monkeypatch):
+    _agent, env, _infos1, infos2, _ = _session(monkeypatch)
+    assert infos2[-1].goal_label != "lamp" or env.distance_to_box(1) >= 1.0
+
+
+def test_an_object_asked_for_from_the_first_step_searches_the_whole_kept_map():
+    env, obs = _room()
+    agent = new_agent()
+    agent.reset("plant")
+    obs, _ = drive(agent, env, obs, steps=400)
+    agent.new_task("bed")  # a prior object: in every prompt since the first step
+    assert agent.vssm.search_from is None
+
+
+def agent_fallbacks(infos):
+    return {f for i in infos for f in (i.fallbacks or ())}
+
+
+def test_a_fresh_map_counts_every_explored_cell():
+    assert VSSM(Config().map, center_xy=(0.0, 0.0)).search_from is None
