@@ -1,7 +1,8 @@
 """The embedded simulator as a registered Gymnasium environment.
 
 ``import openfmnav.envs`` registers ``"openfmnav/ObjectNav-v0"`` (entry point
-:class:`ObjectNavEnv`; MuJoCo is imported only when the environment is made)::
+:class:`ObjectNavEnv`; MuJoCo is imported only when the environment is made) and the goal
+sequence form ``"openfmnav/ObjectNavSequence-v0"`` (:mod:`openfmnav.envs.gym_sequence`)::
 
     import gymnasium
     import openfmnav.envs  # noqa: F401  (registers the id)
@@ -151,7 +152,16 @@ class ObjectNavEnv(gymnasium.Env):
         super().close()
 
 
+#: The goal-sequence form (:class:`openfmnav.envs.gym_sequence.SequenceNavEnv`).
+SEQUENCE_ENV_ID = "openfmnav/ObjectNavSequence-v0"
+
+
 def register() -> None:
-    """Register :data:`ENV_ID` with Gymnasium (once; no simulator import)."""
+    """Register :data:`ENV_ID` and :data:`SEQUENCE_ENV_ID` with Gymnasium (once; no simulator
+    import)."""
     if ENV_ID not in gymnasium.registry:
         gymnasium.register(id=ENV_ID, entry_point="openfmnav.envs.gym:ObjectNavEnv")
+    if SEQUENCE_ENV_ID not in gymnasium.registry:
+        gymnasium.register(
+            id=SEQUENCE_ENV_ID, entry_point="openfmnav.envs.gym_sequence:SequenceNavEnv"
+        )
