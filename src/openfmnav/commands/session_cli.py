@@ -236,7 +236,15 @@ def main(args: argparse.Namespace) -> int:
         fresh = (i == 0 and not loaded) or not memory
         run_agent = agent if fresh else ContinuingAgent(agent)
         try:
-            record = run_episode(env, run_agent, episode, seed=args.seed + i, on_step=rec_cb)
+            record = run_episode(
+                env,
+                run_agent,
+                episode,
+                seed=args.seed + i,
+                on_step=rec_cb,
+                # The robot's odometry goes on from goal to goal (drift is not reset).
+                reset_options={"continue_sensors": True} if i > 0 else None,
+            )
         finally:
             progress.close()
         pose = env.pose  # the true pose: the next goal starts exactly here

@@ -181,7 +181,7 @@ class SequenceNavEnv(ObjectNavEnv):
         pose = self.sim.pose
         self.goal_index = ended + 1
         episode = self.sequence.goal_episode(self.goal_index, (pose.x_m, pose.y_m, pose.yaw_rad))
-        obs, start = self.sim.reset(options={"episode": episode})
+        obs, start = self.sim.reset(options={"episode": episode, "continue_sensors": True})
         self.observation = obs
         out.update(
             goal_index=self.goal_index,

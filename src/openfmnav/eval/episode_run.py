@@ -171,6 +171,7 @@ def run_episode(
     seed: int = 0,
     on_step: StepCallback | None = None,
     max_steps: int = 100_000,
+    reset_options: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Run one episode and return its record (JSON-able).
 
@@ -190,6 +191,8 @@ def run_episode(
         the observation the action was chosen on (videos use it).
     max_steps : int
         Safety bound if the environment never ends the episode.
+    reset_options : mapping, optional
+        More options for ``env.reset`` (a goal sequence's ``{"continue_sensors": True}``).
 
     Returns
     -------
@@ -205,7 +208,7 @@ def run_episode(
     """
     meta = episode_meta(episode)
     t0 = time.perf_counter()
-    obs, info = env.reset(seed=seed, options={"episode": episode})
+    obs, info = env.reset(seed=seed, options={**(reset_options or {}), "episode": episode})
     _reset_agent(agent, meta, seed)
     targets = set(meta["targets"])
     first_seen: int | None = 0 if _target_share(obs, targets) >= VISIBLE_SHARE else None

@@ -272,7 +272,18 @@ def run_sequence(
         continues = keeps and i > 0
         run_agent = ContinuingAgent(agent) if continues else agent
         try:
-            rec = run_episode(env, run_agent, episode, seed=seed, on_step=step, max_steps=max_steps)
+            # Goals after the first go on with the robot's odometry (a simulator that has the
+            # option: SimEnv), memory or not; only the agent's map is what memory keeps.
+            more = {"continue_sensors": True} if i > 0 and _continues_sensors(env) else None
+            rec = run_episode(
+                env,
+                run_agent,
+                episode,
+                seed=seed,
+                on_step=step,
+                max_steps=max_steps,
+                reset_options=more,
+            )
         except Exception as exc:  # noqa: BLE001 - recorded as the goal's error, see docstring
             log.warning("sequence %s goal %d failed: %s", seq.sequence_id, i, exc)
             rec = error_record(episode, seed, exc, traceback.format_exc())
@@ -336,3 +347,10 @@ def take_out_partial(
     n_seq = len({str(r.get("sequence_id")) for r in moved})
     log.info("resume: %d sequence(s) recorded in part will run again whole", n_seq)
     return kept
+
+
+def _continues_sensors(env: Any) -> bool:
+    """Whether ``env`` takes the ``continue_sensors`` reset option (the embedded simulator)."""
+    from openfmnav.envs.sim.env import SimEnv
+
+    return isinstance(getattr(env, "unwrapped", env), SimEnv)

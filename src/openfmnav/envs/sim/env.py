@@ -118,6 +118,7 @@ class SimEnv:
         self._noise_rng = np.random.default_rng(0)
         self._drift_xy = np.zeros(2)
         self._drift_bias = np.zeros(2)
+        self._sensors_started = False  # continue_sensors needs an episode before it
 
     # -- state -----------------------------------------------------------------------------
 
@@ -201,6 +202,10 @@ class SimEnv:
             ``{"episode": Episode or its dict}`` or ``{"episode_id": str}`` (from the episode
             source); neither draws one at random. ``{"house": House}`` runs the episode in that
             house instead of the one generated from its ``house_seed`` (hand-made test worlds).
+            ``{"continue_sensors": True}``: the next goal of a session in the same house, from
+            where the last one ended: the odometry drift and the sensor noise go on from where
+            they were (a robot's dead reckoning does not restart between requests), instead of
+            starting afresh.
 
         Returns
         -------
@@ -217,11 +222,11 @@ class SimEnv:
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
         options = dict(options or {})
-        unknown = set(options) - {"episode", "episode_id", "house"}
+        unknown = set(options) - {"episode", "episode_id", "house", "continue_sensors"}
         if unknown:
             raise ValueError(
                 f"unknown reset option(s) {sorted(unknown)} "
-                "(allowed: 'episode', 'episode_id', 'house')"
+                "(allowed: 'episode', 'episode_id', 'house', 'continue_sensors')"
             )
         ep = options.get("episode")
         if ep is None and "episode_id" in options:
@@ -267,7 +272,9 @@ class SimEnv:
         self._field = self.nav.target_field(ep.targets)
         self._d0 = self._distance()
         self._dist = self._d0
-        self._reset_sensor_errors(seed)
+        if not (options.get("continue_sensors") and self._sensors_started):
+            self._reset_sensor_errors(seed)
+        self._sensors_started = True
         if not math.isfinite(self._d0):
             raise ValueError(f"episode {ep.episode_id!r}: no target is reachable from the start")
         obs = self._observe()
