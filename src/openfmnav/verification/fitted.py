@@ -21,9 +21,8 @@ from typing import Any
 
 from openfmnav.tuning import tuned
 from openfmnav.types import Detection, Observation
-from openfmnav.verification.belief import belief
 from openfmnav.verification.geometry import Placed, box_iou, place_detection
-from openfmnav.verification.state import Candidate
+from openfmnav.verification.state import Candidate, status_event
 
 #: The verifier this module works on (:class:`openfmnav.verification.verifier.TargetVerifier`,
 #: which imports this module: naming it here would be an import cycle).
@@ -49,20 +48,7 @@ def set_evidence(
         cand.status = "candidate"  # the belief fell below the bar: no stop there for now
     if cand.status == old:
         return None
-    event = {
-        "step": step,
-        "candidate": cand.id,
-        "label": cand.label,
-        "xy": [round(cand.xy[0], 3), round(cand.xy[1], 3)],
-        "from": old,
-        "to": cand.status,
-        "why": why,
-        "llr": round(cand.llr, 3),
-        "p_label": round(belief(cand.llr), 3),
-        "hits": cand.hits,
-        "misses": cand.misses,
-        "lookalike_views": cand.lookalike_views,
-    }
+    event = status_event(cand, old, step, why)
     v.events.append(event)
     return event
 

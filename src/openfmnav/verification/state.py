@@ -107,3 +107,21 @@ class StopVerdict:
 
 
 __all__ = ["Candidate", "StopVerdict"]
+
+
+def status_event(cand: Candidate, old: str, step: int, why: str) -> dict[str, Any]:
+    """The record of ``cand`` changing from status ``old`` at ``step`` (both tests' events)."""
+    return {
+        "step": step,
+        "candidate": cand.id,
+        "label": cand.label,
+        "xy": [round(cand.xy[0], 3), round(cand.xy[1], 3)],
+        "from": old,
+        "to": cand.status,
+        "why": why,
+        "llr": round(cand.llr, 3),
+        "p_label": round(belief(cand.llr), 3),
+        "hits": cand.hits,
+        "misses": cand.misses,
+        "lookalike_views": cand.lookalike_views,
+    }

@@ -64,7 +64,7 @@ from typing import Any
 from openfmnav.config import AgentConfig
 from openfmnav.tuning import tuned
 from openfmnav.types import Detection, Observation
-from openfmnav.verification.belief import DetectorModel, belief, load_detector_model, logit
+from openfmnav.verification.belief import DetectorModel, load_detector_model, logit
 from openfmnav.verification.fitted import set_evidence, update_fitted
 from openfmnav.verification.geometry import (  # noqa: F401 (constants re-exported)
     FRAME_MARGIN_X,
@@ -78,7 +78,7 @@ from openfmnav.verification.geometry import (  # noqa: F401 (constants re-export
     world_to_pixel,
 )
 from openfmnav.verification.queries import CandidateQueries
-from openfmnav.verification.state import Candidate, StopVerdict
+from openfmnav.verification.state import Candidate, StopVerdict, status_event
 from openfmnav.verification.stop import check_stop
 
 #: Extra association distance (m) beyond the candidate's and the detection's radii.
@@ -253,20 +253,7 @@ class TargetVerifier(CandidateQueries):
             cand.status = "candidate"
         if cand.status == old:
             return None
-        event = {
-            "step": step,
-            "candidate": cand.id,
-            "label": cand.label,
-            "xy": [round(cand.xy[0], 3), round(cand.xy[1], 3)],
-            "from": old,
-            "to": cand.status,
-            "why": why,
-            "llr": round(cand.llr, 3),
-            "p_label": round(belief(cand.llr), 3),
-            "hits": cand.hits,
-            "misses": cand.misses,
-            "lookalike_views": cand.lookalike_views,
-        }
+        event = status_event(cand, old, step, why)
         self.events.append(event)
         return event
 
