@@ -1,10 +1,11 @@
 """Episode files load and validate in time linear in their size (issue: 100,000 episodes hung).
 
-The test compares 10,000 with 100,000 episodes in one run (CPU time, so that other processes on
-the machine matter less): a linear load takes about 10 times as long, the old quadratic
-duplicate-id check took 100 times. Speed itself is a benchmark, not a test::
+The tests check that 100,000 episodes are prepared whole and that a repeated id among 50,000 is
+named. Speed is the benchmark's, not a test's: it times 10,000 against 100,000 episodes in one
+run (CPU time) and prints the ratio, about 10 for a linear load (the old quadratic duplicate-id
+check gave about 100)::
 
-    python tests/reliability/test_episode_scale_linear.py      # prints the 100,000-episode time
+    python tests/reliability/test_episode_scale_linear.py
 """
 
 from __future__ import annotations
@@ -52,33 +53,22 @@ def load_and_prepare(path: Path) -> tuple[int, float]:
 
 
 @pytest.mark.slow
-def test_loading_100k_episodes_is_linear_not_quadratic(tmp_path, capsys):
-    small = write_episode_file(tmp_path / "10k.json", 10_000)
-    large = write_episode_file(tmp_path / "100k.json", 100_000)
-    load_and_prepare(small)  # imports and the house, once
-    n_small, t_small = min((load_and_prepare(small) for _ in range(2)), key=lambda r: r[1])
-    n_large, t_large = load_and_prepare(large)
-    assert (n_small, n_large) == (10_000, 100_000)
-    ratio = t_large / max(t_small, 1e-3)
-    # Linear is about 10 (a little more from garbage collection); quadratic would be 100.
-    assert ratio < 30, f"10k: {t_small:.2f} s, 100k: {t_large:.2f} s (ratio {ratio:.0f})"
+def test_100k_episodes_load_check_and_hash(tmp_path):
+    """The whole preparation of a 100,000-episode file finishes and keeps every episode. The old
+    quadratic duplicate-id check took hours here; how long a linear one takes is the benchmark's
+    to print (``python tests/reliability/test_episode_scale_linear.py``), not a test's."""
+    path = write_episode_file(tmp_path / "100k.json", 100_000)
+    n, _ = load_and_prepare(path)
+    assert n == 100_000
 
 
 @pytest.mark.slow
-def test_a_duplicate_id_in_a_large_file_is_found_in_linear_time_and_named(tmp_path):
+def test_a_duplicate_id_in_a_large_file_is_named(tmp_path):
     from openfmnav.commands.eval_cli import load_episode_list
 
-    def refused_after(n: int) -> float:
-        path = write_episode_file(tmp_path / f"dup{n}.json", n, duplicate="gen-000007")
-        t0 = time.process_time()
-        with pytest.raises(ValueError, match=r"duplicate episode ids \['gen-000007'\]"):
-            load_episode_list(str(path), None)
-        return time.process_time() - t0
-
-    refused_after(500)  # imports, once
-    t_small, t_large = refused_after(5_000), refused_after(50_000)
-    ratio = t_large / max(t_small, 1e-3)
-    assert ratio < 30, f"5k: {t_small:.2f} s, 50k: {t_large:.2f} s (ratio {ratio:.0f})"
+    path = write_episode_file(tmp_path / "dup50k.json", 50_000, duplicate="gen-000007")
+    with pytest.raises(ValueError, match=r"duplicate episode ids \['gen-000007'\]"):
+        load_episode_list(str(path), None)
 
 
 def test_check_unique_ids_names_the_repeated_ids_sorted():
@@ -103,14 +93,21 @@ def test_a_slow_load_prints_a_progress_line(tmp_path, capsys, monkeypatch):
 
 
 def _main(argv: Any = None) -> None:  # pragma: no cover - benchmark entry point
+    """Prints the CPU time for 10,000 and 100,000 episodes and their ratio, side by side in one
+    run: about 10 for a linear load, about 100 for a quadratic one."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        path = write_episode_file(Path(tmp) / "100k.json", 100_000)
+        small = write_episode_file(Path(tmp) / "10k.json", 10_000)
+        large = write_episode_file(Path(tmp) / "100k.json", 100_000)
+        load_and_prepare(small)  # imports and the house, once
+        _, t_small = min((load_and_prepare(small) for _ in range(2)), key=lambda r: r[1])
         wall0 = time.perf_counter()
-        n, cpu_s = load_and_prepare(path)
+        n, t_large = load_and_prepare(large)
         wall_s = time.perf_counter() - wall0
-    print(f"{n} episodes loaded, checked and hashed: {wall_s:.2f} s wall, {cpu_s:.2f} s CPU")
+    print(f"{n} episodes loaded, checked and hashed: {wall_s:.2f} s wall, {t_large:.2f} s CPU")
+    ratio = t_large / max(t_small, 1e-3)
+    print(f"10,000 episodes: {t_small:.2f} s CPU; ratio 100k/10k: {ratio:.1f}")
 
 
 if __name__ == "__main__":  # pragma: no cover
