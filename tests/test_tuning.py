@@ -32,6 +32,7 @@ _READ = re.compile(r"\btuned(?:_int)?\(\s*\"([^\"]+)\"\s*\)")
 ALLOWED: dict[tuple[str, str], str] = {
     ("agent/state.py", "MAX_FALLBACK_DETAILS"): "size of a record (details kept), no decision",
     ("verification/geometry.py", "MAX_POINTS"): "compute budget: mask points subsampled",
+    ("mapping/relocalize.py", "MAX_POINTS"): "compute budget: frame points subsampled",
     ("foundation/backends/encoder.py", "_SMALL_BATCH"): "compute: encoder batch size",
     ("planning/collision.py", "STEP_CHECK_FRACTIONS"): "sampling: no gap between body checks",
     ("planning/collision.py", "MARK_SAMPLE_CELLS"): "sampling: every cell under a mark is hit",

@@ -176,6 +176,17 @@ class MapConfig:
     # Detection masks are eroded by this many pixels before projection (edge bleeding).
     # Source: hand-set (559a294), not swept.
     mask_erode_px: int = field(default=1, metadata=bounds(0, 50))
+    # Relocalization (openfmnav.mapping.relocalize): each frame's tall obstacle points are
+    # matched to those mapped before, at whole-cell shifts up to relocalize_window_cells; the
+    # best shift corrects the odometry position if it scores relocalize_margin better than none.
+    # Off by default: measured on a few realistic sequences only, and in the box world of the
+    # tests (exact depth, no drift) it still shifts the pose along walls (docs/architecture.md).
+    # Source: hand-set (this version): window 2 cells (10 cm) is 5 m of driving at the
+    # realistic profile's 2% drift; margin 0.2 chosen over 0.1 and 0.3 in the simulator box
+    # room (drift 0, 2, 5, 10%) and the analytic box world of the tests (no drift).
+    relocalize: bool = False
+    relocalize_window_cells: int = field(default=2, metadata=bounds(0, 20))
+    relocalize_margin: float = field(default=0.2, metadata=bounds(0.0, 10.0))
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ import logging
 import math
 from collections import Counter
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,8 @@ from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig, RobotConfig
 from openfmnav.foundation.roles import Settler
 from openfmnav.labels import normalize_label
+from openfmnav.mapping.relocalize import ScanMatcher
+from openfmnav.mapping.vssm import VSSM
 from openfmnav.sensors import FaultWatch, require_observation
 from openfmnav.types import (
     Action,
@@ -98,6 +101,10 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         self._started = False
         self._rng = np.random.default_rng(self.config.seed)
         self.vssm: MapT | None = None
+        # The scan matcher of the current map (openfmnav.mapping.relocalize): kept with the
+        # map across goals, so not cleared by _clear.
+        self._matcher: ScanMatcher | None = None
+        self._matcher_map: object | None = None
         self._clear()
 
     # ------------------------------------------------------------------ episode state
@@ -271,6 +278,28 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         """The step the endgame of the step budget began (every proposal counts), or None."""
         return self._endgame_step
 
+    def _relocalized(self, observation: Observation) -> Observation:
+        """The observation with its position corrected by the scan matcher of the current map
+        (``map.relocalize``); unchanged without one."""
+        vssm = self.vssm
+        if not isinstance(vssm, VSSM) or not vssm.config.relocalize:
+            self._matcher = self._matcher_map = None  # off, or a test's stand-in map
+            return observation
+        if self._matcher is None or self._matcher_map is not vssm:
+            cfg = vssm.config
+            self._matcher = ScanMatcher(
+                vssm.grid,
+                window_cells=cfg.relocalize_window_cells,
+                margin=cfg.relocalize_margin,
+            )
+            self._matcher.seed_from(vssm.occupied)  # a loaded map's obstacles, or none yet
+            self._matcher_map = vssm
+        dx, dy = self._matcher.offset_xy
+        if dx == 0.0 and dy == 0.0:
+            return observation
+        p = observation.pose
+        return replace(observation, pose=Pose(p.x_m + dx, p.y_m + dy, p.yaw_rad))
+
     def _reset_roles(self, seed: int | None) -> None:
         """Zero the roles' usage records (and reseed the oracle) for a new episode."""
         self.roles.reset(seed)
@@ -302,6 +331,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
             if isinstance(max_depth_m, (int, float)):
                 self.sensors.monitor.max_depth_m = float(max_depth_m)
         faults = self.sensors.check(observation, t)  # raises under the "raise" policy
+        observation = self._relocalized(observation)
+        pose = observation.pose
         self.trajectory.append((pose.x_m, pose.y_m, pose.yaw_rad))
 
         # 1. Discovery, with probability σ per step.
@@ -336,6 +367,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
             extras = set(extra_labels)
             detections = [d for d in detections if normalize_label(d.label) not in extras]
         vssm.update(observation, detections)
+        if self._matcher is not None:
+            self._matcher.observe(getattr(vssm, "last_frame", None))
         extra.detections = sorted({d.label for d in detections})
         if self.verifier is not None and hasattr(vssm, "last_detections"):
             # Objects remembered from an earlier goal, looked at and not seen: forgotten (a

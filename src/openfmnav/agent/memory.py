@@ -31,6 +31,7 @@ from openfmnav.mapping.persist import (
     same_grid,
     write_map_file,
 )
+from openfmnav.mapping.relocalize import ScanMatcher
 from openfmnav.verification.persist import (
     parse_verifier_state,
     restore_verifier,
@@ -93,6 +94,10 @@ class MemoryMixin(AgentState[MapT]):
             # The agent's goal counter: new_task's default seed counts on from it.
             "session": {"goal_counter": int(self._episode)},
         }
+        matcher = self._matcher if self._matcher_map is vssm else None
+        if matcher is not None:  # the odometry correction goes on where it was
+            arrays = {**arrays, "relocalize_hits": matcher.hits}
+            header["session"]["relocalize_offset_rc"] = [int(v) for v in matcher.offset_rc]
         out = write_map_file(path, house_id=house_id, grid=vssm.grid, arrays=arrays, header=header)
         log.info("map of %s written to %s (%d labels)", house_id, out, len(vssm.labels))
         return out
@@ -146,8 +151,22 @@ class MemoryMixin(AgentState[MapT]):
         goals = session.get("goal_counter") if isinstance(session, dict) else None
         if not isinstance(goals, int) or goals < 0:
             raise MapFileError(f"{where} is corrupt (session goal_counter {goals!r})")
+        matcher = None
+        hits = mf.arrays.get("relocalize_hits")
+        if hits is not None and getattr(vssm.config, "relocalize", False):
+            matcher = ScanMatcher(
+                vssm.grid,
+                window_cells=vssm.config.relocalize_window_cells,
+                margin=vssm.config.relocalize_margin,
+            )
+            try:
+                matcher.restore(hits, session.get("relocalize_offset_rc"))  # type: ignore[union-attr]
+            except ValueError as exc:
+                raise MapFileError(f"{where} is corrupt ({exc})") from exc
         # Everything checked: from here nothing fails.
         self.vssm = vssm
+        # Without saved evidence the matcher starts from the loaded obstacles (act).
+        self._matcher, self._matcher_map = matcher, (vssm if matcher is not None else None)
         if self.verifier is not None:
             if parsed is None:
                 self.verifier.reset([])

@@ -13,6 +13,7 @@ from openfmnav.config import AgentConfig
 from openfmnav.labels import normalize_label
 from openfmnav.language.rooms import ROOM_MARKERS, label_in_rooms, room_fit
 from openfmnav.language.vocabulary import CARRIED_KINDS, load_vocabulary
+from openfmnav.mapping.relocalize import ScanMatcher
 from openfmnav.sensors import FaultWatch
 from openfmnav.tuning import tuned_int
 from openfmnav.types import AreaDescription, StepExtra, StepInfo, TargetObject
@@ -35,6 +36,8 @@ class AgentState(Generic[MapT]):
     verifier: TargetVerifier | None
     sensors: FaultWatch
     vssm: MapT | None
+    _matcher: ScanMatcher | None
+    _matcher_map: object | None
     _episode: int
     _instruction: str
     _started: bool

@@ -411,3 +411,10 @@ constraints.same_object_m:
   origin: derived
   source: "the same distance as goal_choice.same_instance_m (an instance this near is the same one), for instances of two labels (\"towel\", \"white towel\") on a map without cells"
   decides: "distance (m) within which two labels' map instances are one object for the constraint checks and their record"
+
+# --- mapping/relocalize.py: the scan matcher (map.relocalize, off by default) -------------
+relocalize.near_evidence:
+  value: 0.05
+  origin: hand
+  source: "set with the scan matcher (this version): about a cell from a cell one frame hit, under the 5x5 Gaussian of sigma 1 cell; checked on the simulator box room only"
+  decides: "how close to mapped walls a frame's point must be for the scan matcher to score it"
