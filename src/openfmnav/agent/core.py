@@ -18,7 +18,7 @@ import numpy as np
 
 from openfmnav.agent.contracts import ABLATIONS, MapT, NavParts, RolesLike, _Goal, _label_text
 from openfmnav.agent.goal_choice import GoalMixin
-from openfmnav.agent.memory import MemoryMixin
+from openfmnav.agent.memory import MemoryMixin, kept_objects
 from openfmnav.agent.record import RecordMixin
 from openfmnav.config import AgentConfig, RobotConfig
 from openfmnav.foundation.roles import Settler
@@ -148,6 +148,8 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         self.trajectory: list[tuple[float, float, float]] = []
         # Map labels of earlier goals of a session (new_task), asked for after the prompt.
         self._kept_labels: list[str] = []
+        # label -> centres of the map's objects at the start of this goal of a session.
+        self._kept_objects: dict[str, list[tuple[float, float]]] = {}
 
     def reset(
         self,
@@ -218,6 +220,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         self._clear()
         self.vssm = vssm
         self._kept_labels = [] if vssm is None else [normalize_label(x) for x in vssm.labels]
+        self._kept_objects = kept_objects(vssm, self.config.detection_threshold)
         self._begin(instruction, seed)
         searched_since = getattr(vssm, "searched_since", None)  # a VSSM; not a test's stand-in
         if vssm is not None and searched_since is not None:

@@ -84,7 +84,12 @@ class GoalMixin(ReasoningMixin[MapT]):
                     continue
                 # No anchor near it: only when settling, and after the anchored ones.
                 late = int(verdict is not None and verdict.kind == "wait")
-                if patient and self.verifier is not None and self.verifier.weak(label, (cx, cy)):
+                if (
+                    patient
+                    and self.verifier is not None
+                    and self.verifier.weak(label, (cx, cy))
+                    and not self._kept_near(label, cx, cy)
+                ):
                     continue  # seen once: wait for a second view while frontiers remain
                 # A confirmed object before an unconfirmed one (a candidate nearer by is not
                 # worth leaving the confirmed one for: sim-val-v2-0006 at realistic).
@@ -115,6 +120,17 @@ class GoalMixin(ReasoningMixin[MapT]):
             self.chosen["rooms"] = list(self.rooms[label])
             self.chosen["room_fit"] = None if fit is None else round(fit, 3)
         return label, inst
+
+    def _kept_near(self, label: str, cx: float, cy: float) -> bool:
+        """Whether an object of ``label`` was on the map near ``(cx, cy)`` when this goal of a
+        session began (:meth:`new_task`). Such an object is no single glimpse: it outlived
+        the views of the earlier goals, which fade what is not detected again. It may never
+        have been verified (its label was then only in the prompt), so it is driven to and
+        verified there rather than waited for while frontiers remain."""
+        return any(
+            math.hypot(cx - kx, cy - ky) < SAME_INSTANCE_M
+            for kx, ky in self._kept_objects.get(label, ())
+        )
 
     def _choose_and_plan(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> Action:
         pose = obs.pose

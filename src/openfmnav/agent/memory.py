@@ -181,6 +181,20 @@ class MemoryMixin(AgentState[MapT]):
         log.info("map of %s read from %s (%d labels)", house_id, path, len(vssm.labels))
 
 
+def kept_objects(vssm: Any, threshold: float) -> dict[str, list[tuple[float, float]]]:
+    """Label -> the centres of the objects on a kept map (at ``threshold``); empty without a
+    map (or with a test's stand-in map that has no instances)."""
+    if vssm is None or not hasattr(vssm, "instances"):
+        return {}
+    out: dict[str, list[tuple[float, float]]] = {}
+    for label in vssm.labels:
+        out[label] = [
+            (float(c[0]), float(c[1]))
+            for c in (i.center_xy for i in vssm.instances(label, threshold))
+        ]
+    return out
+
+
 class ContinuingAgent:
     """An agent whose ``reset`` begins the next goal of its session (:meth:`new_task`).
 
@@ -206,4 +220,4 @@ class ContinuingAgent:
         return getattr(self._agent, name)
 
 
-__all__ = ["ContinuingAgent", "MemoryMixin"]
+__all__ = ["ContinuingAgent", "MemoryMixin", "kept_objects"]

@@ -78,6 +78,7 @@ class AgentState(Generic[MapT]):
     frontiers: list[FrontierLike]
     trajectory: list[tuple[float, float, float]]
     _kept_labels: list[str]
+    _kept_objects: dict[str, list[tuple[float, float]]]
     # The instruction's goal constraints (agent/constraints.py), made on first use per goal:
     # keyed by the episode count and instruction, so reset and new_task start a fresh one.
     _constraint_log: ConstraintLog | None = None

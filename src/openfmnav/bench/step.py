@@ -37,6 +37,7 @@ from openfmnav.config import Config
 from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.exploration import find_frontiers
 from openfmnav.mapping import VSSM
+from openfmnav.mapping.relocalize import ScanMatcher
 from openfmnav.planning import PointGoal
 from openfmnav.planning.fmm import geodesic_distance, inflate
 from openfmnav.planning.planner import Planner
@@ -224,6 +225,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "frontiers": [],
         "planning": [],
         "step": [],
+        "relocalization": [],
+        "step_relocalized": [],
         "naive_planning": [],
     }
     goal: PointGoal | None = None
@@ -236,6 +239,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         warmup, obs = _explore_untimed(env, vssm, planner, verifier, labels, cfg, obs, args)
     # With the house explored there is no frontier left: drive from object to object, as a
     # session of goals in a remembered house does.
+    # The scan matcher (map.relocalize, off by default) is timed beside the step, not in it; it
+    # starts from the map's obstacles as after a load.
+    matcher = ScanMatcher(
+        vssm.grid,
+        window_cells=cfg.map.relocalize_window_cells,
+        margin=cfg.map.relocalize_margin,
+    )
+    matcher.seed_from(vssm.occupied)
     objects = [
         PointGoal((float(inst.center_xy[0]), float(inst.center_xy[1])))
         for lb in labels
@@ -274,6 +285,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         times["frontiers"].append((t2 - t1) * 1e3)
         times["planning"].append((t3 - t2) * 1e3)
         times["step"].append((t3 - t0) * 1e3)
+        t5 = time.perf_counter()
+        matcher.observe(vssm.last_frame)
+        times["relocalization"].append((time.perf_counter() - t5) * 1e3)
+        times["step_relocalized"].append(times["step"][-1] + times["relocalization"][-1])
         if not args.no_naive:
             gxy = goal.xy if goal is not None else obs.pose.xy
             t4 = time.perf_counter()
