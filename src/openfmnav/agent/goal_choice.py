@@ -89,6 +89,7 @@ class GoalMixin(ReasoningMixin[MapT]):
                     and self.verifier is not None
                     and self.verifier.weak(label, (cx, cy))
                     and not self._kept_near(label, cx, cy)
+                    and not self._is_goal(label, cx, cy)
                 ):
                     continue  # seen once: wait for a second view while frontiers remain
                 # A confirmed object before an unconfirmed one (a candidate nearer by is not
@@ -130,6 +131,19 @@ class GoalMixin(ReasoningMixin[MapT]):
         return any(
             math.hypot(cx - kx, cy - ky) < SAME_INSTANCE_M
             for kx, ky in self._kept_objects.get(label, ())
+        )
+
+    def _is_goal(self, label: str, cx: float, cy: float) -> bool:
+        """Whether the object of ``label`` at ``(cx, cy)`` is the current goal. A goal taken
+        when no frontier was left is not dropped again for being seen once: the frontier
+        search that the goal stops would find none again, and the agent would take and drop
+        it every other step without moving (seen in realistic sequences)."""
+        g = self.goal
+        return (
+            g is not None
+            and g.kind == "object"
+            and g.label == label
+            and math.hypot(g.xy[0] - cx, g.xy[1] - cy) < SAME_INSTANCE_M
         )
 
     def _choose_and_plan(self, obs: Observation, fallbacks: list[str], extra: StepExtra) -> Action:
