@@ -9,6 +9,8 @@ stopping on a map with no frontier.
 
 from __future__ import annotations
 
+import dataclasses
+
 from openfmnav.config import Config
 from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
 from openfmnav.mapping.vssm import VSSM
@@ -63,9 +65,16 @@ def test_an_object_never_asked_for_is_searched_for_on_the_kept_map():
     assert env.distance_to_box(1) < 1.0
 
 
-def test_without_it_the_kept_map_has_no_frontier_and_the_lamp_is_never_found(monkeypatch):
+def test_without_it_the_kept_map_has_no_frontier_and_the_lamp_waits_for_the_search_again(
+    monkeypatch,
+):
+    _agent, _env, _infos1, infos2, _ = _session()
+    steps_with = len(infos2)
     _agent, env, _infos1, infos2, _ = _session(monkeypatch)
-    assert infos2[-1].goal_label != "lamp" or env.distance_to_box(1) >= 1.0
+    # No frontier on the kept map: only the last resort, searching again what this goal has
+    # not seen itself, finds the lamp, and later.
+    assert "search_again" in agent_fallbacks(infos2)
+    assert len(infos2) > steps_with
 
 
 def test_an_object_asked_for_from_the_first_step_searches_the_whole_kept_map():
@@ -83,3 +92,35 @@ def agent_fallbacks(infos):
 
 def test_a_fresh_map_counts_every_explored_cell():
     assert VSSM(Config().map, center_xy=(0.0, 0.0)).search_from is None
+
+
+def test_a_kept_map_that_missed_the_object_is_searched_again(monkeypatch):
+    """Goal 1 asks for the lamp's label all along, but the detector misses the lamp (as one
+    that errs may): the kept map has no lamp and no frontier for goal 2. Rather than stop, the
+    agent searches again what goal 2 has not seen itself, and finds it."""
+    from openfmnav.foundation.backends.oracle import OraclePerceiver
+
+    env, obs = _room()
+    agent = new_agent()
+    agent.config = dataclasses.replace(agent.config, prior_objects=("plant", "lamp"))
+    real_detect = OraclePerceiver.detect
+    blind = {"on": True}
+
+    def detect(self, observation, labels):
+        out = real_detect(self, observation, labels)
+        return [d for d in out if not (blind["on"] and d.label == "lamp")]
+
+    monkeypatch.setattr(OraclePerceiver, "detect", detect)
+    agent.reset("plant")
+    obs, infos1 = drive(agent, env, obs, steps=400)
+    assert infos1[-1].action == Action.STOP and not agent.vssm.instances("lamp")
+    blind["on"] = False  # the lamp is seen when looked at again
+    env.pose, env.tilt = Pose(0.8, 0.8, 3.14159), 0.0
+    obs = env._obs()
+    agent.new_task("lamp")
+    assert agent.vssm.search_from is None  # asked for from the first step: all searched
+    obs, infos2 = drive(agent, env, obs, steps=300)
+    assert "search_again" in agent_fallbacks(infos2)
+    assert agent.episode_record()["searched_again_step"] is not None
+    assert infos2[-1].action == Action.STOP and infos2[-1].goal_label == "lamp"
+    assert env.distance_to_box(1) < 1.0

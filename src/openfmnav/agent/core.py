@@ -150,6 +150,9 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
         self._kept_labels: list[str] = []
         # label -> centres of the map's objects at the start of this goal of a session.
         self._kept_objects: dict[str, list[tuple[float, float]]] = {}
+        # The map step this goal of a session began at (new_task); None in an episode.
+        self._goal_start_step: int | None = None
+        self.searched_again_step: int | None = None  # when the kept map was searched again
 
     def reset(
         self,
@@ -227,6 +230,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
             # Frontiers count only what was seen while this goal's objects were asked for: a
             # room crossed for an earlier goal says nothing of a thing first asked for now.
             vssm.search_from = searched_since(self._goal_labels())  # type: ignore[attr-defined]
+            self._goal_start_step = int(getattr(vssm, "steps", 0)) + 1
         if self.verifier is not None:
             carry_over(self.verifier, steps, self.proposal_labels())
         self._started = True

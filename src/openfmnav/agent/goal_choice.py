@@ -133,6 +133,20 @@ class GoalMixin(ReasoningMixin[MapT]):
             for kx, ky in self._kept_objects.get(label, ())
         )
 
+    def _search_again(self) -> bool:
+        """Count only what this goal of a session saw as searched (``VSSM.search_from`` set to
+        the goal's first step), once per goal. False in an episode, or when the search already
+        counts only this goal's views."""
+        start, vssm = self._goal_start_step, self.vssm
+        if start is None or vssm is None or not hasattr(vssm, "search_from"):
+            return False
+        current = vssm.search_from
+        if current is not None and current >= start:
+            return False
+        vssm.search_from = start
+        self.searched_again_step = self._t
+        return True
+
     def _is_goal(self, label: str, cx: float, cy: float) -> bool:
         """Whether the object of ``label`` at ``(cx, cy)`` is the current goal. A goal taken
         when no frontier was left is not dropped again for being seen once: the frontier
@@ -274,7 +288,14 @@ class GoalMixin(ReasoningMixin[MapT]):
         sees every step.
         """
         self._no_frontier_steps += 1
-        if self._no_frontier_steps > self.config.no_frontier_stop_steps:
+        if self._no_frontier_steps > self.config.no_frontier_stop_steps and self._search_again():
+            # A kept map with nothing of the goal on it and no frontier left: what the earlier
+            # goals saw may have been missed (a detector that errs), so search again what this
+            # goal has not seen itself before giving up.
+            self._fallback(fallbacks, "search_again")
+            self._no_frontier_steps = 0
+            self._pending_reason = "search_again"
+        elif self._no_frontier_steps > self.config.no_frontier_stop_steps:
             self._fallback(fallbacks, "no_frontier_stop")
             return Action.STOP
         self._fallback(fallbacks, "no_frontier_turn")

@@ -80,5 +80,6 @@ class RecordMixin(AgentState[MapT]):
             # A map kept from earlier goals: the map step from which frontiers count what was
             # seen (mapping/search.py); None: all of it, as in a fresh episode.
             "search_from": getattr(self.vssm, "search_from", None),
+            "searched_again_step": self.searched_again_step,
             "sensor_faults": self.sensors.record(),
         }

@@ -79,6 +79,8 @@ class AgentState(Generic[MapT]):
     trajectory: list[tuple[float, float, float]]
     _kept_labels: list[str]
     _kept_objects: dict[str, list[tuple[float, float]]]
+    _goal_start_step: int | None
+    searched_again_step: int | None
     # The instruction's goal constraints (agent/constraints.py), made on first use per goal:
     # keyed by the episode count and instruction, so reset and new_task start a fresh one.
     _constraint_log: ConstraintLog | None = None
