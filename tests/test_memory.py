@@ -54,6 +54,16 @@ class Roles:
         return Scores(tuple(0.5 for _ in descriptions))
 
 
+START = Pose(1.0, 1.0, 0.0)
+
+
+def room_env(world: BoxWorld, pose: Pose = START):
+    """The box-world env of these tests (160x120 camera) at ``pose``, reset: (env, obs)."""
+    env = BoxWorldEnv(world, pose, CameraIntrinsics(160, 120, 79.0))
+    obs, _ = env.reset()
+    return env, obs
+
+
 def make_env():
     world = BoxWorld(
         0,
@@ -65,9 +75,7 @@ def make_env():
             Box(1.0, 1.5, 3.0, 3.5, 0, 0.9, label="chair"),
         ],
     )
-    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.0), CameraIntrinsics(160, 120, 79.0))
-    obs, _ = env.reset()
-    return env, obs
+    return room_env(world)
 
 
 def new_agent(cfg=None) -> OpenFMNavAgent:

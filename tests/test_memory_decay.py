@@ -16,40 +16,18 @@ import numpy as np
 import pytest
 
 from openfmnav.agent import OpenFMNavAgent
-from openfmnav.config import Config, OraclePerceptConfig, with_overrides
-from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
+from openfmnav.config import Config, with_overrides
+from openfmnav.envs.boxworld import Box, BoxWorld
 from openfmnav.factory import make_agent
-from openfmnav.foundation.backends.oracle import OraclePerceiver
-from openfmnav.foundation.roles import Proposal, Scores
-from openfmnav.foundation.usage import UsageBook
-from openfmnav.types import Action, CameraIntrinsics, Pose, TargetObject
+from openfmnav.types import Action, Pose
 from openfmnav.verification import remembered
 from openfmnav.verification.persist import carry_over, parse_verifier_state, verifier_state
+from tests.test_memory import Roles, room_env
+from tests.test_memory import drive as memory_drive
 
 BED = Box(4.6, 5.6, 0.4, 1.4, 0, 0.6, label="bed")
 CHAIR = Box(1.0, 1.5, 3.0, 3.5, 0, 0.9, label="chair")
 BED_XY = (5.1, 0.9)
-
-
-class Roles:
-    """The instruction is the object; every area scores 0.5; the detector is the oracle."""
-
-    def __init__(self):
-        self.perceiver = OraclePerceiver(OraclePerceptConfig(), UsageBook()["percept"])
-        self.proposer = self.reasoner = self.discoverer = self
-        self.verifier = None
-
-    def reset(self, seed=None):
-        pass
-
-    def snapshot(self):
-        return {}
-
-    def propose(self, instruction):
-        return Proposal((TargetObject(instruction),), f"a {instruction}")
-
-    def score(self, goal, thought, descriptions):
-        return Scores(tuple(0.5 for _ in descriptions))
 
 
 def new_agent(half_life_steps: int = 1000) -> OpenFMNavAgent:
@@ -61,21 +39,14 @@ def new_agent(half_life_steps: int = 1000) -> OpenFMNavAgent:
 
 
 def drive(agent, env, obs, steps=80):
-    infos = []
-    for _ in range(steps):
-        action, info = agent.act(obs)
-        infos.append(info)
-        obs, *_ = env.step(action)
-        if action == Action.STOP:
-            break
-    return obs, infos
+    """tests.test_memory's drive with a longer default budget per goal."""
+    return memory_drive(agent, env, obs, steps)
 
 
 def bed_then_chair(remove_bed: bool, half_life_steps: int = 1000):
     """Goal 1 finds the bed; (the bed may then be taken away); goal 2 finds the chair."""
     world = BoxWorld(0, 6, 0, 4, boxes=[BED, CHAIR])
-    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.0), CameraIntrinsics(160, 120, 79.0))
-    obs, _ = env.reset()
+    env, obs = room_env(world)
     agent = new_agent(half_life_steps)
     agent.reset("bed")
     obs, infos = drive(agent, env, obs)
@@ -193,8 +164,7 @@ def test_nothing_changes_within_one_episode(monkeypatch):
     calls = []
     monkeypatch.setattr(remembered, "in_view", lambda *a: calls.append(a) or True)
     world = BoxWorld(0, 6, 0, 4, boxes=[BED, CHAIR])
-    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.0), CameraIntrinsics(160, 120, 79.0))
-    obs, _ = env.reset()
+    env, obs = room_env(world)
     agent = new_agent()
     agent.reset("bed")
     _obs, infos = drive(agent, env, obs)

@@ -8,9 +8,9 @@ so mapped). Goal 2 asks for the couch.
 
 from __future__ import annotations
 
-from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
-from openfmnav.types import Action, CameraIntrinsics, Pose
-from tests.test_memory import drive, new_agent
+from openfmnav.envs.boxworld import Box, BoxWorld
+from openfmnav.types import Action
+from tests.test_memory import drive, new_agent, room_env
 
 
 def _second_goal():
@@ -25,8 +25,7 @@ def _second_goal():
             Box(6.0, 6.2, 0.0, 3.5, 0, 2.5),  # a partition: the room is not seen at once
         ],
     )
-    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.0), CameraIntrinsics(160, 120, 79.0))
-    obs, _ = env.reset()
+    env, obs = room_env(world)
     agent = new_agent()
     agent.reset("bed")
     obs, first = drive(agent, env, obs, steps=200)

@@ -12,10 +12,10 @@ from __future__ import annotations
 import dataclasses
 
 from openfmnav.config import Config
-from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
+from openfmnav.envs.boxworld import Box, BoxWorld
 from openfmnav.mapping.vssm import VSSM
-from openfmnav.types import Action, CameraIntrinsics, Pose
-from tests.test_memory import drive, new_agent
+from openfmnav.types import Action, Pose
+from tests.test_memory import drive, new_agent, room_env
 
 
 def _room():
@@ -29,8 +29,7 @@ def _room():
             Box(9.2, 9.6, 3.2, 3.6, 0, 1.4, label="lamp"),
         ],
     )
-    env = BoxWorldEnv(world, Pose(1.0, 1.0, 0.0), CameraIntrinsics(160, 120, 79.0))
-    obs, _ = env.reset()
+    env, obs = room_env(world)
     return env, obs
 
 

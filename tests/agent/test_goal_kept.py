@@ -4,9 +4,9 @@ dropped it as weak, found no frontier and took it again, and the agent turned on
 
 from __future__ import annotations
 
-from openfmnav.envs.boxworld import Box, BoxWorld, BoxWorldEnv
-from openfmnav.types import Action, CameraIntrinsics, Pose
-from tests.test_memory import drive, new_agent
+from openfmnav.envs.boxworld import Box, BoxWorld
+from openfmnav.types import Action, Pose
+from tests.test_memory import drive, new_agent, room_env
 
 
 def _episode(monkeypatch, keep_goal: bool):
@@ -19,8 +19,7 @@ def _episode(monkeypatch, keep_goal: bool):
     if not keep_goal:
         monkeypatch.setattr(GoalMixin, "_is_goal", lambda self, label, x, y: False)
     world = BoxWorld(0, 4, 0, 3, boxes=[Box(2.8, 3.8, 0.3, 1.3, 0, 0.6, label="bed")])
-    env = BoxWorldEnv(world, Pose(1.0, 1.5, 3.14), CameraIntrinsics(160, 120, 79.0))
-    obs, _ = env.reset()
+    env, obs = room_env(world, Pose(1.0, 1.5, 3.14))
     agent = new_agent()
     agent.reset("bed")
     _, infos = drive(agent, env, obs, steps=150)

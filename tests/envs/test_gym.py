@@ -6,13 +6,15 @@ import warnings
 
 import gymnasium
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 
 
-def test_registration_imports_no_simulator():
+@pytest.mark.parametrize("env_id", ["ENV_ID", "SEQUENCE_ENV_ID"])
+def test_registration_imports_no_simulator(env_id):
     code = (
         "import sys, gymnasium, openfmnav.envs as e; "
-        "assert e.ENV_ID in gymnasium.registry; "
+        f"assert e.{env_id} in gymnasium.registry; "
         "assert 'mujoco' not in sys.modules and 'openfmnav.envs.sim.env' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -2,8 +2,6 @@
 STOP, same house, same pose), checked by Gymnasium's own env checker."""
 
 import dataclasses
-import subprocess
-import sys
 import warnings
 
 import gymnasium
@@ -27,15 +25,6 @@ def make(sequences, **config):
     return gymnasium.make(
         "openfmnav/ObjectNavSequence-v0", config={**TINY, **config}, sequences=sequences
     )
-
-
-def test_registration_imports_no_simulator():
-    code = (
-        "import sys, gymnasium, openfmnav.envs as e; "
-        "assert e.SEQUENCE_ENV_ID in gymnasium.registry; "
-        "assert 'mujoco' not in sys.modules and 'openfmnav.envs.sim.env' not in sys.modules"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_sequence_env_passes_check_env():

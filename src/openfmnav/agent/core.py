@@ -293,13 +293,7 @@ class OpenFMNavAgent(GoalMixin[MapT], RecordMixin[MapT], MemoryMixin[MapT]):
             self._matcher = self._matcher_map = None  # off, or a test's stand-in map
             return observation
         if self._matcher is None or self._matcher_map is not vssm:
-            cfg = vssm.config
-            self._matcher = ScanMatcher(
-                vssm.grid,
-                window_cells=cfg.relocalize_window_cells,
-                margin=cfg.relocalize_margin,
-            )
-            self._matcher.seed_from(vssm.occupied)  # a loaded map's obstacles, or none yet
+            self._matcher = ScanMatcher.for_map(vssm)
             self._matcher_map = vssm
         dx, dy = self._matcher.offset_xy
         if dx == 0.0 and dy == 0.0:

@@ -153,12 +153,8 @@ class MemoryMixin(AgentState[MapT]):
             raise MapFileError(f"{where} is corrupt (session goal_counter {goals!r})")
         matcher = None
         hits = mf.arrays.get("relocalize_hits")
-        if hits is not None and getattr(vssm.config, "relocalize", False):
-            matcher = ScanMatcher(
-                vssm.grid,
-                window_cells=vssm.config.relocalize_window_cells,
-                margin=vssm.config.relocalize_margin,
-            )
+        if hits is not None and vssm.config.relocalize:
+            matcher = ScanMatcher.for_map(vssm)
             try:
                 matcher.restore(hits, session.get("relocalize_offset_rc"))  # type: ignore[union-attr]
             except ValueError as exc:

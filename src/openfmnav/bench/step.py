@@ -241,12 +241,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     # session of goals in a remembered house does.
     # The scan matcher (map.relocalize, off by default) is timed beside the step, not in it; it
     # starts from the map's obstacles as after a load.
-    matcher = ScanMatcher(
-        vssm.grid,
-        window_cells=cfg.map.relocalize_window_cells,
-        margin=cfg.map.relocalize_margin,
-    )
-    matcher.seed_from(vssm.occupied)
+    matcher = ScanMatcher.for_map(vssm)
     objects = [
         PointGoal((float(inst.center_xy[0]), float(inst.center_xy[1])))
         for lb in labels

@@ -33,6 +33,7 @@ frame is fused a cell off at most.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -40,6 +41,9 @@ import numpy as np
 from openfmnav.mapping.grid import Grid
 from openfmnav.mapping.projection import ProjectedFrame
 from openfmnav.tuning import tuned
+
+if TYPE_CHECKING:
+    from openfmnav.mapping.vssm import VSSM
 
 #: A cell counts as on mapped evidence where the blurred field is at least this: within about
 #: a cell of a cell that one frame hit (the 5x5 Gaussian of sigma 1 cell gives its
@@ -113,6 +117,18 @@ class ScanMatcher:
         self.hits = np.zeros((grid.rows, grid.cols), np.uint8)
         self.offset_rc = np.zeros(2, np.int64)  # the correction, in cells (row, col)
         self.corrections = 0  # how many times the offset changed
+
+    @classmethod
+    def for_map(cls, vssm: VSSM) -> ScanMatcher:
+        """The matcher of ``vssm`` as its config (``map.relocalize_*``) sets it, its evidence
+        started from the map's obstacles (a loaded map's, an earlier goal's, or none yet)."""
+        m = cls(
+            vssm.grid,
+            window_cells=vssm.config.relocalize_window_cells,
+            margin=vssm.config.relocalize_margin,
+        )
+        m.seed_from(vssm.occupied)
+        return m
 
     @property
     def offset_xy(self) -> tuple[float, float]:

@@ -102,11 +102,7 @@ def update_fitted(
         cand, is_new = found
         if is_new:
             new.add(cand.id)
-        cand.last_box = p.box_xyxy
-        cand.hits += 1
-        cand.last_hit_step = step
-        if p.distance_m <= v.config.verify_close_m:
-            cand.last_close_hit_step = step
+        cand.note_hit(p.box_xyxy, step, close=p.distance_m <= v.config.verify_close_m)
         hit_of[cand.id] = p
     events: list[dict[str, Any]] = []
     for cand in list(v.candidates):

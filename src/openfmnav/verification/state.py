@@ -63,6 +63,15 @@ class Candidate:
     # (openfmnav.verification.remembered drops it after a few).
     memory_misses: int = 0
 
+    def note_hit(self, box: tuple[float, float, float, float], step: int, *, close: bool) -> None:
+        """Count a detection of the label at this place in the view of ``step`` (``close``:
+        within ``agent.verify_close_m``)."""
+        self.last_box = box
+        self.hits += 1
+        self.last_hit_step = step
+        if close:
+            self.last_close_hit_step = step
+
     def record(self) -> dict[str, Any]:
         """JSON-able summary."""
         return {

@@ -364,11 +364,7 @@ class TargetVerifier(CandidateQueries):
                 best.radius_m = max(best.radius_m, p.radius_m)
                 best.size_px_m2 = max(best.size_px_m2, p.pixels * p.distance_m**2)
             touched.add(best.id)
-            best.last_box = p.box_xyxy
-            best.hits += 1
-            best.last_hit_step = step
-            if p.distance_m <= self.config.verify_close_m:
-                best.last_close_hit_step = step
+            best.note_hit(p.box_xyxy, step, close=p.distance_m <= self.config.verify_close_m)
             pending[best.id] = self._weight(p.distance_m) * self.hit_llr
         # Look-alikes at a candidate's place.
         lookalike_missed: set[int] = set()
